@@ -1,0 +1,25 @@
+"""humanjoint: a predictive stiffness model of the human elbow, from recordings to law.
+
+Reproduces the method of Chapters 2-6 of the thesis (see README.md). The public
+names below load lazily, so that a rule script importing only
+``humanjoint.io`` does not pay for the compiled simulator.
+"""
+
+from importlib import import_module
+
+__version__ = "0.1.0"
+
+_LAZY = {
+    "NMMParams": "humanjoint.nmm",
+    "SimResult": "humanjoint.nmm",
+    "StiffnessLaw": "humanjoint.nmm",
+    "simulate": "humanjoint.nmm",
+}
+
+__all__ = [*_LAZY, "__version__"]
+
+
+def __getattr__(name):
+    if name in _LAZY:
+        return getattr(import_module(_LAZY[name]), name)
+    raise AttributeError(f"module 'humanjoint' has no attribute {name!r}")

@@ -1,0 +1,32 @@
+"""The neuro-motor model (NMM) of the elbow: constants, simulator, stiffness laws (MODEL.md).
+
+Names load lazily: ``NMMParams`` and the law module do not pull in numba.
+"""
+
+from importlib import import_module
+
+_LAZY = {
+    "NMMParams": ".params",
+    "ANALYSIS_DT": ".params",
+    "SIMULATION_DT": ".params",
+    "K_MIN": ".params",
+    "K_MAX": ".params",
+    "SIGNALS": ".law",
+    "LawError": ".law",
+    "StiffnessLaw": ".law",
+    "canonical": ".law",
+    "parse_term": ".law",
+    "term_name": ".law",
+    "term_unit": ".law",
+    "SimResult": ".simulator",
+    "SimulationError": ".simulator",
+    "simulate": ".simulator",
+}
+
+__all__ = list(_LAZY)
+
+
+def __getattr__(name):
+    if name in _LAZY:
+        return getattr(import_module(_LAZY[name], __name__), name)
+    raise AttributeError(f"module 'humanjoint.nmm' has no attribute {name!r}")

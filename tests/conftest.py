@@ -1,0 +1,28 @@
+"""Shared fixtures: systems whose answers are known."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+sys.path.insert(0, str(Path(__file__).parent))
+
+
+@pytest.fixture
+def multisine_20s():
+    """A 20 s, 0.1-2 Hz multisine torque on the 50 Hz grid and its exact derivatives."""
+    t = np.arange(1000) * 0.02
+    rng = np.random.default_rng(7)
+    freqs = np.linspace(0.1, 2.0, 12)
+    phases = rng.uniform(0, 2 * np.pi, freqs.size)
+    amps = 1.0 / np.sqrt(freqs)
+    w = 2 * np.pi * freqs[:, None]
+    arg = w * t + phases[:, None]
+    D = (amps[:, None] * np.sin(arg)).sum(0)
+    dD = (amps[:, None] * w * np.cos(arg)).sum(0)
+    ddD = -(amps[:, None] * w**2 * np.sin(arg)).sum(0)
+    scale = 1.2 / np.abs(D).max()  # 1.2 N m peak, as the synthetic cohort
+    return t, D * scale, dD * scale, ddD * scale

@@ -1,0 +1,74 @@
+"""A literal, slow reading of MODEL.md, used only to check the compiled simulator.
+
+At every simulation step each channel's internal model starts from the
+*delayed* measured state and is driven forward, step by step, by the efference
+copy of the controller torque (MODEL.md, first form of the prediction). It
+shares no code with :mod:`humanjoint.nmm.kernel`: it discretizes with
+``scipy.linalg.expm`` and keeps the whole state and torque history.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.linalg import expm
+
+
+def zoh(K, B, J, h):
+    A = np.array([[0.0, 1.0, 0.0], [-K / J, -B / J, 1.0 / J], [0.0, 0.0, 0.0]])
+    E = expm(A * h)
+    return E[:2, :2], E[:2, 2]
+
+
+def simulate_reference(params, D_sub, target_sub, S, k_steps, B_steps, h=0.001, theta0=0.0, law=None,
+                       law_signals=None, law_delay=1):
+    """Reference NMM; inputs per simulation step, outputs on the analysis grid.
+
+    ``law`` is a callable of the 7-signal vector; when given, ``k_steps`` is
+    added to its output, which is clipped to [-50, 100].
+    """
+    J = params.J
+    m_p = int(round(params.tau_p / h))
+    m_v = int(round(params.tau_v / h))
+    n_sub = len(D_sub)
+    N = n_sub // S
+    xs = np.zeros((n_sub + 1, 2))
+    xs[0] = [theta0, 0.0]
+    us = np.zeros(n_sub)
+    Fs, Gs = [None] * n_sub, [None] * n_sub
+    integ = 0.0
+    out = {"theta": np.zeros(N), "omega": np.zeros(N), "alpha": np.zeros(N), "k": np.zeros(N)}
+    k = None
+    for n in range(n_sub):
+        i, r = divmod(n, S)
+        if r == 0:
+            k = k_steps[i]
+            if law is not None:
+                j = i - law_delay
+                if j < 0:
+                    z = [theta0, 0.0, 0.0, *law_signals[0, :3], law_signals[0, 3] - theta0]
+                else:
+                    z = [out["theta"][j], out["omega"][j], out["alpha"][j], *law_signals[j, :3],
+                         law_signals[j, 3] - out["theta"][j]]
+                k = float(np.clip(k + law(np.array(z)), -50.0, 100.0))
+            F, Gm = zoh(k, B_steps[i], J, h)
+        Fs[n], Gs[n] = F, Gm
+        estimates = []
+        for m in (m_p, m_v):
+            start = max(n - m, 0)
+            xhat = xs[start].copy()
+            for j in range(start, n):
+                xhat = Fs[j] @ xhat + Gs[j] * us[j]
+            estimates.append(xhat)
+        xhat = params.w_p * estimates[0] + params.w_v * estimates[1]
+        ref = target_sub[n - m_v] if n >= m_v else target_sub[0]
+        e = ref - xhat[0]
+        u = params.G * (params.Kp * e + params.Ki * integ - params.Kd * xhat[1])
+        us[n] = u
+        if r == 0:
+            th, om = xs[n]
+            out["theta"][i], out["omega"][i] = th, om
+            out["alpha"][i] = (u + D_sub[n] - k * th - B_steps[i] * om) / J
+            out["k"][i] = k
+        integ += h * e
+        xs[n + 1] = F @ xs[n] + Gm * (u + D_sub[n])
+    return out
