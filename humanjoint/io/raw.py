@@ -1,0 +1,666 @@
+"""Reading and validating raw trial recordings (CONTRACT.md section 2).
+
+A raw trial is one ``.csv`` file (or a MATLAB v5-v7.2 ``.mat`` file holding
+vectors of the same names) with the columns
+
+- ``time_s``: sample time [s], strictly increasing and uniform, >= 50 Hz;
+- ``theta_rad`` or ``theta_deg`` (exactly one): measured elbow angle;
+- ``torque_nm``: external torque applied by the robot [N m];
+- ``target_rad`` or ``target_deg`` (at most one): target angle, required for
+  step trials, 0 for disturbance trials when absent.
+
+Extra columns are allowed and ignored. Every violation raises
+:class:`~humanjoint.io.errors.RawDataError` naming the file, the line
+(CSV; the header is line 1) or the column/variable, and the rule broken.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import math
+import os
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from types import MappingProxyType
+
+import numpy as np
+import pandas as pd
+
+from . import _matv5
+from .errors import RawDataError
+
+__all__ = ["TASKS", "RawTrial", "ValidationLimits", "read_raw_trial"]
+
+#: Tasks a trial can belong to (the sub-directory of ``raw_dir`` it lives in).
+TASKS = ("step", "disturbance")
+
+_DEFAULT_MIN_DURATION_S = {"disturbance": 20.0, "step": 1.0}
+_HDF5_SIGNATURE = b"\x89HDF\r\n\x1a\n"
+_V73_MESSAGE = "MATLAB v7.3 (HDF5) files are not supported; save with -v7"
+# Relative slack of the rate and duration limits: time stamps written as
+# decimals ("0.02", "1200.00") differ from the exact binary step by round-off
+# (a 50 Hz file gives 1/median(dt) = 49.99999999999996 Hz).
+_ROUND_OFF = 1e-9
+
+
+def _is_real(value: object) -> bool:
+    """True for an int or float that is not a bool."""
+    return isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, bool)
+
+
+@dataclass(frozen=True)
+class ValidationLimits:
+    """Limits a raw trial must respect to be accepted.
+
+    Parameters
+    ----------
+    min_rate_hz : float
+        Lowest accepted sample rate, ``1 / median(diff(time_s))`` [Hz].
+    uniform_tolerance : float
+        Largest accepted ``|dt - median(dt)| / median(dt)`` of any time step
+        [-]; 0.01 lets a 1 kHz clock jitter by 10 us.
+    max_abs_theta_rad : float
+        Largest plausible ``|theta|`` and ``|target|`` after conversion to
+        radians [rad]. 1.75 rad is about 100 deg: an elbow angle measured from
+        the task's centre cannot be larger, while a file in degrees labelled
+        ``theta_rad`` almost always is.
+    max_abs_torque_nm : float
+        Largest plausible ``|torque_nm|`` the robot applies [N m].
+    min_duration_s : mapping of str to float
+        Shortest accepted trial per task, ``n_samples * median(dt)`` [s].
+        Tasks left out keep their defaults (disturbance 20 s, step 1 s).
+    min_samples : int
+        Fewest accepted samples (rows) [-].
+
+    Raises
+    ------
+    ValueError
+        If a value is out of range; the message names the field.
+    """
+
+    min_rate_hz: float = 50.0
+    uniform_tolerance: float = 0.01
+    max_abs_theta_rad: float = 1.75
+    max_abs_torque_nm: float = 50.0
+    min_duration_s: Mapping[str, float] = field(default_factory=lambda: dict(_DEFAULT_MIN_DURATION_S))
+    min_samples: int = 10
+
+    def __post_init__(self) -> None:
+        for name in ("min_rate_hz", "max_abs_theta_rad", "max_abs_torque_nm"):
+            value = getattr(self, name)
+            if not _is_real(value) or not (math.isfinite(value) and value > 0):
+                raise ValueError(f"ValidationLimits.{name} must be a finite number > 0, got {value!r}")
+        tol = self.uniform_tolerance
+        if not _is_real(tol) or not 0 < tol < 1:
+            raise ValueError(f"ValidationLimits.uniform_tolerance must lie in (0, 1), got {tol!r}")
+        n = self.min_samples
+        if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 2:
+            # Two samples are the least that define a time step.
+            raise ValueError(f"ValidationLimits.min_samples must be an integer >= 2, got {n!r}")
+        if not isinstance(self.min_duration_s, Mapping):
+            raise ValueError(
+                f"ValidationLimits.min_duration_s must be a mapping task -> seconds, got {self.min_duration_s!r}"
+            )
+        durations = dict(_DEFAULT_MIN_DURATION_S)
+        for task, value in self.min_duration_s.items():
+            if task not in TASKS:
+                raise ValueError(f"ValidationLimits.min_duration_s has unknown task {task!r}; tasks are {TASKS}")
+            if not _is_real(value) or not (math.isfinite(value) and value >= 0):
+                raise ValueError(
+                    f"ValidationLimits.min_duration_s[{task!r}] must be a finite number >= 0, got {value!r}"
+                )
+            durations[task] = float(value)
+        # Read-only, so the frozen dataclass really is immutable.
+        object.__setattr__(self, "min_duration_s", MappingProxyType(durations))
+        object.__setattr__(self, "min_samples", int(n))
+
+    def __hash__(self) -> int:
+        return hash(
+            (
+                self.min_rate_hz,
+                self.uniform_tolerance,
+                self.max_abs_theta_rad,
+                self.max_abs_torque_nm,
+                tuple(sorted(self.min_duration_s.items())),
+                self.min_samples,
+            )
+        )
+
+
+@dataclass(frozen=True, eq=False)
+class RawTrial:
+    """One validated raw trial, in SI units, at its recorded rate.
+
+    Parameters
+    ----------
+    path : str
+        File it was read from.
+    task : str
+        ``"step"`` or ``"disturbance"``.
+    time_s : ndarray, shape (n,)
+        Sample times as recorded (not shifted to start at 0) [s].
+    theta_rad : ndarray, shape (n,)
+        Measured elbow angle [rad].
+    torque_nm : ndarray, shape (n,)
+        External torque applied by the robot [N m].
+    target_rad : ndarray, shape (n,)
+        Target angle [rad] (zeros for a disturbance trial without target).
+    rate_hz : float
+        Sample rate, ``1 / median(diff(time_s))`` [Hz].
+
+    Notes
+    -----
+    The arrays are float64 copies marked read-only.
+    """
+
+    path: str
+    task: str
+    time_s: np.ndarray
+    theta_rad: np.ndarray
+    torque_nm: np.ndarray
+    target_rad: np.ndarray
+    rate_hz: float
+
+    def __post_init__(self) -> None:
+        if self.task not in TASKS:
+            raise ValueError(f"task must be one of {TASKS}, got {self.task!r}")
+        if not (_is_real(self.rate_hz) and math.isfinite(self.rate_hz) and self.rate_hz > 0):
+            raise ValueError(f"rate_hz must be a finite number > 0, got {self.rate_hz!r}")
+        n = None
+        for name in ("time_s", "theta_rad", "torque_nm", "target_rad"):
+            arr = np.array(getattr(self, name), dtype=np.float64)
+            if arr.ndim != 1:
+                raise ValueError(f"{name} must be one-dimensional, got shape {arr.shape}")
+            if n is None:
+                n = arr.size
+            elif arr.size != n:
+                raise ValueError(f"{name} has {arr.size} samples but time_s has {n}")
+            arr.setflags(write=False)
+            object.__setattr__(self, name, arr)
+        object.__setattr__(self, "path", os.fspath(self.path))
+        object.__setattr__(self, "rate_hz", float(self.rate_hz))
+
+    @property
+    def n_samples(self) -> int:
+        """Number of samples [-]."""
+        return int(self.time_s.size)
+
+    @property
+    def duration_s(self) -> float:
+        """Duration ``n_samples / rate_hz`` [s] (each sample covers one period)."""
+        return self.n_samples / self.rate_hz
+
+
+def read_raw_trial(
+    path: str | os.PathLike[str],
+    task: str,
+    limits: ValidationLimits = ValidationLimits(),
+) -> RawTrial:
+    """Read one raw trial file and check it against the raw data contract.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        A ``.csv`` file or a MATLAB v5-v7.2 ``.mat`` file (suffix decides).
+    task : str
+        ``"step"`` or ``"disturbance"``; decides whether a target is required
+        and which minimum duration applies.
+    limits : ValidationLimits
+        Rate, uniformity, range and duration limits.
+
+    Returns
+    -------
+    RawTrial
+        Angles converted to radians (from ``*_deg`` columns with
+        ``np.deg2rad``); times as recorded.
+
+    Raises
+    ------
+    ValueError
+        If ``task`` is not a known task.
+    RawDataError
+        If the file is missing, empty, unparseable or breaks any rule. The
+        error names the file, the line (CSV) or column/variable, and the rule.
+    """
+    if task not in TASKS:
+        raise ValueError(f"task must be one of {TASKS}, got {task!r}")
+    if not isinstance(limits, ValidationLimits):
+        raise TypeError(f"limits must be a ValidationLimits, got {type(limits).__name__}")
+    path = os.fspath(path)
+    suffix = Path(path).suffix.lower()
+    if suffix == ".csv":
+        table = _read_csv(path, task)
+    elif suffix == ".mat":
+        table = _read_mat(path, task)
+    else:
+        raise RawDataError(path, f"unsupported file type {suffix or '(none)'!r}; expected .csv or .mat")
+    return _validate(table, task, limits)
+
+
+# ---------------------------------------------------------------------------
+# Internals shared by the two formats
+# ---------------------------------------------------------------------------
+
+
+class _Table:
+    """Numeric columns of one file and the means to point at a sample in it."""
+
+    def __init__(self, path: str, theta: str, target: str | None) -> None:
+        self.path = path
+        self.theta = theta
+        self.target = target
+        self.columns: dict[str, np.ndarray] = {}
+
+    @property
+    def used(self) -> list[str]:
+        return ["time_s", self.theta, "torque_nm"] + ([self.target] if self.target else [])
+
+    def line(self, row: int) -> int | None:
+        """1-based file line of data row ``row`` (0-based), if known."""
+        return None
+
+    def where(self, row: int) -> str:
+        """Human-readable position of data row ``row``."""
+        return f"sample {row + 1}"
+
+    def cell(self, row: int, name: str) -> str:
+        """The value at ``row`` of column ``name`` as written in the file."""
+        return repr(float(self.columns[name][row]))
+
+    def error(self, rule: str, row: int | None = None, column: str | None = None) -> RawDataError:
+        line = None if row is None else self.line(row)
+        if row is not None and line is None:
+            rule = f"{rule} (at {self.where(row)})"
+        return RawDataError(self.path, rule, line=line, column=column)
+
+
+def _select_columns(names: Sequence[str], task: str, path: str, line: int | None = None) -> tuple[str, str | None]:
+    """Pick the angle and target columns; check the required ones exist."""
+    found = ", ".join(names[:12]) + (", ..." if len(names) > 12 else "")
+    found = found or "none"
+    for required in ("time_s", "torque_nm"):
+        if required not in names:
+            raise RawDataError(path, f"required column {required} is missing (found: {found})", line, required)
+    thetas = [name for name in ("theta_rad", "theta_deg") if name in names]
+    if not thetas:
+        raise RawDataError(
+            path, f"no angle column: exactly one of theta_rad or theta_deg is required (found: {found})", line
+        )
+    if len(thetas) == 2:
+        raise RawDataError(
+            path, "both theta_rad and theta_deg are present; keep exactly one so the angle's unit is unambiguous", line
+        )
+    targets = [name for name in ("target_rad", "target_deg") if name in names]
+    if len(targets) == 2:
+        raise RawDataError(
+            path,
+            "both target_rad and target_deg are present; keep at most one so the target's unit is unambiguous",
+            line,
+        )
+    if not targets and task == "step":
+        raise RawDataError(path, f"a step trial needs a target column, target_rad or target_deg (found: {found})", line)
+    return thetas[0], (targets[0] if targets else None)
+
+
+def _first(mask: np.ndarray) -> int | None:
+    """Index of the first True in ``mask``, or None."""
+    hits = np.flatnonzero(mask)
+    return int(hits[0]) if hits.size else None
+
+
+def _validate(table: _Table, task: str, limits: ValidationLimits) -> RawTrial:
+    """Apply the content rules common to CSV and .mat files."""
+    cols = table.columns
+    for name in table.used:
+        row = _first(~np.isfinite(cols[name]))
+        if row is not None:
+            text = table.cell(row, name)
+            if not text.strip():
+                rule = "empty cell; every value must be a finite number"
+            else:
+                rule = f"value {text!r} is not a finite number"
+            raise table.error(rule, row, name)
+
+    t = cols["time_s"]
+    n = t.size
+    if n < limits.min_samples:
+        raise table.error(f"only {n} samples; at least {limits.min_samples} are required", column="time_s")
+
+    dt = np.diff(t)
+    row = _first(dt <= 0)
+    if row is not None:
+        raise table.error(
+            f"time_s is not strictly increasing: {table.cell(row + 1, 'time_s')} s "
+            f"after {table.cell(row, 'time_s')} s at {table.where(row)}",
+            row + 1,
+            "time_s",
+        )
+    step = float(np.median(dt))
+    deviation = np.abs(dt - step) / step
+    row = _first(deviation > limits.uniform_tolerance)
+    if row is not None:
+        raise table.error(
+            f"time_s is not uniformly sampled: the step of {dt[row]:.6g} s after {table.where(row)} "
+            f"deviates {100 * deviation[row]:.3g} % from the median step {step:.6g} s "
+            f"(tolerance {100 * limits.uniform_tolerance:g} %)",
+            row + 1,
+            "time_s",
+        )
+    rate = 1.0 / step
+    if rate < limits.min_rate_hz * (1 - _ROUND_OFF):
+        raise table.error(
+            f"sample rate {rate:.6g} Hz (median time step {step:.6g} s) is below the minimum of {limits.min_rate_hz:g} Hz",
+            column="time_s",
+        )
+    duration = n * step
+    min_duration = limits.min_duration_s[task]
+    if duration < min_duration * (1 - _ROUND_OFF):
+        raise table.error(
+            f"the {task} trial lasts {duration:.6g} s ({n} samples at {rate:.6g} Hz), "
+            f"shorter than the {min_duration:g} s required",
+            column="time_s",
+        )
+
+    angles = {}
+    for name in filter(None, (table.theta, table.target)):
+        values = cols[name]
+        radians = np.deg2rad(values) if name.endswith("_deg") else values
+        row = _first(np.abs(radians) > limits.max_abs_theta_rad)
+        if row is not None:
+            limit_deg = math.degrees(limits.max_abs_theta_rad)
+            if name.endswith("_deg"):
+                rule = (
+                    f"|{name}| = {abs(values[row]):.6g} deg exceeds the plausible elbow range of "
+                    f"{limit_deg:.0f} deg ({limits.max_abs_theta_rad:g} rad)"
+                )
+            else:
+                rule = (
+                    f"|{name}| = {abs(values[row]):.6g} rad exceeds the plausible elbow range of "
+                    f"{limits.max_abs_theta_rad:g} rad ({limit_deg:.0f} deg); "
+                    f"is this file in degrees but labelled {name}?"
+                )
+            raise table.error(rule, row, name)
+        angles[name] = radians
+    torque = cols["torque_nm"]
+    row = _first(np.abs(torque) > limits.max_abs_torque_nm)
+    if row is not None:
+        raise table.error(
+            f"|torque_nm| = {abs(torque[row]):.6g} N m exceeds the plausible limit of "
+            f"{limits.max_abs_torque_nm:g} N m (wrong unit?)",
+            row,
+            "torque_nm",
+        )
+
+    target = angles[table.target] if table.target else np.zeros(n)
+    return RawTrial(
+        path=table.path,
+        task=task,
+        time_s=t,
+        theta_rad=angles[table.theta],
+        torque_nm=torque,
+        target_rad=target,
+        rate_hz=rate,
+    )
+
+
+# ---------------------------------------------------------------------------
+# CSV
+# ---------------------------------------------------------------------------
+
+
+class _CsvTable(_Table):
+    """CSV columns plus the byte offsets needed to quote the file on errors."""
+
+    def __init__(
+        self,
+        path: str,
+        theta: str,
+        target: str | None,
+        data: bytes,
+        starts: np.ndarray,
+        ends: np.ndarray,
+        names: list[str],
+        line_index: np.ndarray | None,
+    ) -> None:
+        super().__init__(path, theta, target)
+        self.data = data
+        self.starts = starts
+        self.ends = ends
+        self.names = names
+        # 0-based physical line index of every data row, or None if pandas and
+        # the line scan disagree (then rows are reported by number).
+        self.line_index = line_index
+
+    def line(self, row: int) -> int | None:
+        return None if self.line_index is None else int(self.line_index[row]) + 1
+
+    def where(self, row: int) -> str:
+        line = self.line(row)
+        return f"data row {row + 1}" if line is None else f"line {line}"
+
+    def cell(self, row: int, name: str) -> str:
+        if self.line_index is None:
+            return super().cell(row, name)
+        index = self.line_index[row]
+        fields = _split_line(self.data[self.starts[index] : self.ends[index]])
+        position = self.names.index(name)
+        text = fields[position] if position < len(fields) else ""
+        return text if len(text) <= 40 else text[:37] + "..."
+
+
+def _split_line(raw: bytes) -> list[str]:
+    """Fields of one CSV line, as the csv module reads them."""
+    text = raw.decode("utf-8", errors="replace").rstrip("\r")
+    try:
+        return next(csv.reader([text]), [])
+    except csv.Error:
+        return text.split(",")
+
+
+def _is_blank(raw: bytes) -> bool:
+    """Whether pandas skips this line as blank (only spaces, tabs and CR)."""
+    return not raw.strip(b" \t\r")
+
+
+def _line_bounds(data: bytes) -> tuple[np.ndarray, np.ndarray]:
+    """Start and end byte offsets of every physical line (ends exclude the break)."""
+    buf = np.frombuffer(data, dtype=np.uint8)
+    # Like pandas, a CR not followed by LF also ends a line (classic Mac files).
+    newline = buf == ord("\n")
+    if b"\r" in data:
+        lone_cr = buf == ord("\r")
+        lone_cr[:-1] &= ~newline[1:]
+        newline |= lone_cr
+    breaks = np.flatnonzero(newline)
+    starts = np.concatenate(([0], breaks + 1))
+    ends = np.concatenate((breaks, [buf.size]))
+    if starts[-1] >= buf.size:  # the file ends with a line break
+        starts, ends = starts[:-1], ends[:-1]
+    return starts, ends
+
+
+def _data_lines(data: bytes, starts: np.ndarray, ends: np.ndarray, header: int, n_fields: int, path: str) -> np.ndarray:
+    """0-based indices of the data lines; raise on a line with the wrong field count.
+
+    Vectorised: count separators per line from their byte offsets; only the
+    lines whose count differs from the header's are looked at one by one
+    (blank lines, which pandas skips too, and quoted fields).
+    """
+    buf = np.frombuffer(data, dtype=np.uint8)
+    commas = np.flatnonzero(buf == ord(","))
+    line_starts, line_ends = starts[header + 1 :], ends[header + 1 :]
+    counts = np.searchsorted(commas, line_ends) - np.searchsorted(commas, line_starts) + 1
+    ok = counts == n_fields
+    for i in np.flatnonzero(~ok):
+        raw = data[line_starts[i] : line_ends[i]]
+        if _is_blank(raw):
+            continue
+        count = int(counts[i])
+        if b'"' in raw:  # a quoted field may hold a separator
+            count = len(_split_line(raw))
+            if count == n_fields:
+                ok[i] = True
+                continue
+        hint = "truncated or incomplete line" if count < n_fields else "a stray separator or a decimal comma?"
+        raise RawDataError(
+            path, f"line has {count} field(s) but the header has {n_fields} ({hint})", line=header + 2 + int(i)
+        )
+    return np.flatnonzero(ok) + header + 1
+
+
+def _read_csv(path: str, task: str) -> _CsvTable:
+    try:
+        with open(path, "rb") as fh:
+            data = fh.read()
+    except OSError as exc:
+        raise RawDataError(path, f"cannot be read: {exc.strerror or exc}") from exc
+    if not data:
+        raise RawDataError(path, "file is empty (0 bytes)")
+
+    starts, ends = _line_bounds(data)
+    header = next((i for i in range(starts.size) if not _is_blank(data[starts[i] : ends[i]])), None)
+    if header is None:
+        raise RawDataError(path, "file is empty (no header line, only blank lines)")
+    header_line = header + 1
+    try:
+        # Lenient decoding, as for the data: a stray Latin-1 byte in an extra
+        # column's name must not reject the file; required names stay ASCII.
+        header_text = data[starts[header] : ends[header]].decode("utf-8-sig", errors="replace").rstrip("\r")
+        names = [name.strip() for name in next(csv.reader([header_text]))]
+    except csv.Error as exc:
+        raise RawDataError(path, f"the header is not readable CSV text ({exc})", line=header_line) from exc
+
+    candidates = {"time_s", "torque_nm", "theta_rad", "theta_deg", "target_rad", "target_deg"}
+    seen: set[str] = set()
+    for name in names:
+        if name in seen and name in candidates:
+            raise RawDataError(path, "column name appears more than once in the header", header_line, name)
+        seen.add(name)
+    theta, target = _select_columns(names, task, path, header_line)
+
+    line_index = _data_lines(data, starts, ends, header, len(names), path)
+    if line_index.size == 0:
+        raise RawDataError(path, "file has a header but no data rows")
+
+    # pandas needs unique names; unused blank or repeated ones get placeholders.
+    unique, taken = [], set()
+    for i, name in enumerate(names):
+        unique.append(name if name and name not in taken else f"\x00column{i}")
+        taken.add(name)
+    table = _CsvTable(path, theta, target, data, starts, ends, names, line_index)
+    try:
+        frame = pd.read_csv(
+            io.BytesIO(data),
+            sep=",",
+            header=0,
+            names=unique,
+            usecols=table.used,
+            index_col=False,
+            engine="c",
+            low_memory=False,
+            skip_blank_lines=True,
+            encoding="utf-8",
+            encoding_errors="replace",
+        )
+    except (pd.errors.ParserError, ValueError) as exc:
+        raise RawDataError(path, f"cannot be parsed as CSV: {exc}") from exc
+    if len(frame) != line_index.size:
+        table.line_index = None
+    for name in table.used:
+        table.columns[name] = _to_float(frame[name], name, table)
+    return table
+
+
+def _to_float(series: pd.Series, name: str, table: _CsvTable) -> np.ndarray:
+    """Column as float64; non-numeric text raises naming its line."""
+    kind = series.dtype.kind
+    if kind in "iuf":
+        return series.to_numpy(dtype=np.float64)
+    if kind == "b":
+        row = 0
+    else:
+        numeric = pd.to_numeric(series, errors="coerce")
+        bad = numeric.isna().to_numpy() & series.notna().to_numpy()
+        row = _first(bad)
+        if row is None:
+            return numeric.to_numpy(dtype=np.float64, na_value=np.nan)
+    text = table.cell(row, name) if table.line_index is not None else str(series.iloc[row])
+    raise table.error(f"value {text!r} is not a number", row, name)
+
+
+# ---------------------------------------------------------------------------
+# MATLAB
+# ---------------------------------------------------------------------------
+
+
+def _read_mat(path: str, task: str) -> _Table:
+    try:
+        with open(path, "rb") as fh:
+            data = fh.read()
+    except OSError as exc:
+        raise RawDataError(path, f"cannot be read: {exc.strerror or exc}") from exc
+    if not data:
+        raise RawDataError(path, "file is empty (0 bytes)")
+    if data.startswith(_HDF5_SIGNATURE) or data[512:520] == _HDF5_SIGNATURE:
+        raise RawDataError(path, _V73_MESSAGE)
+    from scipy.io import matlab  # only .mat files pay for importing it
+
+    try:
+        major, _minor = matlab.matfile_version(io.BytesIO(data))
+    except Exception as exc:  # scipy raises several types on foreign files
+        raise RawDataError(path, f"not a MATLAB .mat file ({exc})") from exc
+    if major == 2:
+        raise RawDataError(path, _V73_MESSAGE)
+
+    if major == 1:
+        # v5 (-v6, -v7): check the structure in Python first, since scipy's
+        # compiled reader can crash the process on a corrupted element.
+        try:
+            variables = _matv5.list_variables(data)
+        except _matv5.MatFormatError as exc:
+            raise RawDataError(path, f"corrupt MATLAB file: {exc}") from exc
+        table = _Table(path, *_select_columns(sorted(variables), task, path))
+        for name in table.used:
+            try:
+                _matv5.check_numeric(data, variables[name])
+            except _matv5.MatFormatError as exc:
+                raise RawDataError(
+                    path, f"variable {exc}; every variable must be a real numeric vector", column=name
+                ) from exc
+        contents = _loadmat(path, data, table.used)
+    else:  # v4, whose reader is pure Python
+        contents = _loadmat(path, data, None)
+        names = sorted(key for key in contents if not key.startswith("__"))
+        table = _Table(path, *_select_columns(names, task, path))
+
+    n = None
+    for name in table.used:
+        value = contents.get(name)
+        if not isinstance(value, np.ndarray) or value.dtype.kind not in "iuf":
+            kind = (
+                "complex" if isinstance(value, np.ndarray) and value.dtype.kind == "c" else "not a real numeric array"
+            )
+            raise RawDataError(path, f"variable is {kind}; every variable must be a real numeric vector", column=name)
+        if value.ndim > 2 or (value.ndim == 2 and min(value.shape) > 1):
+            shape = "x".join(map(str, value.shape))
+            raise RawDataError(path, f"variable must be a vector, got a {shape} array", column=name)
+        values = value.astype(np.float64).ravel()
+        if n is None:
+            n = values.size
+            if n == 0:
+                raise RawDataError(path, "file has no data samples (time_s is empty)", column=name)
+        elif values.size != n:
+            raise RawDataError(path, f"variable has {values.size} samples but time_s has {n}", column=name)
+        table.columns[name] = values
+    return table
+
+
+def _loadmat(path: str, data: bytes, names: list[str] | None) -> dict:
+    import scipy.io
+
+    try:
+        return scipy.io.loadmat(io.BytesIO(data), variable_names=names, squeeze_me=False, struct_as_record=True)
+    except Exception as exc:  # corrupt files raise anything from ValueError to zlib.error
+        raise RawDataError(path, f"cannot be read as a MATLAB v5-v7.2 file ({type(exc).__name__}: {exc})") from exc

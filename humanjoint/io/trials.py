@@ -1,0 +1,295 @@
+"""The 50 Hz analysis trial: gridding raw trials and storing them as Parquet.
+
+The table written to ``results/trials/{subject}/{task}/trial{NN}.parquet``
+(CONTRACT.md section 4) has one row per analysis sample and the float64
+columns of :data:`TRIAL_COLUMNS`, all SI:
+
+- ``t`` [s]: time since the first raw sample, ``i * dt``;
+- ``theta`` [rad], ``omega`` [rad/s], ``alpha`` [rad/s^2]: filtered elbow
+  angle and its first two derivatives;
+- ``D`` [N m], ``dD`` [N m/s], ``ddD`` [N m/s^2]: filtered external torque
+  and its first two derivatives;
+- ``target`` [rad]: target angle, zero-order hold of the raw target;
+- ``err`` [rad]: ``target - theta``.
+
+Provenance (source file, rates, filter actually used) is stored as JSON in
+the Parquet schema metadata under the key :data:`METADATA_KEY`.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import secrets
+from collections.abc import Mapping
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pyarrow as pa
+import pyarrow.parquet as pq
+
+from .. import __version__
+from ..nmm.params import ANALYSIS_DT
+from ..signals import FilterSpec, derivatives, resample_hold, resample_linear
+from .raw import RawTrial, ValidationLimits, read_raw_trial
+
+__all__ = [
+    "COLUMN_UNITS",
+    "METADATA_KEY",
+    "NYQUIST_MARGIN",
+    "TRIAL_COLUMNS",
+    "ingest_trial",
+    "read_trial",
+    "to_analysis_grid",
+    "write_trial",
+]
+
+#: Columns of the analysis trial, in order.
+TRIAL_COLUMNS = ("t", "theta", "omega", "alpha", "D", "dD", "ddD", "target", "err")
+#: SI unit of every column of :data:`TRIAL_COLUMNS`.
+COLUMN_UNITS = {
+    "t": "s",
+    "theta": "rad",
+    "omega": "rad/s",
+    "alpha": "rad/s^2",
+    "D": "N m",
+    "dD": "N m/s",
+    "ddD": "N m/s^2",
+    "target": "rad",
+    "err": "rad",
+}
+#: Parquet schema metadata key holding the trial's JSON metadata.
+METADATA_KEY = b"humanjoint"
+#: The raw rate must be at least this multiple of the filter cut-off; below
+#: it the cut-off is lowered to ``rate / NYQUIST_MARGIN`` (0.4 x rate).
+NYQUIST_MARGIN = 2.5
+
+# Shared immutable defaults (frozen dataclasses) of the functions below.
+_DEFAULT_SPEC = FilterSpec()
+_DEFAULT_LIMITS = ValidationLimits()
+
+
+def _effective_spec(rate_hz: float, spec: FilterSpec) -> tuple[FilterSpec, bool]:
+    """The filter actually applicable at ``rate_hz`` and whether it was lowered."""
+    if rate_hz < NYQUIST_MARGIN * spec.cutoff_hz:
+        return FilterSpec(cutoff_hz=rate_hz / NYQUIST_MARGIN, order=spec.order), True
+    return spec, False
+
+
+def to_analysis_grid(raw: RawTrial, dt: float = ANALYSIS_DT, spec: FilterSpec = _DEFAULT_SPEC) -> pd.DataFrame:
+    """Filter, differentiate and resample a raw trial onto the analysis grid.
+
+    Parameters
+    ----------
+    raw : RawTrial
+        Validated raw trial (uniform samples at ``raw.rate_hz``).
+    dt : float
+        Analysis step [s]; the grid is ``t_i = i * dt``, ``i = 0 .. N-1``,
+        ``N = floor(raw.duration_s / dt + 1e-9)``, times relative to the first
+        raw sample.
+    spec : FilterSpec
+        Zero-phase low-pass applied at the raw rate before differentiation
+        and resampling (it is also the anti-aliasing filter). If the raw rate
+        is below ``2.5 * spec.cutoff_hz`` the cut-off is lowered to
+        ``0.4 * rate`` so the filter stays well below the raw Nyquist
+        frequency. It should also lie below ``0.5 / dt``, the grid's Nyquist
+        frequency (true for the defaults: 10 Hz < 25 Hz).
+
+    Returns
+    -------
+    pandas.DataFrame
+        float64 columns :data:`TRIAL_COLUMNS` (SI units, see
+        :data:`COLUMN_UNITS`). ``df.attrs`` records ``raw_rate_hz``,
+        ``dt_s``, ``filter_cutoff_hz``, ``filter_order`` and
+        ``filter_cutoff_lowered``.
+
+    Raises
+    ------
+    ValueError
+        If ``dt`` is not a finite number > 0 or the trial is shorter than two
+        analysis steps.
+    """
+    if not isinstance(dt, (int, float, np.integer, np.floating)) or not (math.isfinite(dt) and dt > 0):
+        raise ValueError(f"dt must be a finite number > 0, got {dt!r}")
+    dt = float(dt)
+    n_grid = math.floor(raw.duration_s / dt + 1e-9)
+    if n_grid < 2:
+        raise ValueError(f"{raw.path}: trial of {raw.duration_s:g} s is shorter than two analysis steps of {dt:g} s")
+
+    used_spec, lowered = _effective_spec(raw.rate_hz, spec)
+    # Relative times of the actual samples, so a small clock jitter is honoured.
+    t_raw = raw.time_s - raw.time_s[0]
+    grid = np.arange(n_grid) * dt
+    theta, omega, alpha = (resample_linear(t_raw, x, grid) for x in derivatives(raw.theta_rad, raw.rate_hz, used_spec))
+    torque, d_torque, dd_torque = (
+        resample_linear(t_raw, x, grid) for x in derivatives(raw.torque_nm, raw.rate_hz, used_spec)
+    )
+    # Hold, not interpolate: a target step must stay a step.
+    target = resample_hold(t_raw, raw.target_rad, grid)
+
+    columns = {
+        "t": grid,
+        "theta": theta,
+        "omega": omega,
+        "alpha": alpha,
+        "D": torque,
+        "dD": d_torque,
+        "ddD": dd_torque,
+        "target": target,
+        "err": target - theta,
+    }
+    df = pd.DataFrame({name: np.asarray(columns[name], dtype=np.float64) for name in TRIAL_COLUMNS})
+    df.attrs.update(
+        raw_rate_hz=float(raw.rate_hz),
+        dt_s=dt,
+        filter_cutoff_hz=float(used_spec.cutoff_hz),
+        filter_order=int(used_spec.order),
+        filter_cutoff_lowered=lowered,
+    )
+    return df
+
+
+def _json_default(value: object) -> object:
+    """JSON encoding of the numpy and path values metadata tends to contain."""
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, os.PathLike):
+        return os.fspath(value)
+    raise TypeError(f"metadata value {value!r} of type {type(value).__name__} is not JSON serialisable")
+
+
+def write_trial(df: pd.DataFrame, path: str | os.PathLike[str], metadata: Mapping[str, object]) -> None:
+    """Write an analysis trial to Parquet atomically.
+
+    Parameters
+    ----------
+    df : pandas.DataFrame
+        Trial with at least the columns :data:`TRIAL_COLUMNS`; the index is
+        not stored.
+    path : str or os.PathLike
+        Output file; parent directories are created.
+    metadata : mapping
+        JSON-serialisable provenance, stored under the schema metadata key
+        :data:`METADATA_KEY`.
+
+    Notes
+    -----
+    The table goes to a hidden temporary file in the same directory which is
+    then ``os.replace``-d onto ``path``, so ``path`` never holds a partial
+    file and an existing file is replaced only by a complete one.
+    """
+    missing = [name for name in TRIAL_COLUMNS if name not in df.columns]
+    if missing:
+        raise ValueError(f"trial table lacks the columns {missing}")
+    if not isinstance(metadata, Mapping):
+        raise TypeError(f"metadata must be a mapping, got {type(metadata).__name__}")
+    encoded = json.dumps(dict(metadata), default=_json_default, sort_keys=True).encode("utf-8")
+
+    table = pa.Table.from_pandas(df, preserve_index=False)
+    schema_metadata = dict(table.schema.metadata or {})
+    schema_metadata[METADATA_KEY] = encoded
+    table = table.replace_schema_metadata(schema_metadata)
+
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    # Dot-prefixed, so globs such as trial*.parquet never see it.
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.{secrets.token_hex(4)}.tmp")
+    try:
+        pq.write_table(table, tmp)
+        os.replace(tmp, path)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
+
+
+def read_trial(path: str | os.PathLike[str]) -> tuple[pd.DataFrame, dict]:
+    """Read an analysis trial written by :func:`write_trial`.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        Parquet file.
+
+    Returns
+    -------
+    df : pandas.DataFrame
+        The stored columns (at least :data:`TRIAL_COLUMNS`).
+    metadata : dict
+        The JSON metadata (empty if the file has none).
+
+    Raises
+    ------
+    ValueError
+        If a column of :data:`TRIAL_COLUMNS` is missing.
+    """
+    table = pq.read_table(path)
+    raw = (table.schema.metadata or {}).get(METADATA_KEY)
+    metadata = json.loads(raw) if raw else {}
+    df = table.to_pandas()
+    missing = [name for name in TRIAL_COLUMNS if name not in df.columns]
+    if missing:
+        raise ValueError(f"{os.fspath(path)}: not an analysis trial, columns {missing} are missing")
+    return df, metadata
+
+
+def ingest_trial(
+    raw_path: str | os.PathLike[str],
+    out_path: str | os.PathLike[str],
+    task: str,
+    *,
+    dt: float = ANALYSIS_DT,
+    spec: FilterSpec = _DEFAULT_SPEC,
+    limits: ValidationLimits = _DEFAULT_LIMITS,
+    metadata: Mapping[str, object] | None = None,
+) -> pd.DataFrame:
+    """Read, validate and grid one raw trial and write its 50 Hz Parquet file.
+
+    Parameters
+    ----------
+    raw_path : str or os.PathLike
+        Raw ``.csv`` or ``.mat`` trial (CONTRACT.md section 2).
+    out_path : str or os.PathLike
+        Parquet file to write.
+    task : str
+        ``"step"`` or ``"disturbance"``.
+    dt : float
+        Analysis step [s].
+    spec : FilterSpec
+        Requested low-pass (see :func:`to_analysis_grid`).
+    limits : ValidationLimits
+        Validation limits.
+    metadata : mapping, optional
+        Extra JSON-serialisable entries (e.g. subject, trial number); they
+        override the provenance entries of the same name.
+
+    Returns
+    -------
+    pandas.DataFrame
+        The analysis trial that was written.
+
+    Raises
+    ------
+    RawDataError
+        If the raw file breaks the contract. Nothing is written at
+        ``out_path`` on any error (an older file there is left as it was).
+    """
+    raw = read_raw_trial(raw_path, task, limits)
+    df = to_analysis_grid(raw, dt=dt, spec=spec)
+    provenance: dict[str, object] = {
+        "source": raw.path,
+        "task": raw.task,
+        "raw_n_samples": raw.n_samples,
+        "raw_duration_s": raw.duration_s,
+        "raw_t0_s": float(raw.time_s[0]),
+        **df.attrs,
+        "n_samples": len(df),
+        "units": COLUMN_UNITS,
+        "humanjoint_version": __version__,
+    }
+    provenance.update(metadata or {})
+    write_trial(df, out_path, provenance)
+    return df
