@@ -1,0 +1,140 @@
+# humanjoint configuration. Every key is explained in config/README.md and
+# checked against workflow/schemas/config.schema.yaml when the workflow loads.
+#
+# The default cohort below is SYNTHETIC: each subject's `synthetic:` block is
+# the written ground truth (true NMM constants, hidden stiffness law) from
+# which the workflow generates raw 1 kHz trials. No fitting stage reads it.
+# A real subject has `raw_dir:` instead (CONTRACT §3).
+
+analysis:
+  dt: 0.02                # analysis step [s] (thesis Section 4.2)
+  h: 0.001                # simulation step [s] (MODEL.md)
+  filter:                 # anti-aliasing + derivative filter (humanjoint/signals.py)
+    cutoff_hz: 10.0
+    order: 4
+  limits:                 # raw-data validation (CONTRACT §2)
+    min_rate_hz: 50.0
+    uniform_tolerance: 0.01
+    max_abs_theta_rad: 1.75
+    max_abs_torque_nm: 50.0
+    min_duration_s: {disturbance: 20.0, step: 1.0}
+
+synthetic:                # the virtual rig shared by all synthetic subjects
+  seed: 20140501
+  rate_hz: 1000.0
+  disturbance_duration_s: 20.0
+  disturbance_band_hz: [0.1, 2.0]
+  disturbance_components: 20
+  disturbance_peak_nm: 1.2
+  step_duration_s: 4.0
+  step_onset_s: [0.8, 1.5]
+  step_amplitude_deg: [10.0, 30.0]
+  transient_amplitude: 6.0       # early stiffness swing [N m/rad] (thesis Fig. 4.1)
+  transient_decay_s: 1.0
+  transient_frequency_hz: 1.1
+  law_delay_s: 0.02
+  noise:
+    encoder_counts_per_rev: 4096
+    theta_sd_rad: 0.0003
+    torque_sd_nm: 0.003
+    motor_noise_sd_nm: 0.01
+    motor_noise_band_hz: [0.3, 5.0]
+
+subjects:
+  # --- the two disturbance-rejection subjects (thesis Section 2.2.2) ---------
+  S1:
+    height_m: 1.83
+    mass_kg: 79
+    age: 23
+    synthetic:
+      trials: {step: 6, disturbance: 10}
+      nmm: {K0: 0.9, B0: 0.32, G: 1.25}
+      # differs from S2 in terms and constants (thesis Section 5.4)
+      law: {"1": 0.9, "theta^2": 6.0, "D^2": 1.2, "dD*omega": -0.1}
+  S2:
+    height_m: 1.76
+    mass_kg: 72
+    age: 27
+    synthetic:
+      trials: {step: 6, disturbance: 10}
+      nmm: {K0: 1.5, B0: 0.25, G: 1.0}
+      # the term structure of thesis Table 5.4, with coefficients that keep the
+      # loop stable (MODEL.md: the published ones diverge in this model)
+      law: {"1": 1.5, "theta": 3.0, "omega": 0.3, "D": 0.8, "D*dD*theta": 1.0, "D*dD*omega": 0.2}
+  # --- step-response subjects, ages 22-75 (thesis Section 2.2.1) ------------
+  S3:
+    height_m: 1.62
+    mass_kg: 55
+    age: 22
+    synthetic:
+      trials: {step: 6}
+      nmm: {K0: 1.0, B0: 0.20, G: 1.10, tau_p: 0.14, tau_v: 0.33}
+  S4:
+    height_m: 1.91
+    mass_kg: 95
+    age: 31
+    synthetic:
+      trials: {step: 6}
+      nmm: {K0: 1.6, B0: 0.28, G: 0.95, tau_p: 0.15, tau_v: 0.34}
+  S5:
+    height_m: 1.70
+    mass_kg: 68
+    age: 38
+    synthetic:
+      trials: {step: 6}
+      nmm: {K0: 1.2, B0: 0.24, G: 1.05, tau_p: 0.15, tau_v: 0.35}
+  S6:
+    height_m: 1.58
+    mass_kg: 51
+    age: 45
+    synthetic:
+      trials: {step: 6}
+      nmm: {K0: 0.8, B0: 0.22, G: 0.90, tau_p: 0.16, tau_v: 0.36}
+  S7:
+    height_m: 1.80
+    mass_kg: 102
+    age: 52
+    synthetic:
+      trials: {step: 6}
+      angle_unit: deg
+      nmm: {K0: 1.8, B0: 0.30, G: 1.00, tau_p: 0.16, tau_v: 0.37}
+  S8:
+    height_m: 1.66
+    mass_kg: 74
+    age: 58
+    synthetic:
+      trials: {step: 6}
+      angle_unit: deg
+      nmm: {K0: 1.4, B0: 0.31, G: 0.85, tau_p: 0.17, tau_v: 0.38}
+  S9:
+    height_m: 1.74
+    mass_kg: 83
+    age: 63
+    synthetic:
+      trials: {step: 6}
+      angle_unit: deg
+      nmm: {K0: 1.3, B0: 0.33, G: 0.80, tau_p: 0.17, tau_v: 0.39}
+  S10:
+    height_m: 1.55
+    mass_kg: 60
+    age: 68
+    synthetic:
+      trials: {step: 6}
+      angle_unit: deg
+      nmm: {K0: 1.1, B0: 0.35, G: 0.80, tau_p: 0.18, tau_v: 0.40}
+  S11:
+    height_m: 1.86
+    mass_kg: 88
+    age: 71
+    synthetic:
+      trials: {step: 6}
+      angle_unit: deg
+      nmm: {K0: 2.0, B0: 0.38, G: 0.75, tau_p: 0.18, tau_v: 0.41}
+  S12:
+    height_m: 1.69
+    mass_kg: 66
+    age: 75
+    synthetic:
+      trials: {step: 6}
+      angle_unit: deg
+      nmm: {K0: 1.5, B0: 0.40, G: 0.70, tau_p: 0.19, tau_v: 0.42}

@@ -1,0 +1,165 @@
+"""Command line: ``humanjoint simulate`` (CONTRACT §5)."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from .nmm import K_MAX, K_MIN, LawError, NMMParams, SimulationError, StiffnessLaw, simulate
+from .nmm.params import SIMULATION_DT
+
+#: Keys a subject file may carry beside the NMM constants; they are ignored.
+SUBJECT_INFO_KEYS = frozenset({"age", "raw_dir", "subject", "name", "notes", "synthetic_note"})
+INPUT_COLUMNS = ("time_s", "torque_nm", "target_rad")
+
+EXIT_BAD_INPUT = 1
+EXIT_USAGE = 2
+EXIT_DIVERGED = 3
+
+
+class InputError(ValueError):
+    """A command-line input file that cannot be used."""
+
+
+def read_subject(path: Path) -> NMMParams:
+    """NMM constants from ``SUBJECT.json`` (any of CONTRACT §5's keys; others default)."""
+    try:
+        values = json.loads(path.read_text())
+    except FileNotFoundError:
+        raise InputError(f"{path}: no such subject file") from None
+    except json.JSONDecodeError as exc:
+        raise InputError(f"{path}: not valid JSON ({exc.msg} at line {exc.lineno})") from None
+    if not isinstance(values, dict):
+        raise InputError(f"{path}: a subject file is a JSON object of NMM constants")
+    values = {k: v for k, v in values.items() if k not in SUBJECT_INFO_KEYS}
+    try:
+        return NMMParams.from_mapping(values, source=str(path))
+    except ValueError as exc:
+        raise InputError(str(exc)) from None
+
+
+def read_inputs(path: Path) -> tuple[float, np.ndarray, np.ndarray]:
+    """Uniform ``time_s torque_nm target_rad`` table -> (period [s], torque [N m], target [rad])."""
+    try:
+        frame = pd.read_csv(path)
+    except FileNotFoundError:
+        raise InputError(f"{path}: no such inputs file") from None
+    except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as exc:
+        raise InputError(f"{path}: cannot be read as CSV ({str(exc).strip().splitlines()[0]})") from None
+    missing = [c for c in INPUT_COLUMNS if c not in frame.columns]
+    if missing:
+        raise InputError(
+            f"{path}: missing column(s) {', '.join(missing)}; an inputs file needs {' '.join(INPUT_COLUMNS)}"
+        )
+    columns = {}
+    for name in INPUT_COLUMNS:
+        values = pd.to_numeric(frame[name], errors="coerce").to_numpy(dtype=float)
+        bad = np.flatnonzero(~np.isfinite(values))
+        if bad.size:
+            raise InputError(f"{path}: line {bad[0] + 2}, column {name}: value is not a finite number")
+        columns[name] = values
+    time = columns["time_s"]
+    if time.size < 2:
+        raise InputError(f"{path}: needs at least two rows")
+    steps = np.diff(time)
+    bad = np.flatnonzero(steps <= 0)
+    if bad.size:
+        raise InputError(f"{path}: line {bad[0] + 3}, column time_s: time is not strictly increasing")
+    period = float(np.median(steps))
+    bad = np.flatnonzero(np.abs(steps - period) > 0.01 * period)
+    if bad.size:
+        raise InputError(f"{path}: line {bad[0] + 3}, column time_s: time is not uniform (step {steps[bad[0]]:.6g} s, median {period:.6g} s)")
+    return period, columns["torque_nm"], columns["target_rad"]
+
+
+def run_simulate(args: argparse.Namespace) -> int:
+    params = read_subject(Path(args.subject))
+    period, torque, target = read_inputs(Path(args.inputs))
+    law = StiffnessLaw.load(args.law, k_min=K_MIN, k_max=K_MAX) if args.law else None
+    result = simulate(params, torque, target, dt=args.dt, h=args.h, input_dt=period, law=law)
+    out = pd.DataFrame({"time_s": result.t, "theta_rad": result.theta, "k": result.k})
+    out_path = Path(args.out)
+    out_path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = out_path.with_name(out_path.name + ".tmp")
+    out.to_csv(tmp, index=False, float_format="%.10g")
+    os.replace(tmp, out_path)
+    if not result.ok:
+        print(
+            f"humanjoint simulate: the simulation diverged at t={result.fail_time:.3f} s "
+            f"(|theta| > pi rad); {out_path} holds NaN from there on",
+            file=sys.stderr,
+        )
+        return EXIT_DIVERGED
+    if law is not None and result.n_pinned:
+        print(
+            f"humanjoint simulate: warning: the law's output was clipped to [{K_MIN:g}, {K_MAX:g}] N m/rad "
+            f"on {result.n_pinned} of {len(result.t)} steps",
+            file=sys.stderr,
+        )
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="humanjoint", description="Predictive stiffness model of the human elbow (see README.md)."
+    )
+    sub = parser.add_subparsers(dest="command", required=True)
+    sim = sub.add_parser(
+        "simulate",
+        help="simulate the neuro-motor model on one trial's inputs",
+        description=(
+            "Simulate the NMM of MODEL.md. Writes OUT.csv with columns time_s theta_rad k on the "
+            "analysis grid (every --dt seconds). Exit status: 0 ok, 1 bad input, 2 usage, "
+            "3 the simulation diverged (OUT.csv is written, NaN from the divergence on)."
+        ),
+    )
+    sim.add_argument("--subject", required=True, metavar="SUBJECT.json",
+                     help="NMM constants: any of height_m mass_kg K0 B0 Kp Ki Kd G tau_p tau_v w_p w_v; "
+                          "the rest take MODEL.md defaults")
+    sim.add_argument("--inputs", required=True, metavar="INPUTS.csv",
+                     help="uniform table with columns time_s torque_nm target_rad (SI)")
+    sim.add_argument("--out", required=True, metavar="OUT.csv", help="output table: time_s theta_rad k")
+    sim.add_argument("--law", metavar="LAW.json",
+                     help='stiffness law {"term": coefficient, ...} in SI units (terms as in MODEL.md, '
+                          'e.g. "1", "theta", "D*dD*theta", "alpha^3"); without it K0 is used')
+    sim.add_argument("--dt", type=float, default=0.02,
+                     help="analysis step [s]: K held, law evaluated, theta reported (default 0.02)")
+    sim.add_argument("--h", type=float, default=SIMULATION_DT,
+                     help="simulation step [s] inside each analysis step (default 0.001, at most 0.005)")
+    sim.set_defaults(func=run_simulate)
+    bench = sub.add_parser("benchmark", help="measure the speed of a stage (prints medians)")
+    bench.add_argument("what", choices=["simulator"], help="which stage to time")
+    bench.add_argument("--repeats", type=int, default=200)
+    bench.set_defaults(func=run_benchmark)
+    return parser
+
+
+def run_benchmark(args: argparse.Namespace) -> int:
+    from . import perf
+
+    if args.what == "simulator":
+        times = perf.bench_simulator(args.repeats)
+        print("median wall time of one 20 s trial (1000 analysis steps of 20 ms, 1 ms simulation step):")
+        for name, seconds in times.items():
+            print(f"  {name:9s} {seconds * 1e3:7.3f} ms")
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return args.func(args)
+    except (InputError, LawError, SimulationError) as exc:
+        print(f"humanjoint {args.command}: error: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,150 @@
+"""Reading the workflow configuration: subjects, their trials, their NMM (CONTRACT §3).
+
+Kept free of Snakemake so that tests and command-line tools share it.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+from pathlib import Path
+
+from .errors import ConfigError
+from .nmm import NMMParams
+
+TASKS = ("step", "disturbance")
+TRIAL_FILE = re.compile(r"^trial(\d{2})\.(csv|mat)$")
+#: Where the workflow writes a synthetic subject's raw files (relative to the repo).
+SYNTHETIC_ROOT = "results/synthetic"
+
+
+@dataclass(frozen=True)
+class TrialRef:
+    subject: str
+    task: str
+    trial: int
+
+    @property
+    def nn(self) -> str:
+        return f"{self.trial:02d}"
+
+
+def is_synthetic(entry: dict) -> bool:
+    return "synthetic" in entry
+
+
+def raw_dir(name: str, entry: dict) -> Path:
+    """Directory holding ``{task}/trial{NN}.csv|mat`` for a subject."""
+    if "raw_dir" in entry:
+        return Path(entry["raw_dir"])
+    if is_synthetic(entry):
+        return Path(SYNTHETIC_ROOT) / name / "raw"
+    raise ConfigError(f"subjects.{name}: needs raw_dir (real data) or synthetic (a ground truth)")
+
+
+def subject_nmm(entry: dict, name: str = "subject") -> NMMParams:
+    """The NMM the fitting stages start from: MODEL.md defaults at the subject's size.
+
+    Reads only ``height_m`` and ``mass_kg`` (and an optional ``nmm`` mapping of
+    constants known for a real subject), never the ``synthetic`` ground truth.
+    """
+    values = {"height_m": entry["height_m"], "mass_kg": entry["mass_kg"], **entry.get("nmm", {})}
+    try:
+        return NMMParams.from_mapping(values, source=f"subjects.{name}")
+    except ValueError as exc:
+        raise ConfigError(str(exc)) from None
+
+
+def subject_trials(name: str, entry: dict) -> dict[str, list[int]]:
+    """Trial numbers per task: from the ground truth for a synthetic subject, else
+    from the files found under ``raw_dir`` (CONTRACT §3)."""
+    if is_synthetic(entry) and "raw_dir" not in entry:
+        counts = entry["synthetic"].get("trials", {})
+        return {task: list(range(1, int(counts.get(task, 0)) + 1)) for task in TASKS}
+    root = raw_dir(name, entry)
+    if not root.is_dir():
+        raise ConfigError(f"subjects.{name}.raw_dir: {root} is not a directory")
+    found: dict[str, list[int]] = {}
+    for task in TASKS:
+        numbers: dict[int, Path] = {}
+        task_dir = root / task
+        for path in sorted(task_dir.iterdir()) if task_dir.is_dir() else []:
+            m = TRIAL_FILE.match(path.name)
+            if not m:
+                continue
+            n = int(m.group(1))
+            if n in numbers:
+                raise ConfigError(
+                    f"subjects.{name}.raw_dir: both {numbers[n].name} and {path.name} in {task_dir}; keep one"
+                )
+            numbers[n] = path
+        found[task] = sorted(numbers)
+    if not any(found.values()):
+        raise ConfigError(f"subjects.{name}.raw_dir: no trial files ({{task}}/trialNN.csv or .mat) under {root}")
+    return found
+
+
+def raw_trial_path(name: str, entry: dict, task: str, trial: int) -> Path:
+    """Path of one raw trial file (``.csv`` preferred for synthetic subjects)."""
+    root = raw_dir(name, entry)
+    if is_synthetic(entry) and "raw_dir" not in entry:
+        return root / task / f"trial{trial:02d}.csv"
+    for ext in ("csv", "mat"):
+        path = root / task / f"trial{trial:02d}.{ext}"
+        if path.exists():
+            return path
+    raise ConfigError(f"subjects.{name}: no {task} trial {trial:02d} under {root}")
+
+
+def all_trials(config: dict) -> list[TrialRef]:
+    refs = []
+    for name, entry in config.get("subjects", {}).items():
+        for task, numbers in subject_trials(name, entry).items():
+            refs += [TrialRef(name, task, n) for n in numbers]
+    return refs
+
+
+def validate_schema(config: dict, schema_path) -> None:
+    """Check ``config`` against the JSON schema; one ConfigError naming each bad key.
+
+    Snakemake's own ``validate`` (which also fills defaults) runs after this;
+    this pass only makes the messages short: the key path, what is wrong, and
+    what is allowed.
+    """
+    import jsonschema
+    import yaml
+
+    with open(schema_path) as fh:
+        schema = yaml.safe_load(fh)
+    validator = jsonschema.Draft202012Validator(schema)
+    errors = sorted(validator.iter_errors(config), key=lambda e: list(map(str, e.absolute_path)))
+    if not errors:
+        return
+    lines = [_schema_message(e) for e in errors[:8]]
+    more = f"\n  ... and {len(errors) - 8} more" if len(errors) > 8 else ""
+    raise ConfigError("invalid configuration:\n  " + "\n  ".join(lines) + more)
+
+
+def _schema_message(error) -> str:
+    key = ".".join(str(p) for p in error.absolute_path) or "(top level)"
+    if error.validator == "additionalProperties" and isinstance(error.schema.get("properties"), dict):
+        allowed = ", ".join(error.schema["properties"])
+        unexpected = sorted(set(error.instance) - set(error.schema["properties"]))
+        return f"{key}: unknown key(s) {', '.join(unexpected)}; allowed keys: {allowed}"
+    if error.validator == "anyOf" and {"raw_dir", "synthetic"} <= set(error.schema.get("properties", {})):
+        return f"{key}: a subject needs raw_dir (real data) or synthetic (a ground truth)"
+    if error.validator == "enum":
+        return f"{key}: {error.instance!r} is not allowed; allowed values: {', '.join(map(str, error.validator_value))}"
+    return f"{key}: {error.message}"
+
+
+def check_config(config: dict) -> None:
+    """Checks a JSON schema cannot express; raises ConfigError naming the key."""
+    subjects = config.get("subjects") or {}
+    if not subjects:
+        raise ConfigError("subjects: at least one subject is needed")
+    for name, entry in subjects.items():
+        if not re.fullmatch(r"[A-Za-z0-9_-]+", name):
+            raise ConfigError(f"subjects.{name}: subject names may hold letters, digits, '_' and '-' only")
+        subject_nmm(entry, name)
+        subject_trials(name, entry)

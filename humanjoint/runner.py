@@ -1,0 +1,42 @@
+"""Plumbing for the workflow's rule scripts: logging to the rule's log file."""
+
+from __future__ import annotations
+
+import contextlib
+import logging
+import sys
+import time
+import traceback
+from pathlib import Path
+
+
+@contextlib.contextmanager
+def logged(log_path, name: str = "humanjoint"):
+    """Send logging, stdout and stderr of a rule script to ``log_path``.
+
+    A failure is written to the log, one line first (the error message, which
+    names the file and rule broken) and the traceback after, then re-raised so
+    that the job fails and Snakemake removes its outputs.
+    """
+    log_path = Path(log_path)
+    log_path.parent.mkdir(parents=True, exist_ok=True)
+    with open(log_path, "w") as stream:
+        handler = logging.StreamHandler(stream)
+        handler.setFormatter(logging.Formatter("%(asctime)s %(levelname)s %(message)s"))
+        root = logging.getLogger()
+        root.addHandler(handler)
+        root.setLevel(logging.INFO)
+        start = time.perf_counter()
+        with contextlib.redirect_stdout(stream), contextlib.redirect_stderr(stream):
+            try:
+                yield logging.getLogger(name)
+            except BaseException as exc:
+                stream.write(f"ERROR: {type(exc).__name__}: {exc}\n")
+                traceback.print_exc(file=stream)
+                stream.flush()
+                # the one-line reason also goes to the terminal Snakemake shows
+                print(f"ERROR: {type(exc).__name__}: {exc}", file=sys.__stderr__)
+                raise
+            finally:
+                logging.getLogger(name).info("done in %.2f s", time.perf_counter() - start)
+                root.removeHandler(handler)

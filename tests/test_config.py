@@ -1,0 +1,80 @@
+"""Configuration: schema messages name the key; subjects and their trials."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+import yaml
+
+from humanjoint import config as hj
+from humanjoint.errors import ConfigError
+
+REPO = Path(__file__).resolve().parents[1]
+SCHEMA = REPO / "workflow" / "schemas" / "config.schema.yaml"
+
+
+def load_default():
+    return yaml.safe_load((REPO / "config" / "config.yaml").read_text())
+
+
+def test_default_config_is_valid():
+    cfg = load_default()
+    hj.validate_schema(cfg, SCHEMA)
+    hj.check_config(cfg)
+    trials = hj.all_trials(cfg)
+    assert sum(t.task == "disturbance" for t in trials) == 20
+    assert sum(t.task == "step" for t in trials) == 72
+    assert {t.subject for t in trials if t.task == "disturbance"} == {"S1", "S2"}
+
+
+@pytest.mark.parametrize(
+    "patch,message",
+    [
+        ({"mass_kg": -3}, r"subjects\.P1\.mass_kg: -3 is less than the minimum"),
+        ({"colour": "red"}, r"subjects\.P1: unknown key\(s\) colour; allowed keys: height_m"),
+        ({"synthetic": {"trials": {"step": 1}, "angle_unit": "grad"}}, r"angle_unit: 'grad' is not allowed; allowed values: rad, deg"),
+        ({"synthetic": {"trials": {"walk": 1}}}, r"subjects\.P1\.synthetic\.trials: unknown key\(s\) walk"),
+    ],
+)
+def test_schema_errors_name_the_key(patch, message):
+    cfg = {"subjects": {"P1": {"height_m": 1.7, "mass_kg": 60, "synthetic": {"trials": {"step": 1}}, **patch}}}
+    with pytest.raises(ConfigError, match=message):
+        hj.validate_schema(cfg, SCHEMA)
+
+
+def test_subject_without_data_source():
+    cfg = {"subjects": {"P1": {"height_m": 1.7, "mass_kg": 60}}}
+    with pytest.raises(ConfigError, match="needs raw_dir .* or synthetic"):
+        hj.validate_schema(cfg, SCHEMA)
+
+
+def test_real_subject_trials_are_the_files_found(tmp_path):
+    for task, names in {"step": ["trial01.csv", "trial02.mat", "notes.txt"], "disturbance": ["trial03.csv"]}.items():
+        (tmp_path / task).mkdir()
+        for name in names:
+            (tmp_path / task / name).write_text("")
+    entry = {"height_m": 1.7, "mass_kg": 60, "raw_dir": str(tmp_path)}
+    assert hj.subject_trials("P1", entry) == {"step": [1, 2], "disturbance": [3]}
+    assert hj.raw_trial_path("P1", entry, "step", 2).name == "trial02.mat"
+
+
+def test_missing_raw_dir_names_the_key(tmp_path):
+    entry = {"height_m": 1.7, "mass_kg": 60, "raw_dir": str(tmp_path / "nope")}
+    with pytest.raises(ConfigError, match=r"subjects\.P1\.raw_dir: .* is not a directory"):
+        hj.check_config({"subjects": {"P1": entry}})
+
+
+def test_ambiguous_trial_files(tmp_path):
+    (tmp_path / "step").mkdir()
+    for name in ("trial01.csv", "trial01.mat"):
+        (tmp_path / "step" / name).write_text("")
+    with pytest.raises(ConfigError, match="both trial01.csv and trial01.mat"):
+        hj.subject_trials("P1", {"height_m": 1.7, "mass_kg": 60, "raw_dir": str(tmp_path)})
+
+
+def test_fitting_stages_never_see_the_ground_truth():
+    entry = load_default()["subjects"]["S1"]
+    params = hj.subject_nmm(entry, "S1")
+    assert params.K0 == 1.2 and params.G == 1.0  # MODEL.md defaults, not S1's true constants
+    assert params.height_m == entry["height_m"]

@@ -1,0 +1,80 @@
+"""End to end: the workflow on a tiny synthetic cohort, in a scratch directory."""
+
+from __future__ import annotations
+
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from humanjoint.io import TRIAL_COLUMNS, read_trial
+
+REPO = Path(__file__).resolve().parents[2]
+SNAKEMAKE = [sys.executable, "-m", "snakemake", "-s", str(REPO / "Snakefile")]
+
+TINY = {
+    "synthetic": {"disturbance_duration_s": 20.0},
+    "subjects": {
+        "T1": {
+            "height_m": 1.7,
+            "mass_kg": 65,
+            "synthetic": {"trials": {"step": 1, "disturbance": 1}, "law": {"1": 1.2, "D^2": 1.0}},
+        }
+    },
+}
+
+
+def run(workdir: Path, *args: str) -> subprocess.CompletedProcess:
+    return subprocess.run([*SNAKEMAKE, "-d", str(workdir), *args], capture_output=True, text=True, cwd=workdir)
+
+
+@pytest.fixture(scope="module")
+def built(tmp_path_factory):
+    workdir = tmp_path_factory.mktemp("tiny")
+    (workdir / "config").mkdir()
+    (workdir / "config" / "config.yaml").write_text(yaml.safe_dump(TINY))
+    result = run(workdir, "--cores", "2", "results/trials/T1/step/trial01.parquet",
+                 "results/trials/T1/disturbance/trial01.parquet")
+    assert result.returncode == 0, result.stderr[-3000:]
+    return workdir
+
+
+def test_builds_50hz_trials(built):
+    frame, meta = read_trial(built / "results/trials/T1/disturbance/trial01.parquet")
+    assert tuple(frame.columns) == TRIAL_COLUMNS
+    assert len(frame) == 1000
+    np.testing.assert_allclose(np.diff(frame.t), 0.02)
+    assert meta["synthetic"] is True and meta["subject"] == "T1"
+    assert (built / "results/benchmarks/ingest/T1_disturbance_trial01.tsv").exists()
+    assert (built / "results/logs/ingest/T1_disturbance_trial01.log").exists()
+
+
+def test_adding_a_subject_reruns_no_job_of_another(built):
+    extra = built / "extra.yaml"
+    extra.write_text(yaml.safe_dump({"subjects": {"T2": {"height_m": 1.8, "mass_kg": 80,
+                                                        "synthetic": {"trials": {"step": 1}}}}}))
+    result = run(built, "-n", "--configfile", "config/config.yaml", str(extra))
+    assert result.returncode == 0, result.stderr[-3000:]
+    subjects = set(re.findall(r"subject=(\w+)", result.stdout + result.stderr))
+    assert subjects == {"T2"}
+
+
+def test_a_broken_raw_file_fails_its_own_job(built, tmp_path):
+    raw = tmp_path / "P9"
+    (raw / "step").mkdir(parents=True)
+    lines = ["time_s,theta_rad,torque_nm,target_rad"] + [f"{i / 1000},0.0,0.0,0.1" for i in range(3000)]
+    (raw / "step" / "trial01.csv").write_text("\n".join(lines) + "\n")
+    lines[1500] = "1.499,nan,0.0,0.1"
+    (raw / "step" / "trial02.csv").write_text("\n".join(lines) + "\n")
+    extra = built / "real.yaml"
+    extra.write_text(yaml.safe_dump({"subjects": {"P9": {"height_m": 1.7, "mass_kg": 70, "raw_dir": str(raw)}}}))
+    result = run(built, "--cores", "2", "--keep-going", "--configfile", "config/config.yaml", str(extra))
+    assert result.returncode != 0
+    assert (built / "results/trials/P9/step/trial01.parquet").exists()
+    assert not (built / "results/trials/P9/step/trial02.parquet").exists()
+    log = (built / "results/logs/ingest/P9_step_trial02.log").read_text()
+    assert "trial02.csv: line 1501, column theta_rad" in log

@@ -1,0 +1,61 @@
+# Config validation, look-ups and input functions shared by all rule files.
+from pathlib import Path
+
+from snakemake.utils import validate
+
+from humanjoint import config as hj
+
+
+hj.validate_schema(config, workflow.source_path("../schemas/config.schema.yaml"))
+validate(config, schema="../schemas/config.schema.yaml", set_default=True)
+hj.check_config(config)
+
+SUBJECTS = config["subjects"]
+TRIALS = {name: hj.subject_trials(name, entry) for name, entry in SUBJECTS.items()}
+SYNTHETIC = [name for name, entry in SUBJECTS.items() if hj.is_synthetic(entry) and "raw_dir" not in entry]
+
+
+wildcard_constraints:
+    subject=r"[A-Za-z0-9_-]+",
+    task=r"step|disturbance",
+    nn=r"\d\d",
+
+
+def raw_trial(wildcards):
+    """Path of one trial's raw file."""
+    entry = SUBJECTS[wildcards.subject]
+    return str(hj.raw_trial_path(wildcards.subject, entry, wildcards.task, int(wildcards.nn)))
+
+
+def ingest_input(wildcards):
+    """The raw file of a real trial, or the folder rule synth_subject writes it into."""
+    if wildcards.subject in SYNTHETIC:
+        return f"{hj.SYNTHETIC_ROOT}/{wildcards.subject}"
+    return raw_trial(wildcards)
+
+
+def trial_metadata(wildcards):
+    """Provenance stored in the 50 Hz Parquet: per subject, never the ground truth."""
+    entry = SUBJECTS[wildcards.subject]
+    return {
+        "subject": wildcards.subject,
+        "task": wildcards.task,
+        "trial": int(wildcards.nn),
+        "synthetic": hj.is_synthetic(entry),
+        "height_m": entry["height_m"],
+        "mass_kg": entry["mass_kg"],
+    }
+
+
+def trial_files(task=None, subjects=None):
+    """50 Hz trial Parquet files of the given task (all tasks by default)."""
+    files = []
+    for name in subjects or SUBJECTS:
+        for t, numbers in TRIALS[name].items():
+            if task in (None, t):
+                files += [f"results/trials/{name}/{t}/trial{n:02d}.parquet" for n in numbers]
+    return files
+
+
+def all_outputs():
+    return trial_files()

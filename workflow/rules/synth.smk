@@ -1,0 +1,20 @@
+# Synthetic default cohort: a written ground truth -> raw 1 kHz trials (CONTRACT §2).
+# One job per subject writes its raw/ folder (the files real data would have)
+# and, beside it, truth/ (read by no fitting stage).
+
+
+rule synth_subject:
+    output:
+        directory(f"{hj.SYNTHETIC_ROOT}/{{subject}}"),
+    params:
+        entry=lambda w: SUBJECTS[w.subject],
+        settings=config["synthetic"],
+        dt=config["analysis"]["dt"],
+    conda:
+        "../envs/humanjoint.yaml"
+    log:
+        "results/logs/synth/{subject}.log",
+    benchmark:
+        "results/benchmarks/synth/{subject}.tsv"
+    script:
+        "../scripts/synth_subject.py"
