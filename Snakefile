@@ -14,6 +14,13 @@ report: "workflow/report/workflow.rst"
 include: "workflow/rules/common.smk"
 include: "workflow/rules/synth.smk"
 include: "workflow/rules/ingest.smk"
+include: "workflow/rules/constant.smk"
+include: "workflow/rules/sensitivity.smk"
+include: "workflow/rules/profiles.smk"
+include: "workflow/rules/laws.smk"
+include: "workflow/rules/validation.smk"
+include: "workflow/rules/bench.smk"
+include: "workflow/rules/figures.smk"
 
 
 rule all:

@@ -121,3 +121,23 @@ class NMMParams:
 
     def to_dict(self) -> dict[str, float]:
         return dataclasses.asdict(self)
+
+    def save(self, path) -> None:
+        """Write the constants as JSON (the subject-constants file of the workflow)."""
+        import json
+        import os
+        from pathlib import Path
+
+        path = Path(path)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = path.with_name(path.name + ".tmp")
+        tmp.write_text(json.dumps(self.to_dict(), indent=2) + "\n")
+        os.replace(tmp, path)
+
+    @classmethod
+    def load(cls, path) -> NMMParams:
+        """Read constants written by :meth:`save` (or any ``SUBJECT.json``)."""
+        import json
+        from pathlib import Path
+
+        return cls.from_mapping(json.loads(Path(path).read_text()), source=str(path))

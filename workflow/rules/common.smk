@@ -57,5 +57,66 @@ def trial_files(task=None, subjects=None):
     return files
 
 
+# ---- Chapter 3: constant fits (rules in constant.smk) ------------------------
+
+
+def constant_outputs():
+    return []
+
+
+# ---- Chapter 3: sensitivity sweeps (sensitivity.smk) -------------------------
+
+
+def sensitivity_outputs():
+    return []
+
+
+# ---- Chapter 4: k(t) and B profiles (profiles.smk) ---------------------------
+
+
+def profile_outputs():
+    return []
+
+
+# ---- Chapter 5: predictive laws (laws.smk) -----------------------------------
+
+
+def law_outputs():
+    return []
+
+
+# ---- Sections 5.4, 7.1: validation (validation.smk) --------------------------
+
+
+def validation_outputs():
+    return []
+
+
+# ---- Chapter 6: motor bench (bench.smk) --------------------------------------
+
+
+def bench_outputs():
+    return []
+
+
+# ---- figures and tables (figures.smk) ----------------------------------------
+
+
+def figure_outputs():
+    return []
+
+
+# ---- everything ---------------------------------------------------------------
+
+
 def all_outputs():
-    return trial_files()
+    return (
+        trial_files()
+        + constant_outputs()
+        + sensitivity_outputs()
+        + profile_outputs()
+        + law_outputs()
+        + validation_outputs()
+        + bench_outputs()
+        + figure_outputs()
+    )

@@ -1,0 +1,1 @@
+"""Thesis figures, one module per chapter (``ch2``, ``ch3``, ...), thesis numbering."""

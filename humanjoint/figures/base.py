@@ -1,0 +1,43 @@
+"""Shared look of the figures and the synthetic-data label."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")  # figures are files; no display on the build machines
+
+import matplotlib.pyplot as plt  # noqa: E402
+
+DPI = 150
+COLORS = {"data": "0.15", "nmm": "tab:blue", "law": "tab:red", "truth": "tab:green", "other": "tab:orange"}
+
+
+def new_figure(width: float = 6.4, height: float = 4.0, **kwargs):
+    """A figure and axes with the project's style."""
+    fig, ax = plt.subplots(figsize=(width, height), constrained_layout=True, **kwargs)
+    return fig, ax
+
+
+def data_label(synthetic: bool) -> str:
+    """How the data are named in titles and legends."""
+    return "synthetic data" if synthetic else "data"
+
+
+def mark_synthetic(fig, synthetic: bool) -> None:
+    """Stamp a figure made from synthetic data, so that no copy of it can be mistaken."""
+    if synthetic:
+        fig.text(0.995, 0.005, "SYNTHETIC DATA (generated from a written ground truth)",
+                 ha="right", va="bottom", fontsize=7, color="0.4")
+
+
+def save(fig, path) -> None:
+    """Write a PNG under a temporary name, then rename it into place."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(path.name + ".tmp.png")
+    fig.savefig(tmp, dpi=DPI)
+    plt.close(fig)
+    os.replace(tmp, path)

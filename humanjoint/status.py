@@ -1,0 +1,17 @@
+"""Outcome labels carried through every table (never a silent number).
+
+A row whose ``status`` is not :data:`OK` holds no score that may be used:
+tables keep the row, figures draw it as failed.
+"""
+
+OK = "ok"
+#: |theta| left the plausible range; the simulation was stopped.
+DIVERGED = "diverged"
+#: The optimizer stopped without meeting its convergence test.
+NOT_CONVERGED = "not_converged"
+#: A law's output sat at a stiffness bound for part of the trial.
+PINNED = "pinned"
+#: The job could not produce a result (message in the log).
+FAILED = "failed"
+
+ALL = (OK, DIVERGED, NOT_CONVERGED, PINNED, FAILED)

@@ -1,0 +1,1 @@
+# Stage rules: bench (filled in by its issue).

@@ -1,0 +1,1 @@
+# Stage rules: constant (filled in by its issue).

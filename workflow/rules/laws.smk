@@ -1,0 +1,1 @@
+# Stage rules: laws (filled in by its issue).

@@ -1,0 +1,1 @@
+# Stage rules: profiles (filled in by its issue).

@@ -1,0 +1,1 @@
+# Stage rules: sensitivity (filled in by its issue).

@@ -1,0 +1,1 @@
+# Stage rules: validation (filled in by its issue).
