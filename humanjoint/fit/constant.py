@@ -1,0 +1,431 @@
+"""Constant-parameter fits of the NMM to trials (thesis Sections 2.6, 3.2; MODEL.md "Scoring").
+
+Two fits share one solver:
+
+* :func:`fit_constant` - some NMM constants (by default the stiffness ``K0``)
+  of one trial, the rest held: the "constant stiffness optimized for that same
+  trial" whose SSE every later improvement is measured against (Section 5.4);
+* :func:`fit_subject_constants` - a subject's constants (by default ``K0``,
+  ``B0``, ``G``) fitted jointly to all of its step trials, so that the NMM
+  matches the subject's step response (Section 2.6.1, Fig. 2.5).
+
+Both minimize the SSE of Eq. 2.1, ``sum_i (theta_NMM(i) - theta_data(i))^2`` on
+the analysis grid, with :func:`scipy.optimize.least_squares` (trust-region
+reflective, bounded) on the residual ``theta_NMM - theta_data`` [rad]; one
+residual costs one simulation (about 1 ms for a 20 s trial), the Jacobian is
+taken by central differences.
+
+Failure is reported, never hidden: :attr:`ConstantFit.status` is
+``not_converged`` when the solver hit its evaluation limit, ``diverged`` when
+the model at the returned constants leaves the plausible angle range,
+``failed`` when the solver could not run; only ``ok`` fits carry an SSE.
+
+Uncertainty: the standard errors are the usual Gauss-Newton ones at the
+optimum, ``cov = s^2 (J^T J)^-1`` with ``s^2 = SSE / (n - p)`` and ``J`` the
+Jacobian of the residual. They assume independent residuals; the residual of
+a 50 Hz trial is strongly autocorrelated (and the model is only an
+approximation of the subject), so they are a lower bound on the real
+uncertainty and are best read relatively (which constant a trial pins down,
+which it does not). A constant that ends on a bound has no standard error
+(NaN).
+"""
+
+from __future__ import annotations
+
+import logging
+import os
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+from scipy.optimize import least_squares
+
+from .. import status as st
+from ..nmm import NMMParams
+from ..nmm.params import K_MAX, K_MIN
+from ..nmm.simulator import THETA_LIMIT, SimulationError
+from .trial import Trial, simulate_trial
+
+#: Default search ranges of the constants a fit may free (NMMParams names, SI units).
+#: K0: the stiffness bounds of thesis Eq. 4.3; G: the range Section 3.2.1 found
+#: stable (0.25-40); the others: wide physical ranges, documented in config/README.md.
+DEFAULT_BOUNDS: dict[str, tuple[float, float]] = {
+    "K0": (K_MIN, K_MAX),
+    "B0": (0.0, 10.0),
+    "G": (0.25, 40.0),
+    "Kp": (0.0, 100.0),
+    "Ki": (0.0, 100.0),
+    "Kd": (0.0, 10.0),
+    "w_p": (0.0, 1.0),
+    "w_v": (0.0, 1.0),
+    "J0": (0.005, 1.0),
+}
+#: Constants a fit can free. The delays are rounded to whole simulation steps,
+#: so the SSE is piecewise constant in them and a gradient solver cannot fit
+#: them; body height and mass are measured, not fitted.
+FITTABLE = tuple(DEFAULT_BOUNDS)
+#: Evaluation limit per free constant (the solver's ``max_nfev`` is this times p).
+NFEV_PER_PARAMETER = 100
+
+
+@dataclass(frozen=True)
+class ConstantFit:
+    """Outcome of a constant-parameter fit.
+
+    Attributes
+    ----------
+    params : NMMParams
+        The constants with the free ones at their fitted values.
+    values : dict
+        Free constant name -> fitted value (SI units, e.g. ``K0`` [N m/rad]).
+    stderr : dict
+        Free constant name -> standard error (NaN at a bound or when the
+        Jacobian is singular; see the module docstring for what it assumes).
+    sse : float
+        Eq. 2.1 at the fitted constants [rad^2], summed over all trials fitted;
+        NaN unless ``status == "ok"``.
+    status : str
+        A label of :mod:`humanjoint.status`: ``ok``, ``not_converged``,
+        ``diverged`` or ``failed``.
+    nfev : int
+        Residual evaluations (simulations of every trial) the solver made,
+        those of the finite-difference Jacobian included.
+    message : str
+        The solver's message, plus any bound the fit ended on.
+    at_bound : tuple of str
+        Free constants that ended on a bound of their search range.
+    n_samples : int
+        Residual length (analysis samples over all trials fitted).
+    """
+
+    params: NMMParams
+    values: dict
+    stderr: dict
+    sse: float
+    status: str
+    nfev: int
+    message: str
+    at_bound: tuple[str, ...] = field(default=())
+    n_samples: int = 0
+
+    @property
+    def ok(self) -> bool:
+        return self.status == st.OK
+
+
+def resolve_bounds(free: Sequence[str], bounds: Mapping | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Lower and upper bounds of the free constants, ``bounds`` overriding :data:`DEFAULT_BOUNDS`.
+
+    Raises
+    ------
+    ValueError
+        For a constant that cannot be fitted, an empty or reversed range, or a
+        stiffness range outside [K_MIN, K_MAX] (the simulator's bounds).
+    """
+    free = tuple(free)
+    if not free:
+        raise ValueError("free: name at least one NMM constant to fit")
+    if len(set(free)) != len(free):
+        raise ValueError(f"free: {list(free)} names a constant twice")
+    bounds = dict(bounds or {})
+    unknown = sorted(set(free) - set(FITTABLE))
+    if unknown:
+        raise ValueError(f"free: cannot fit {unknown}; fittable NMM constants are {list(FITTABLE)}")
+    lo, hi = [], []
+    for name in free:
+        low, high = (float(v) for v in bounds.get(name, DEFAULT_BOUNDS[name]))
+        if not low < high:
+            raise ValueError(f"bounds.{name}: [{low}, {high}] is empty; give [lower, upper] with lower < upper")
+        if name == "K0" and (low < K_MIN or high > K_MAX):
+            raise ValueError(f"bounds.K0: [{low}, {high}] leaves the stiffness bounds [{K_MIN}, {K_MAX}] (Eq. 4.3)")
+        lo.append(low)
+        hi.append(high)
+    return np.array(lo), np.array(hi)
+
+
+def _start(params: NMMParams, free: Sequence[str], lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+    """The constants of ``params`` as a start, moved just inside the bounds."""
+    x0 = np.array([getattr(params, name) for name in free], dtype=float)
+    margin = 1e-3 * (hi - lo)
+    return np.clip(x0, lo + margin, hi - margin)
+
+
+def _residual_function(params: NMMParams, trials: Sequence[Trial], free: Sequence[str]):
+    """theta_NMM - theta_data [rad] over all trials; a diverged stretch counts pi per sample.
+
+    The fixed penalty keeps the residual finite where the model leaves the
+    angle range, larger than any residual of a run that stays in it, so the
+    solver is pushed back into the stable region.
+    """
+    data = [np.asarray(trial.theta) for trial in trials]
+
+    def residual(x: np.ndarray) -> np.ndarray:
+        p = params.replace(**dict(zip(free, map(float, x))))
+        parts = []
+        for trial, theta in zip(trials, data):
+            r = simulate_trial(p, trial).theta - theta
+            parts.append(np.where(np.isfinite(r), r, THETA_LIMIT))
+        return np.concatenate(parts)
+
+    return residual
+
+
+def _standard_errors(jac: np.ndarray, sse: float, n: int, active: np.ndarray) -> np.ndarray:
+    """Gauss-Newton standard errors from the residual Jacobian ``jac`` (n x p)."""
+    p = jac.shape[1]
+    out = np.full(p, np.nan)
+    free = ~active
+    if n <= p or not free.any() or not np.all(np.isfinite(jac)):
+        return out
+    J = jac[:, free]
+    _, s, vt = np.linalg.svd(J, full_matrices=False)
+    if s.size == 0 or s[-1] <= s[0] * 1e-10:
+        return out  # not identifiable from these data
+    cov = (vt.T / s**2) @ vt * (sse / (n - p))
+    out[free] = np.sqrt(np.diag(cov))
+    return out
+
+
+def fit_trials(params: NMMParams, trials: Sequence[Trial], *, free: Sequence[str] = ("K0",),
+               bounds: Mapping | None = None, max_nfev: int | None = None) -> ConstantFit:
+    """Fit constants ``free`` of ``params`` jointly to ``trials`` (Eq. 2.1 summed over them).
+
+    Parameters
+    ----------
+    params : NMMParams
+        Start and fixed values of all constants.
+    trials : sequence of Trial
+        50 Hz trials, each simulated from rest at its first angle
+        (:func:`humanjoint.fit.trial.simulate_trial`).
+    free : sequence of str
+        NMMParams names to fit (see :data:`FITTABLE`).
+    bounds : mapping, optional
+        Name -> (lower, upper) search range; :data:`DEFAULT_BOUNDS` otherwise.
+    max_nfev : int, optional
+        Evaluation limit; ``NFEV_PER_PARAMETER * len(free)`` by default
+        (a finite-difference Jacobian costs ``2 p`` evaluations on top).
+
+    Returns
+    -------
+    ConstantFit
+    """
+    free = tuple(free)
+    trials = list(trials)
+    if not trials:
+        raise ValueError("fit: no trials to fit")
+    lo, hi = resolve_bounds(free, bounds)
+    x0 = _start(params, free, lo, hi)
+    residual = _residual_function(params, trials, free)
+    n = sum(trial.n for trial in trials)
+    max_nfev = max_nfev or NFEV_PER_PARAMETER * len(free)
+    counter = {"n": 0}
+
+    def counted(x):
+        counter["n"] += 1
+        return residual(x)
+
+    try:
+        res = least_squares(counted, x0, bounds=(lo, hi), jac="3-point", x_scale="jac",
+                            method="trf", max_nfev=max_nfev)
+    except (SimulationError, ValueError, np.linalg.LinAlgError) as exc:
+        return ConstantFit(params=params, values={k: float("nan") for k in free},
+                           stderr={k: float("nan") for k in free}, sse=float("nan"), status=st.FAILED,
+                           nfev=counter["n"], message=f"{type(exc).__name__}: {exc}", n_samples=n)
+    values = {name: float(v) for name, v in zip(free, res.x)}
+    fitted = params.replace(**values)
+    active = res.active_mask != 0
+    at_bound = tuple(name for name, a in zip(free, active) if a)
+    diverged = any(not simulate_trial(fitted, trial).ok for trial in trials)
+    sse = float(2.0 * res.cost)
+    if diverged:
+        status = st.DIVERGED
+    elif res.status == 0:
+        status = st.NOT_CONVERGED
+    elif res.status < 0:
+        status = st.FAILED
+    else:
+        status = st.OK
+    stderr = _standard_errors(res.jac, sse, n, active) if status == st.OK else np.full(len(free), np.nan)
+    message = res.message
+    if at_bound:
+        message += f"; ended on a bound: {', '.join(at_bound)}"
+    if diverged:
+        message += "; the model diverges at the returned constants"
+    return ConstantFit(
+        params=fitted,
+        values=values,
+        stderr={name: float(v) for name, v in zip(free, stderr)},
+        sse=sse if status == st.OK else float("nan"),
+        status=status,
+        nfev=counter["n"],
+        message=message,
+        at_bound=at_bound,
+        n_samples=n,
+    )
+
+
+def fit_constant(params: NMMParams, trial: Trial, *, free: Sequence[str] = ("K0",),
+                 bounds: dict | None = None) -> ConstantFit:
+    """Constant NMM parameters of one trial minimizing Eq. 2.1 (thesis Sections 3.2, 5.4).
+
+    Parameters
+    ----------
+    params : NMMParams
+        The subject's constants: start of the free ones, value of the rest.
+    trial : Trial
+        One 50 Hz trial.
+    free : sequence of str
+        NMMParams names to fit; by default the stiffness ``K0`` alone, as the
+        thesis optimized it per trial.
+    bounds : dict, optional
+        Name -> (lower, upper); :data:`DEFAULT_BOUNDS` for the others.
+
+    Returns
+    -------
+    ConstantFit
+        ``sse`` is the trial's SSE at the fitted constants [rad^2] (the
+        ``sse_const`` of CONTRACT §4), NaN unless the fit is ``ok``.
+    """
+    return fit_trials(params, [trial], free=free, bounds=bounds)
+
+
+def fit_subject_constants(params: NMMParams, step_trials: list[Trial], *,
+                          free: Sequence[str] = ("K0", "B0", "G"), bounds: dict | None = None) -> ConstantFit:
+    """A subject's NMM constants fitted jointly to all its step trials (thesis Section 2.6.1, Fig. 2.5).
+
+    Without a disturbance the forward model is exact and the loop is
+    ``theta/theta_ref = G (Kp s + Ki) / (J s^3 + (B + G Kd) s^2 + (K + G Kp) s + G Ki)``
+    behind the visual delay, so the step responses identify K, B and G together
+    (with J from height and mass, Kp, Ki, Kd held).
+
+    Parameters
+    ----------
+    params : NMMParams
+        Start values (e.g. :func:`humanjoint.config.subject_nmm`).
+    step_trials : list of Trial
+        The subject's step trials; the SSE is summed over them.
+    free : sequence of str
+        NMMParams names to fit.
+    bounds : dict, optional
+        Name -> (lower, upper); :data:`DEFAULT_BOUNDS` for the others.
+
+    Returns
+    -------
+    ConstantFit
+        ``sse`` summed over the step trials [rad^2].
+    """
+    if not step_trials:
+        raise ValueError("fit_subject_constants: no step trials")
+    return fit_trials(params, step_trials, free=free, bounds=bounds)
+
+
+# ---- tables and files of the workflow stage (CONTRACT §4) ---------------------
+
+#: Columns of ``results/constant/{subject}.csv``; K and B are the trial's
+#: stiffness K0 [N m/rad] and damping B0 [N m s/rad], fitted or held.
+TRIAL_COLUMNS = ("subject", "task", "trial", "K", "B", "K_stderr", "B_stderr", "sse", "status", "nfev",
+                 "free", "message")
+
+
+def trial_constants(params: NMMParams, trials: Sequence[Trial], *, free: Sequence[str] = ("K0",),
+                    bounds: Mapping | None = None) -> pd.DataFrame:
+    """One constant fit per trial (:func:`fit_constant`), as the rows of the stage's table.
+
+    Parameters
+    ----------
+    params : NMMParams
+        The subject's fitted constants (start of the free ones, value of the rest).
+    trials : sequence of Trial
+    free : sequence of str
+        Constants fitted per trial (``K0`` and/or ``B0``).
+    bounds : mapping, optional
+
+    Returns
+    -------
+    DataFrame with :data:`TRIAL_COLUMNS`, sorted by task and trial.
+    """
+    rows = []
+    for trial in trials:
+        fit = fit_constant(params, trial, free=free, bounds=bounds)
+        rows.append({
+            "subject": trial.subject, "task": trial.task, "trial": trial.number,
+            "K": fit.params.K0, "B": fit.params.B0,
+            "K_stderr": fit.stderr.get("K0", np.nan), "B_stderr": fit.stderr.get("B0", np.nan),
+            "sse": fit.sse, "status": fit.status, "nfev": fit.nfev, "free": " ".join(free),
+            "message": fit.message,
+        })
+    table = pd.DataFrame(rows, columns=list(TRIAL_COLUMNS))
+    return table.sort_values(["task", "trial"], ignore_index=True)
+
+
+def write_subject_constants(trial_paths: Sequence, params: NMMParams, out_json, *,
+                            free: Sequence[str] = ("K0", "B0", "G"), bounds: Mapping | None = None,
+                            log: logging.Logger | None = None) -> ConstantFit | None:
+    """Fit a subject's constants on its step trials and write them (``{subject}_nmm.json``).
+
+    Parameters
+    ----------
+    trial_paths : sequence of path
+        The subject's 50 Hz trials; the step trials among them are fitted.
+    params : NMMParams
+        Start values (:func:`humanjoint.config.subject_nmm`).
+    out_json : path
+        Written with :meth:`NMMParams.save`.
+
+    Returns
+    -------
+    ConstantFit, or None when the subject has no step trials (``params`` is
+    then written unchanged and the log says so).
+
+    Raises
+    ------
+    RuntimeError
+        When the fit is not ``ok``; nothing is written.
+    """
+    log = log or logging.getLogger(__name__)
+    steps = [trial for trial in map(Trial.load, trial_paths) if trial.task == "step"]
+    if not steps:
+        log.warning("no step trials: writing the starting constants (MODEL.md defaults at the subject's size) "
+                    "unfitted: %s", params.to_dict())
+        params.save(out_json)
+        return None
+    fit = fit_subject_constants(params, steps, free=free, bounds=bounds)
+    for name in fit.values:
+        log.info("%s = %.6g +- %.2g (start %.6g)", name, fit.values[name], fit.stderr[name], getattr(params, name))
+    log.info("status %s after %d evaluations on %d step trials (%d samples), SSE %.6g rad^2: %s",
+             fit.status, fit.nfev, len(steps), fit.n_samples, fit.sse, fit.message)
+    if not fit.ok:
+        raise RuntimeError(f"the subject-constant fit on {len(steps)} step trials ended '{fit.status}': "
+                           f"{fit.message}; change constant.subject_free or constant.bounds")
+    fit.params.save(out_json)
+    return fit
+
+
+def write_trial_constants(trial_paths: Sequence, nmm_json, out_csv, *, free: Sequence[str] = ("K0",),
+                          bounds: Mapping | None = None, log: logging.Logger | None = None) -> pd.DataFrame:
+    """Per-trial constant fits of one subject with its fitted constants (``{subject}.csv``).
+
+    Every trial gets a row; a fit that is not ``ok`` keeps its row with its
+    status and no SSE.
+    """
+    log = log or logging.getLogger(__name__)
+    params = NMMParams.load(nmm_json)
+    table = trial_constants(params, [Trial.load(path) for path in trial_paths], free=free, bounds=bounds)
+    for row in table.itertuples():
+        log.info("%s trial %02d: K %.4g B %.4g SSE %.4g rad^2, %s, %d evaluations", row.task, row.trial,
+                 row.K, row.B, row.sse, row.status, row.nfev)
+    bad = table[table.status != st.OK]
+    if len(bad):
+        log.warning("%d of %d fits not ok: %s", len(bad), len(table), bad[["task", "trial", "status"]].to_dict("records"))
+    _atomic_csv(table, out_csv)
+    return table
+
+
+def _atomic_csv(table: pd.DataFrame, path) -> None:
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(path.name + ".tmp")
+    table.to_csv(tmp, index=False, float_format="%.9g")
+    os.replace(tmp, path)
