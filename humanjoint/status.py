@@ -7,6 +7,10 @@ tables keep the row, figures draw it as failed.
 OK = "ok"
 #: |theta| left the plausible range; the simulation was stopped.
 DIVERGED = "diverged"
+#: The closed loop with these constants is not asymptotically stable
+#: (Routh-Hurwitz, see :func:`humanjoint.sensitivity.closed_loop_stable`),
+#: whether or not |theta| left the range within the trial.
+UNSTABLE = "unstable"
 #: The optimizer stopped without meeting its convergence test.
 NOT_CONVERGED = "not_converged"
 #: A law's output sat at a stiffness bound for part of the trial.
@@ -14,4 +18,4 @@ PINNED = "pinned"
 #: The job could not produce a result (message in the log).
 FAILED = "failed"
 
-ALL = (OK, DIVERGED, NOT_CONVERGED, PINNED, FAILED)
+ALL = (OK, DIVERGED, UNSTABLE, NOT_CONVERGED, PINNED, FAILED)
