@@ -19,6 +19,25 @@ analysis:
     max_abs_torque_nm: 50.0
     min_duration_s: {disturbance: 20.0, step: 1.0}
 
+constant:                 # constant-parameter fits (thesis Sections 2.6.1, 3.2, 5.4)
+  subject_free: [K0, B0, G]   # fitted jointly on each subject's step trials -> {subject}_nmm.json
+  trial_free: [K0]            # fitted per trial, the rest at the subject's constants (thesis: K only)
+  bounds:                     # search ranges [lower, upper], SI units (NMM constant names)
+    K0: [-50.0, 100.0]        # N m/rad, the stiffness bounds of Eq. 4.3
+    B0: [0.0, 10.0]           # N m s/rad
+    G: [0.25, 40.0]           # -, the range Section 3.2.1 found stable
+
+sensitivity:              # one-factor-at-a-time sweeps of the SSE (thesis Section 3.2)
+  trials:                 # disturbance trials to sweep: the thesis used subject 2, trial 2
+    - {subject: S2, trial: 2}
+  gain: {min: 0.25, max: 40.0, n: 100, spacing: log}       # G [-] (Section 3.2.1)
+  damping: {min: 0.05, max: 2.0, n: 100, spacing: log}     # B [N m s/rad] (Section 3.2.2)
+  stiffness: {min: -1.0, max: 20.0, n: 106, spacing: linear}  # K [N m/rad] (Section 3.2.3)
+
+figures:                  # which data the thesis figures show
+  step_subject: S2        # Fig. 2.5: the representative subject's step trials
+  disturbance_trial: {subject: S2, trial: 1}   # Figs 2.6, 2.7: subject 2, trial 1
+
 synthetic:                # the virtual rig shared by all synthetic subjects
   seed: 20140501
   rate_hz: 1000.0

@@ -148,3 +148,52 @@ def check_config(config: dict) -> None:
             raise ConfigError(f"subjects.{name}: subject names may hold letters, digits, '_' and '-' only")
         subject_nmm(entry, name)
         subject_trials(name, entry)
+    sensitivity_trials(config)
+    figure_choices(config)
+
+
+def _trial_exists(config: dict, ref: TrialRef, key: str) -> TrialRef:
+    subjects = config.get("subjects") or {}
+    if ref.subject not in subjects:
+        raise ConfigError(f"{key}: subject {ref.subject} is not in subjects ({', '.join(subjects)})")
+    numbers = subject_trials(ref.subject, subjects[ref.subject]).get(ref.task, [])
+    if ref.trial not in numbers:
+        raise ConfigError(f"{key}: subject {ref.subject} has no {ref.task} trial {ref.trial:02d} "
+                          f"(its {ref.task} trials: {numbers or 'none'})")
+    return ref
+
+
+def sensitivity_trials(config: dict) -> list[TrialRef]:
+    """The disturbance trials ``sensitivity.trials`` names (thesis Section 3.2); each must exist."""
+    entries = (config.get("sensitivity") or {}).get("trials") or []
+    return [_trial_exists(config, TrialRef(e["subject"], "disturbance", int(e["trial"])), f"sensitivity.trials[{i}]")
+            for i, e in enumerate(entries)]
+
+
+def figure_choices(config: dict) -> dict[str, TrialRef | str | None]:
+    """What Figs 2.5-2.7 show (config key ``figures``).
+
+    Returns ``{"step_subject": name or None, "disturbance_trial": TrialRef or None}``:
+    the configured choice (which must exist), else the first subject with
+    step trials and the first disturbance trial of the first subject that has
+    one, else None (the figure is not made).
+    """
+    figures = config.get("figures") or {}
+    subjects = config.get("subjects") or {}
+    trials = {name: subject_trials(name, entry) for name, entry in subjects.items()}
+    step_subject = figures.get("step_subject")
+    if step_subject is not None:
+        if step_subject not in subjects:
+            raise ConfigError(f"figures.step_subject: subject {step_subject} is not in subjects ({', '.join(subjects)})")
+        if not trials[step_subject].get("step"):
+            raise ConfigError(f"figures.step_subject: subject {step_subject} has no step trials")
+    else:
+        step_subject = next((name for name, t in trials.items() if t.get("step")), None)
+    chosen = figures.get("disturbance_trial")
+    if chosen is not None:
+        disturbance = _trial_exists(config, TrialRef(chosen["subject"], "disturbance", int(chosen["trial"])),
+                                    "figures.disturbance_trial")
+    else:
+        disturbance = next((TrialRef(name, "disturbance", t["disturbance"][0])
+                            for name, t in trials.items() if t.get("disturbance")), None)
+    return {"step_subject": step_subject, "disturbance_trial": disturbance}

@@ -78,3 +78,41 @@ def test_fitting_stages_never_see_the_ground_truth():
     params = hj.subject_nmm(entry, "S1")
     assert params.K0 == 1.2 and params.G == 1.0  # MODEL.md defaults, not S1's true constants
     assert params.height_m == entry["height_m"]
+
+
+def test_default_sweep_and_figure_trials():
+    cfg = load_default()
+    assert hj.sensitivity_trials(cfg) == [hj.TrialRef("S2", "disturbance", 2)]
+    assert hj.figure_choices(cfg) == {"step_subject": "S2", "disturbance_trial": hj.TrialRef("S2", "disturbance", 1)}
+
+
+def test_figure_choices_default_to_the_first_subject_with_such_trials():
+    cfg = {"subjects": {"A": {"height_m": 1.7, "mass_kg": 60, "synthetic": {"trials": {"step": 2}}},
+                        "B": {"height_m": 1.7, "mass_kg": 60, "synthetic": {"trials": {"disturbance": 3}}}}}
+    assert hj.figure_choices(cfg) == {"step_subject": "A", "disturbance_trial": hj.TrialRef("B", "disturbance", 1)}
+    assert hj.sensitivity_trials(cfg) == []
+
+
+@pytest.mark.parametrize("patch,message", [
+    ({"sensitivity": {"trials": [{"subject": "S2", "trial": 11}]}},
+     r"sensitivity\.trials\[0\]: subject S2 has no disturbance trial 11 \(its disturbance trials: \[1, 2"),
+    ({"sensitivity": {"trials": [{"subject": "S3", "trial": 1}]}},
+     r"sensitivity\.trials\[0\]: subject S3 has no disturbance trial 01 \(its disturbance trials: none\)"),
+    ({"figures": {"step_subject": "P9"}}, r"figures\.step_subject: subject P9 is not in subjects"),
+    ({"figures": {"disturbance_trial": {"subject": "S4", "trial": 1}}}, r"figures\.disturbance_trial: subject S4"),
+])
+def test_a_sweep_or_figure_of_a_missing_trial_is_a_config_error(patch, message):
+    cfg = {**load_default(), **patch}
+    with pytest.raises(ConfigError, match=message):
+        hj.check_config(cfg)
+
+
+def test_constant_and_sensitivity_keys_are_checked():
+    cfg = load_default()
+    cfg["constant"]["subject_free"] = ["K0", "tau_v"]
+    with pytest.raises(ConfigError, match=r"constant\.subject_free\.1: 'tau_v' is not allowed; allowed values: K0, B0, G"):
+        hj.validate_schema(cfg, SCHEMA)
+    cfg = load_default()
+    cfg["sensitivity"]["gain"]["spacing"] = "quadratic"
+    with pytest.raises(ConfigError, match=r"sensitivity\.gain\.spacing: 'quadratic' is not allowed"):
+        hj.validate_schema(cfg, SCHEMA)

@@ -27,6 +27,32 @@ $defs:
       w_p: {type: number, minimum: 0, description: "proprioceptive weight [-]"}
       w_v: {type: number, minimum: 0, description: "visual weight [-]"}
       J0: {type: number, exclusiveMinimum: 0, description: "reference inertia [kg m^2]"}
+  trial_ref:
+    description: One trial of a subject, by number (the task is implied by the key that names it).
+    type: object
+    additionalProperties: false
+    required: [subject, trial]
+    properties:
+      subject: {type: string, pattern: "^[A-Za-z0-9_-]+$"}
+      trial: {type: integer, minimum: 1, maximum: 99}
+  fittable:
+    description: An NMM constant a gradient fit can free (the delays cannot; height and mass are measured).
+    enum: [K0, B0, G, Kp, Ki, Kd, w_p, w_v, J0]
+  range:
+    type: array
+    items: {type: number}
+    minItems: 2
+    maxItems: 2
+  sweep:
+    description: Values of one sweep, min and max included.
+    type: object
+    additionalProperties: false
+    required: [min, max, n]
+    properties:
+      min: {type: number}
+      max: {type: number}
+      n: {type: integer, minimum: 2, maximum: 10000, description: "number of values"}
+      spacing: {enum: [log, linear], default: linear, description: "log needs min > 0"}
   law:
     description: A stiffness law, term name -> coefficient in SI units (MODEL.md term names).
     type: object
@@ -73,6 +99,77 @@ properties:
             properties:
               disturbance: {type: number, minimum: 0, default: 20.0}
               step: {type: number, minimum: 0, default: 1.0}
+
+  constant:
+    description: >
+      Constant-parameter fits (thesis Sections 2.6.1, 3.2, 5.4): the subject's NMM
+      constants on its step trials, then per trial the constants the fit frees.
+    type: object
+    default: {}
+    additionalProperties: false
+    properties:
+      subject_free:
+        description: Constants fitted jointly on a subject's step trials (written to results/constant/{subject}_nmm.json).
+        type: array
+        items: {$ref: "#/$defs/fittable"}
+        minItems: 1
+        uniqueItems: true
+        default: [K0, B0, G]
+      trial_free:
+        description: Constants fitted per trial (columns K, B of results/constant/{subject}.csv); the thesis fitted K.
+        type: array
+        items: {enum: [K0, B0]}
+        minItems: 1
+        uniqueItems: true
+        default: [K0]
+      bounds:
+        description: >
+          Search range [lower, upper] per constant, SI units; constants not named keep the
+          defaults of humanjoint.fit.constant.DEFAULT_BOUNDS (K0 [-50, 100], B0 [0, 10], G [0.25, 40], ...).
+        type: object
+        default: {}
+        additionalProperties: false
+        propertyNames: {$ref: "#/$defs/fittable"}
+        patternProperties:
+          "^.*$": {$ref: "#/$defs/range"}
+
+  sensitivity:
+    description: One-factor-at-a-time sweeps of the SSE on disturbance trials (thesis Section 3.2).
+    type: object
+    default: {}
+    additionalProperties: false
+    properties:
+      trials:
+        description: Disturbance trials to sweep (config/config.yaml names S2 trial 2, the thesis's choice).
+        type: array
+        items: {$ref: "#/$defs/trial_ref"}
+        default: []
+      gain:
+        allOf: [{$ref: "#/$defs/sweep"}]
+        description: "control gain G [-] (Section 3.2.1)"
+        default: {min: 0.25, max: 40.0, n: 100, spacing: log}
+      damping:
+        allOf: [{$ref: "#/$defs/sweep"}]
+        description: "damping B [N m s/rad] (Section 3.2.2)"
+        default: {min: 0.05, max: 2.0, n: 100, spacing: log}
+      stiffness:
+        allOf: [{$ref: "#/$defs/sweep"}]
+        description: "constant stiffness K [N m/rad] (Section 3.2.3)"
+        default: {min: -1.0, max: 20.0, n: 106, spacing: linear}
+
+  figures:
+    description: Which data the thesis figures show. Without a choice, the first subject that has such trials.
+    type: object
+    default: {}
+    additionalProperties: false
+    properties:
+      step_subject:
+        description: "Fig. 2.5: the subject whose step trials are shown"
+        type: string
+        pattern: "^[A-Za-z0-9_-]+$"
+      disturbance_trial:
+        allOf: [{$ref: "#/$defs/trial_ref"}]
+        description: "Figs 2.6, 2.7: the disturbance trial shown (thesis: subject 2, trial 1)"
 
   synthetic:
     description: The virtual rig shared by all synthetic subjects (seed, excitation, noise).
