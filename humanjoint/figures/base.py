@@ -29,6 +29,9 @@ def data_label(synthetic: bool) -> str:
 def mark_synthetic(fig, synthetic: bool) -> None:
     """Stamp a figure made from synthetic data, so that no copy of it can be mistaken."""
     if synthetic:
+        engine = fig.get_layout_engine()
+        if engine is not None and hasattr(engine, "set") and "rect" in engine.get():
+            engine.set(rect=(0, 0.03, 1, 0.97))  # keep a strip below the axes for the stamp
         fig.text(0.995, 0.005, "SYNTHETIC DATA (generated from a written ground truth)",
                  ha="right", va="bottom", fontsize=7, color="0.4")
 
