@@ -8,16 +8,22 @@ import sys
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
 import pytest
 import yaml
 
 from humanjoint.io import TRIAL_COLUMNS, read_trial
+from humanjoint.nmm import NMMParams
 
 REPO = Path(__file__).resolve().parents[2]
 SNAKEMAKE = [sys.executable, "-m", "snakemake", "-s", str(REPO / "Snakefile")]
 
 TINY = {
     "synthetic": {"disturbance_duration_s": 20.0},
+    "sensitivity": {"trials": [{"subject": "T1", "trial": 1}],
+                    "gain": {"min": 0.25, "max": 40, "n": 5, "spacing": "log"},
+                    "damping": {"min": 0.05, "max": 2, "n": 5, "spacing": "log"},
+                    "stiffness": {"min": -1, "max": 20, "n": 5}},
     "subjects": {
         "T1": {
             "height_m": 1.7,
@@ -37,8 +43,7 @@ def built(tmp_path_factory):
     workdir = tmp_path_factory.mktemp("tiny")
     (workdir / "config").mkdir()
     (workdir / "config" / "config.yaml").write_text(yaml.safe_dump(TINY))
-    result = run(workdir, "--cores", "2", "results/trials/T1/step/trial01.parquet",
-                 "results/trials/T1/disturbance/trial01.parquet")
+    result = run(workdir, "--cores", "2")
     assert result.returncode == 0, result.stderr[-3000:]
     return workdir
 
@@ -51,6 +56,22 @@ def test_builds_50hz_trials(built):
     assert meta["synthetic"] is True and meta["subject"] == "T1"
     assert (built / "results/benchmarks/ingest/T1_disturbance_trial01.tsv").exists()
     assert (built / "results/logs/ingest/T1_disturbance_trial01.log").exists()
+
+
+def test_builds_constants_sweep_and_figures(built):
+    fits = pd.read_csv(built / "results/constant/T1.csv")
+    assert {"task", "trial", "K", "B", "sse", "status", "K_stderr", "nfev"} <= set(fits.columns)
+    assert list(zip(fits.task, fits.trial)) == [("disturbance", 1), ("step", 1)]
+    assert (fits.status == "ok").all() and np.isfinite(fits.sse).all()
+    nmm = NMMParams.load(built / "results/constant/T1_nmm.json")
+    assert nmm.height_m == 1.7 and nmm.mass_kg == 65
+    np.testing.assert_allclose(fits.B, nmm.B0)
+    sweep = pd.read_csv(built / "results/sensitivity/T1_trial01.csv")
+    assert sweep.groupby("parameter").size().to_dict() == {"damping": 5, "gain": 5, "stiffness": 5}
+    for n in ("2_5", "2_6", "2_7", "3_1", "3_2", "3_3"):
+        assert (built / f"results/figures/fig{n}.png").stat().st_size > 10_000
+    assert "no step trials" not in (built / "results/logs/constant/T1_nmm.log").read_text()
+    assert (built / "results/benchmarks/sensitivity/T1_trial01.tsv").exists()
 
 
 def test_adding_a_subject_reruns_no_job_of_another(built):

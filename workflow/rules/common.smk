@@ -60,15 +60,27 @@ def trial_files(task=None, subjects=None):
 # ---- Chapter 3: constant fits (rules in constant.smk) ------------------------
 
 
+def subject_trial_files(wildcards):
+    """All 50 Hz trials of one subject (step trials feed its constants, every trial gets a K)."""
+    return trial_files(subjects=[wildcards.subject])
+
+
+def subject_start(wildcards):
+    """Where the subject-constant fit starts: MODEL.md defaults at the subject's size (never its ground truth)."""
+    return hj.subject_nmm(SUBJECTS[wildcards.subject], wildcards.subject).to_dict()
+
+
 def constant_outputs():
-    return []
+    return [f"results/constant/{name}{suffix}" for name in SUBJECTS for suffix in (".csv", "_nmm.json")]
 
 
 # ---- Chapter 3: sensitivity sweeps (sensitivity.smk) -------------------------
 
+SWEEP_TRIALS = hj.sensitivity_trials(config)
+
 
 def sensitivity_outputs():
-    return []
+    return [f"results/sensitivity/{ref.subject}_trial{ref.nn}.csv" for ref in SWEEP_TRIALS]
 
 
 # ---- Chapter 4: k(t) and B profiles (profiles.smk) ---------------------------
@@ -102,8 +114,59 @@ def bench_outputs():
 # ---- figures and tables (figures.smk) ----------------------------------------
 
 
+FIGURE_DATA = hj.figure_choices(config)
+
+
+def figure_data(kind):
+    """(subject, trial number) a figure shows: kind "step" (Fig. 2.5, trial 0: all its step
+    trials), "disturbance" (Figs 2.6, 2.7) or "sweep" (Figs 3.1-3.3); ("", 0) if none."""
+    if kind == "step":
+        return (FIGURE_DATA["step_subject"] or "", 0)
+    ref = FIGURE_DATA["disturbance_trial"] if kind == "disturbance" else (SWEEP_TRIALS or [None])[0]
+    return (ref.subject, ref.trial) if ref else ("", 0)
+
+
+def figure_params(kind):
+    """Params of a figure rule, also read by its caption: subject, trial, synthetic."""
+    subject, trial = figure_data(kind)
+    return {"subject": subject, "trial": trial, "synthetic": bool(subject) and hj.is_synthetic(SUBJECTS[subject])}
+
+
+def step_figure_inputs(wildcards):
+    """Fig. 2.5: the representative subject's step trials and fitted constants."""
+    name = FIGURE_DATA["step_subject"]
+    return {"trials": trial_files(task="step", subjects=[name]), "nmm": f"results/constant/{name}_nmm.json"}
+
+
+def disturbance_figure_inputs(wildcards):
+    """Figs 2.6, 2.7: one disturbance trial, its subject's constants and per-trial fits."""
+    ref = FIGURE_DATA["disturbance_trial"]
+    return {"trial": f"results/trials/{ref.subject}/disturbance/trial{ref.nn}.parquet",
+            "nmm": f"results/constant/{ref.subject}_nmm.json", "fits": f"results/constant/{ref.subject}.csv"}
+
+
+def sweep_figure_inputs(wildcards):
+    """Figs 3.1-3.3: the first sweep of sensitivity.trials."""
+    ref = SWEEP_TRIALS[0]
+    return {"sweep": f"results/sensitivity/{ref.subject}_trial{ref.nn}.csv",
+            "trial": f"results/trials/{ref.subject}/disturbance/trial{ref.nn}.parquet",
+            "nmm": f"results/constant/{ref.subject}_nmm.json"}
+
+
+def ch2_ch3_figures():
+    """Figs 2.5-2.7 and 3.1-3.3, those whose data the cohort has."""
+    figures = []
+    if FIGURE_DATA["step_subject"]:
+        figures.append("results/figures/fig2_5.png")
+    if FIGURE_DATA["disturbance_trial"]:
+        figures += ["results/figures/fig2_6.png", "results/figures/fig2_7.png"]
+    if SWEEP_TRIALS:
+        figures += [f"results/figures/fig3_{n}.png" for n in (1, 2, 3)]
+    return figures
+
+
 def figure_outputs():
-    return []
+    return ch2_ch3_figures()
 
 
 # ---- everything ---------------------------------------------------------------

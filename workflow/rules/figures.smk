@@ -1,1 +1,118 @@
-# Stage rules: figures (filled in by its issue).
+# Thesis figures as report items, one rule per figure (Chapter 3's three share one sweep and one axis).
+# Which data each shows: config key `figures` and the first entry of `sensitivity.trials`.
+
+
+rule fig2_5:
+    input:
+        unpack(step_figure_inputs),
+    output:
+        report(
+            "results/figures/fig2_5.png",
+            caption="../report/fig2_5.rst",
+            category="Chapter 2",
+            labels={"figure": "2.5", "content": "step response"},
+        ),
+    params:
+        **figure_params("step"),
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=5,
+    conda:
+        "../envs/humanjoint.yaml"
+    log:
+        "results/logs/figures/fig2_5.log",
+    benchmark:
+        "results/benchmarks/figures/fig2_5.tsv"
+    script:
+        "../scripts/fig2_5.py"
+
+
+rule fig2_6:
+    input:
+        unpack(disturbance_figure_inputs),
+    output:
+        report(
+            "results/figures/fig2_6.png",
+            caption="../report/fig2_6.rst",
+            category="Chapter 2",
+            labels={"figure": "2.6", "content": "disturbance rejection"},
+        ),
+    params:
+        **figure_params("disturbance"),
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=5,
+    conda:
+        "../envs/humanjoint.yaml"
+    log:
+        "results/logs/figures/fig2_6.log",
+    benchmark:
+        "results/benchmarks/figures/fig2_6.tsv"
+    script:
+        "../scripts/fig2_6.py"
+
+
+rule fig2_7:
+    input:
+        trial=lambda w: disturbance_figure_inputs(w)["trial"],
+    output:
+        report(
+            "results/figures/fig2_7.png",
+            caption="../report/fig2_7.rst",
+            category="Chapter 2",
+            labels={"figure": "2.7", "content": "torque disturbance"},
+        ),
+    params:
+        **figure_params("disturbance"),
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=5,
+    conda:
+        "../envs/humanjoint.yaml"
+    log:
+        "results/logs/figures/fig2_7.log",
+    benchmark:
+        "results/benchmarks/figures/fig2_7.tsv"
+    script:
+        "../scripts/fig2_7.py"
+
+
+rule fig3_sweeps:
+    input:
+        unpack(sweep_figure_inputs),
+    output:
+        fig3_1=report(
+            "results/figures/fig3_1.png",
+            caption="../report/fig3_1.rst",
+            category="Chapter 3",
+            labels={"figure": "3.1", "content": "SSE vs control gain"},
+        ),
+        fig3_2=report(
+            "results/figures/fig3_2.png",
+            caption="../report/fig3_2.rst",
+            category="Chapter 3",
+            labels={"figure": "3.2", "content": "SSE vs damping"},
+        ),
+        fig3_3=report(
+            "results/figures/fig3_3.png",
+            caption="../report/fig3_3.rst",
+            category="Chapter 3",
+            labels={"figure": "3.3", "content": "SSE vs stiffness"},
+        ),
+    params:
+        **figure_params("sweep"),
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=5,
+    conda:
+        "../envs/humanjoint.yaml"
+    log:
+        "results/logs/figures/fig3_sweeps.log",
+    benchmark:
+        "results/benchmarks/figures/fig3_sweeps.tsv"
+    script:
+        "../scripts/fig3_sweeps.py"
