@@ -4,13 +4,13 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import sys
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
+from .atomic import write_csv
 from .nmm import K_MAX, K_MIN, LawError, NMMParams, SimulationError, StiffnessLaw, simulate
 from .nmm.params import SIMULATION_DT
 
@@ -85,10 +85,7 @@ def run_simulate(args: argparse.Namespace) -> int:
     result = simulate(params, torque, target, dt=args.dt, h=args.h, input_dt=period, law=law)
     out = pd.DataFrame({"time_s": result.t, "theta_rad": result.theta, "k": result.k})
     out_path = Path(args.out)
-    out_path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = out_path.with_name(out_path.name + ".tmp")
-    out.to_csv(tmp, index=False, float_format="%.10g")
-    os.replace(tmp, out_path)
+    write_csv(out, out_path, float_format="%.10g")
     if not result.ok:
         print(
             f"humanjoint simulate: the simulation diverged at t={result.fail_time:.3f} s "

@@ -24,15 +24,14 @@ range anyway; ``sse`` is NaN in both cases.
 from __future__ import annotations
 
 import logging
-import os
 import time
 from collections.abc import Mapping, Sequence
-from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
 from . import status as st
+from .atomic import write_csv
 from .fit.trial import Trial, simulate_trial, sse
 from .nmm import NMMParams
 
@@ -180,9 +179,5 @@ def write_sweep(trial_path, nmm_json, out_csv, specs: Mapping[str, Mapping], *,
     for row in sse_range(table).itertuples():
         log.info("%s: SSE %.4g to %.4g rad^2 (x%.3g) over %d values, %d not ok", row.parameter, row.sse_min,
                  row.sse_max, row.ratio, row.n, row.n_not_ok)
-    out_csv = Path(out_csv)
-    out_csv.parent.mkdir(parents=True, exist_ok=True)
-    tmp = out_csv.with_name(out_csv.name + ".tmp")
-    table.to_csv(tmp, index=False, float_format="%.9g")
-    os.replace(tmp, out_csv)
+    write_csv(table, out_csv)
     return table

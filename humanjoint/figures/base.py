@@ -2,10 +2,9 @@
 
 from __future__ import annotations
 
-import os
-from pathlib import Path
-
 import matplotlib
+
+from ..atomic import replacing
 
 matplotlib.use("Agg")  # figures are files; no display on the build machines
 
@@ -38,9 +37,8 @@ def mark_synthetic(fig, synthetic: bool) -> None:
 
 def save(fig, path) -> None:
     """Write a PNG under a temporary name, then rename it into place."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(path.name + ".tmp.png")
-    fig.savefig(tmp, dpi=DPI)
-    plt.close(fig)
-    os.replace(tmp, path)
+    try:
+        with replacing(path, suffix=".png") as tmp:
+            fig.savefig(tmp, dpi=DPI)
+    finally:
+        plt.close(fig)

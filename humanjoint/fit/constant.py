@@ -33,16 +33,15 @@ which it does not). A constant that ends on a bound has no standard error
 from __future__ import annotations
 
 import logging
-import os
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
-from pathlib import Path
 
 import numpy as np
 import pandas as pd
 from scipy.optimize import least_squares
 
 from .. import status as st
+from ..atomic import write_csv
 from ..nmm import NMMParams
 from ..nmm.params import K_MAX, K_MIN
 from ..nmm.simulator import THETA_LIMIT, SimulationError
@@ -419,13 +418,5 @@ def write_trial_constants(trial_paths: Sequence, nmm_json, out_csv, *, free: Seq
     bad = table[table.status != st.OK]
     if len(bad):
         log.warning("%d of %d fits not ok: %s", len(bad), len(table), bad[["task", "trial", "status"]].to_dict("records"))
-    _atomic_csv(table, out_csv)
+    write_csv(table, out_csv)
     return table
-
-
-def _atomic_csv(table: pd.DataFrame, path) -> None:
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(path.name + ".tmp")
-    table.to_csv(tmp, index=False, float_format="%.9g")
-    os.replace(tmp, path)

@@ -21,9 +21,7 @@ from __future__ import annotations
 import json
 import math
 import os
-import secrets
 from collections.abc import Mapping
-from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -31,6 +29,7 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 
 from .. import __version__
+from ..atomic import replacing
 from ..nmm.params import ANALYSIS_DT
 from ..signals import FilterSpec, derivatives, resample_hold, resample_linear
 from .raw import RawTrial, ValidationLimits, read_raw_trial
@@ -194,16 +193,8 @@ def write_trial(df: pd.DataFrame, path: str | os.PathLike[str], metadata: Mappin
     schema_metadata[METADATA_KEY] = encoded
     table = table.replace_schema_metadata(schema_metadata)
 
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    # Dot-prefixed, so globs such as trial*.parquet never see it.
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.{secrets.token_hex(4)}.tmp")
-    try:
+    with replacing(path, suffix=".tmp") as tmp:
         pq.write_table(table, tmp)
-        os.replace(tmp, path)
-    except BaseException:
-        tmp.unlink(missing_ok=True)
-        raise
 
 
 def read_trial(path: str | os.PathLike[str]) -> tuple[pd.DataFrame, dict]:

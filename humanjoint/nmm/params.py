@@ -124,15 +124,9 @@ class NMMParams:
 
     def save(self, path) -> None:
         """Write the constants as JSON (the subject-constants file of the workflow)."""
-        import json
-        import os
-        from pathlib import Path
+        from ..atomic import write_json
 
-        path = Path(path)
-        path.parent.mkdir(parents=True, exist_ok=True)
-        tmp = path.with_name(path.name + ".tmp")
-        tmp.write_text(json.dumps(self.to_dict(), indent=2) + "\n")
-        os.replace(tmp, path)
+        write_json(self.to_dict(), path)
 
     @classmethod
     def load(cls, path) -> NMMParams:

@@ -14,7 +14,6 @@ stage; only the recovery reports compare against it.
 
 from __future__ import annotations
 
-import json
 import zlib
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -22,6 +21,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from ..atomic import write_csv, write_json, write_parquet
 from ..nmm import NMMParams, StiffnessLaw, simulate
 from . import signals as sig
 
@@ -193,8 +193,8 @@ def write_trial(subject: SyntheticSubject, task: str, trial: int, settings: Synt
     Both are written under a temporary name and renamed into place.
     """
     raw, truth = generate_trial(subject, task, trial, settings)
-    _atomic_csv(raw, Path(raw_path))
-    _atomic_parquet(truth_on_grid(truth, analysis_dt), Path(truth_path))
+    write_csv(raw, Path(raw_path))
+    write_parquet(truth_on_grid(truth, analysis_dt), Path(truth_path))
 
 
 def write_truth(subject: SyntheticSubject, settings: SynthSettings, path) -> None:
@@ -209,11 +209,7 @@ def write_truth(subject: SyntheticSubject, settings: SynthSettings, path) -> Non
         "trials": subject.trials,
         "settings": _jsonable(settings),
     }
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(json.dumps(meta, indent=2) + "\n")
-    tmp.replace(path)
+    write_json(meta, path)
 
 
 def write_subject(subject: SyntheticSubject, settings: SynthSettings, out_dir, analysis_dt: float = 0.02) -> None:
@@ -236,17 +232,3 @@ def _jsonable(obj):
     if isinstance(obj, tuple):
         return list(obj)
     return obj
-
-
-def _atomic_csv(df: pd.DataFrame, path: Path) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(path.name + ".tmp")
-    df.to_csv(tmp, index=False, float_format="%.9g")
-    tmp.replace(path)
-
-
-def _atomic_parquet(df: pd.DataFrame, path: Path) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(path.name + ".tmp")
-    df.to_parquet(tmp, index=False)
-    tmp.replace(path)
