@@ -5,6 +5,7 @@ Kept free of Snakemake so that tests and command-line tools share it.
 
 from __future__ import annotations
 
+import copy
 import re
 from dataclasses import dataclass
 from pathlib import Path
@@ -148,3 +149,37 @@ def check_config(config: dict) -> None:
             raise ConfigError(f"subjects.{name}: subject names may hold letters, digits, '_' and '-' only")
         subject_nmm(entry, name)
         subject_trials(name, entry)
+
+
+def with_clones(config: dict) -> dict:
+    """The ``subjects`` mapping with the virtual subjects of ``cohort`` added.
+
+    ``cohort: {clones: N, template: NAME, prefix: P}`` adds N synthetic
+    subjects named ``P01``, ``P02``, ... (two digits at least), each a copy of
+    the synthetic subject NAME: same anthropometrics, ground truth and trial
+    counts. Their raw trials still differ from the template's and from each
+    other, because every (subject, task, trial) draws its own random stream
+    from the master seed and the subject's name (``synth.cohort.trial_rng``):
+    new multisine phases, noise and transients. With ``clones: 0`` (the
+    default) the mapping is returned unchanged. Used to grow the cohort for
+    cost measurements (``humanjoint benchmark cohort``).
+    """
+    subjects = dict(config.get("subjects") or {})
+    cohort = config.get("cohort") or {}
+    count = int(cohort.get("clones", 0))
+    if count <= 0:
+        return subjects
+    template = cohort.get("template", "S2")
+    prefix = cohort.get("prefix", "V")
+    if template not in subjects:
+        raise ConfigError(f"cohort.template: {template!r} is not a subject; name one under subjects:")
+    entry = subjects[template]
+    if not is_synthetic(entry) or "raw_dir" in entry:
+        raise ConfigError(f"cohort.template: {template} is not a synthetic subject; clones copy a ground truth")
+    width = max(2, len(str(count)))
+    for i in range(1, count + 1):
+        name = f"{prefix}{i:0{width}d}"
+        if name in subjects:
+            raise ConfigError(f"cohort: clone {name} has the name of a subject under subjects:; set cohort.prefix")
+        subjects[name] = copy.deepcopy(entry)
+    return subjects

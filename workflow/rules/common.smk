@@ -8,6 +8,7 @@ from humanjoint import config as hj
 
 hj.validate_schema(config, workflow.source_path("../schemas/config.schema.yaml"))
 validate(config, schema="../schemas/config.schema.yaml", set_default=True)
+config["subjects"] = hj.with_clones(config)  # `cohort:` adds virtual subjects (none by default)
 hj.check_config(config)
 
 SUBJECTS = config["subjects"]
@@ -19,6 +20,23 @@ wildcard_constraints:
     subject=r"[A-Za-z0-9_-]+",
     task=r"step|disturbance",
     nn=r"\d\d",
+
+
+# ---- resources: the convention every rule follows ---------------------------
+# Each rule declares what ONE of its jobs needs, measured, never a site detail:
+#   threads:  cores the job really uses (1 for the single-threaded numpy/numba code)
+#   mem_mb:   ~2-3x the largest max_rss in results/benchmarks/<stage>/*.tsv, rounded up
+#   runtime:  minutes, ~5x the slowest benchmark "s" (at least 2 for a job of seconds:
+#             start-up on a busy node); a callable when it grows with the trials
+# Partition, account and per-job core limits live in workflow/profiles/slurm only.
+# Short per-trial rules are batched there with `groups:`/`group-components:`
+# (README, "Running on a SLURM cluster"); a new stage measures its jobs with
+# `humanjoint benchmark cohort` and results/benchmarks/summary.csv.
+
+
+def synth_runtime(wildcards):
+    """Minutes for one synth_subject job: ~0.3-1 s per trial measured, so 2 + 1 per 20 trials."""
+    return 2 + sum(len(n) for n in TRIALS[wildcards.subject].values()) // 20
 
 
 def raw_trial(wildcards):

@@ -10,6 +10,10 @@ rule ingest_trial:
         raw=raw_trial,
         analysis=config["analysis"],
         meta=trial_metadata,
+    threads: 1
+    resources:
+        mem_mb=500,
+        runtime=2,
     conda:
         "../envs/humanjoint.yaml"
     log:

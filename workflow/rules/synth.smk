@@ -10,6 +10,10 @@ rule synth_subject:
         entry=lambda w: SUBJECTS[w.subject],
         settings=config["synthetic"],
         dt=config["analysis"]["dt"],
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=synth_runtime,
     conda:
         "../envs/humanjoint.yaml"
     log:

@@ -104,6 +104,22 @@ properties:
           motor_noise_sd_nm: {type: number, minimum: 0, default: 0.01}
           motor_noise_band_hz: {$ref: "#/$defs/band", default: [0.3, 5.0]}
 
+  cohort:
+    description: >
+      Virtual subjects added to `subjects`, each a copy of one synthetic
+      template subject (cost-growth runs; config/README.md). None by default.
+    type: object
+    default: {}
+    additionalProperties: false
+    properties:
+      clones: {type: integer, minimum: 0, maximum: 999, default: 0, description: "how many copies to add"}
+      template: {type: string, default: S2, description: "the synthetic subject they copy"}
+      prefix:
+        type: string
+        pattern: "^[A-Za-z][A-Za-z0-9_-]*$"
+        default: V
+        description: "names of the copies: prefix + number, e.g. V01"
+
   subjects:
     description: >
       One entry per subject (CONTRACT §3). A real subject names its raw_dir;
