@@ -21,9 +21,11 @@ include: "workflow/rules/laws.smk"
 include: "workflow/rules/validation.smk"
 include: "workflow/rules/bench.smk"
 include: "workflow/rules/figures.smk"
+include: "workflow/rules/speed.smk"
 
 
 rule all:
     input:
         all_outputs(),
+        "results/benchmarks/summary.csv",
     default_target: True

@@ -133,9 +133,23 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--h", type=float, default=SIMULATION_DT,
                      help="simulation step [s] inside each analysis step (default 0.001, at most 0.005)")
     sim.set_defaults(func=run_simulate)
-    bench = sub.add_parser("benchmark", help="measure the speed of a stage (prints medians)")
-    bench.add_argument("what", choices=["simulator"], help="which stage to time")
-    bench.add_argument("--repeats", type=int, default=200)
+    bench = sub.add_parser(
+        "benchmark", help="measure the speed of a stage, or how the workflow's cost grows with the cohort",
+        description=(
+            "simulator: median time of one 20 s trial. cohort: build the workflow on 1, 2, 4, 8 "
+            "(--sizes) copies of the default cohort's disturbance subject S1, each in a scratch "
+            "directory, and report wall time and peak memory against the number of trials (CSV + table)."
+        ),
+    )
+    bench.add_argument("what", choices=["simulator", "cohort"], help="what to measure")
+    bench.add_argument("--repeats", type=int, default=200, help="simulator: timed calls per case")
+    bench.add_argument("--sizes", type=int, nargs="+", default=[1, 2, 4, 8],
+                       help="cohort: numbers of disturbance subjects (default 1 2 4 8)")
+    bench.add_argument("--cores", type=int, default=2, help="cohort: snakemake --cores of each build")
+    bench.add_argument("--workdir", metavar="DIR",
+                       help="cohort: where the scratch builds go (default: a new folder under $TMPDIR, kept)")
+    bench.add_argument("--out", metavar="CSV", default="results/benchmarks/cohort_growth.csv",
+                       help="cohort: table to write (default results/benchmarks/cohort_growth.csv)")
     bench.set_defaults(func=run_benchmark)
     return parser
 
@@ -148,6 +162,14 @@ def run_benchmark(args: argparse.Namespace) -> int:
         print("median wall time of one 20 s trial (1000 analysis steps of 20 ms, 1 ms simulation step):")
         for name, seconds in times.items():
             print(f"  {name:9s} {seconds * 1e3:7.3f} ms")
+    elif args.what == "cohort":
+        table = perf.bench_cohort(args.sizes, cores=args.cores, workdir=args.workdir,
+                                  log=lambda msg: print(msg, flush=True))
+        out = Path(args.out)
+        out.parent.mkdir(parents=True, exist_ok=True)
+        table.to_csv(out, index=False)
+        print(f"\ncost growth (--cores {args.cores}), written to {out}:")
+        print(table.to_string(index=False))
     return 0
 
 

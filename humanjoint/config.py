@@ -169,7 +169,7 @@ def with_clones(config: dict) -> dict:
     count = int(cohort.get("clones", 0))
     if count <= 0:
         return subjects
-    template = cohort.get("template", "S2")
+    template = cohort.get("template", "S1")
     prefix = cohort.get("prefix", "V")
     if template not in subjects:
         raise ConfigError(f"cohort.template: {template!r} is not a subject; name one under subjects:")

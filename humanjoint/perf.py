@@ -1,10 +1,12 @@
-"""Speed measurements, run by ``humanjoint benchmark`` (not by the tests)."""
+"""Speed measurements: ``humanjoint benchmark`` and the workflow's benchmark summary."""
 
 from __future__ import annotations
 
 import time
+from pathlib import Path
 
 import numpy as np
+import pandas as pd
 
 from .nmm import NMMParams, StiffnessLaw, simulate
 
@@ -46,3 +48,170 @@ def bench_simulator(repeats: int = 200) -> dict[str, float]:
             times.append(time.perf_counter() - start)
         out[name] = float(np.median(times))
     return out
+
+
+# ---- the workflow's benchmark TSVs -> one table ----------------------------------
+
+#: Columns of a Snakemake benchmark TSV that the summary reads.
+BENCHMARK_COLUMNS = ("s", "max_rss", "cpu_time")
+
+
+def read_benchmarks(root, skip=("summary",)) -> pd.DataFrame:
+    """Every benchmark TSV under ``root`` (``results/benchmarks/<stage>/<job>.tsv``).
+
+    Returns one row per job: ``stage`` (the folder), ``job`` (the file name
+    without ``.tsv``), wall time ``s`` [s], peak resident memory ``max_rss``
+    [MB] and ``cpu_time`` [s]; a TSV with several rows (``--benchmark-repeats``)
+    gives its mean. Folders named in ``skip`` are left out (the summary's own).
+    """
+    root = Path(root)
+    rows = []
+    for path in sorted(root.glob("*/**/*.tsv")):
+        stage = path.relative_to(root).parts[0]
+        if stage in skip:
+            continue
+        frame = pd.read_csv(path, sep="\t")
+        missing = [c for c in BENCHMARK_COLUMNS if c not in frame.columns]
+        if missing or frame.empty:
+            raise ValueError(f"{path}: not a Snakemake benchmark file (no {', '.join(missing) or 'rows'})")
+        values = frame[list(BENCHMARK_COLUMNS)].apply(pd.to_numeric, errors="coerce").mean()
+        job = str(path.relative_to(root / stage).with_suffix(""))
+        rows.append({"stage": stage, "job": job, **values.to_dict()})
+    return pd.DataFrame(rows, columns=["stage", "job", *BENCHMARK_COLUMNS])
+
+
+def summarize_benchmarks(jobs: pd.DataFrame) -> pd.DataFrame:
+    """Per-stage totals of :func:`read_benchmarks`, slowest stage first, and a ``total`` row.
+
+    Columns: ``stage jobs wall_s_total wall_s_mean wall_s_max cpu_s_total
+    max_rss_mb slowest_job``. ``wall_s_total`` is the sum over the stage's jobs
+    (the time one core would need), not the elapsed time of a parallel run.
+    """
+    columns = ["stage", "jobs", "wall_s_total", "wall_s_mean", "wall_s_max", "cpu_s_total", "max_rss_mb", "slowest_job"]
+    if jobs.empty:
+        return pd.DataFrame(columns=columns)
+    rows = []
+    for stage, group in jobs.groupby("stage", sort=False):
+        rows.append({
+            "stage": stage,
+            "jobs": len(group),
+            "wall_s_total": group["s"].sum(),
+            "wall_s_mean": group["s"].mean(),
+            "wall_s_max": group["s"].max(),
+            "cpu_s_total": group["cpu_time"].sum(),
+            "max_rss_mb": group["max_rss"].max(),
+            "slowest_job": group.loc[group["s"].idxmax(), "job"],
+        })
+    table = pd.DataFrame(rows, columns=columns).sort_values("wall_s_total", ascending=False)
+    total = {
+        "stage": "total", "jobs": len(jobs), "wall_s_total": jobs["s"].sum(), "wall_s_mean": jobs["s"].mean(),
+        "wall_s_max": jobs["s"].max(), "cpu_s_total": jobs["cpu_time"].sum(), "max_rss_mb": jobs["max_rss"].max(),
+        "slowest_job": f"{jobs.loc[jobs['s'].idxmax(), 'stage']}/{jobs.loc[jobs['s'].idxmax(), 'job']}",
+    }
+    table = pd.concat([table, pd.DataFrame([total])], ignore_index=True)
+    for col in ("wall_s_total", "wall_s_mean", "wall_s_max", "cpu_s_total", "max_rss_mb"):
+        table[col] = table[col].astype(float).round(3)
+    return table
+
+
+# ---- cost growth: the workflow on 1, 2, 4, 8 ... disturbance subjects ---------------
+
+#: The repository checkout this package was installed from (editable install).
+REPO = Path(__file__).resolve().parents[1]
+
+
+def cohort_config(n_subjects: int, base_config, template: str = "S1") -> dict:
+    """A config with ``n_subjects`` copies of the default cohort's disturbance subject.
+
+    The rig (``synthetic``, ``analysis``) is the default config's; the
+    subjects are ``template`` itself and ``n_subjects - 1`` clones of it
+    (config key ``cohort``), each with its own random streams.
+    """
+    import yaml
+
+    base = yaml.safe_load(Path(base_config).read_text())
+    if template not in base.get("subjects", {}):
+        raise ValueError(f"{base_config}: no subject {template!r} to copy")
+    if n_subjects < 1:
+        raise ValueError(f"n_subjects must be at least 1, got {n_subjects}")
+    return {
+        "analysis": base.get("analysis", {}),
+        "synthetic": base.get("synthetic", {}),
+        "subjects": {template: base["subjects"][template]},
+        "cohort": {"clones": n_subjects - 1, "template": template},
+    }
+
+
+def _run_measured(cmd: list[str], cwd: Path, log_path: Path, interval: float = 0.1) -> tuple[float, float]:
+    """Run ``cmd``; return (wall time [s], peak resident memory of its whole process tree [MB])."""
+    import subprocess
+
+    import psutil
+
+    start = time.perf_counter()
+    with open(log_path, "w") as log:
+        proc = subprocess.Popen(cmd, cwd=cwd, stdout=log, stderr=subprocess.STDOUT)
+        peak = 0
+        root = psutil.Process(proc.pid)
+        while proc.poll() is None:
+            try:
+                tree = [root, *root.children(recursive=True)]
+                rss = 0
+                for p in tree:
+                    try:
+                        rss += p.memory_info().rss
+                    except psutil.Error:
+                        pass
+                peak = max(peak, rss)
+            except psutil.Error:
+                pass
+            time.sleep(interval)
+    wall = time.perf_counter() - start
+    if proc.returncode != 0:
+        raise RuntimeError(f"{' '.join(cmd[:4])} ... failed with exit {proc.returncode}; see {log_path}")
+    return wall, peak / 2**20
+
+
+def bench_cohort(sizes=(1, 2, 4, 8), cores: int = 2, workdir=None, snakefile=None,
+                 base_config=None, log=print) -> pd.DataFrame:
+    """Build the workflow on growing cohorts of disturbance subjects, each in a scratch directory.
+
+    For every size n: a scratch directory with :func:`cohort_config` ``(n)``,
+    ``snakemake -n`` (DAG and scheduling plan only), then the full build with
+    ``--cores cores``. Returns one row per size: ``subjects trials jobs
+    dry_run_s wall_s wall_s_per_trial peak_rss_mb`` (the whole process tree,
+    sampled every 0.1 s) ``max_job_rss_mb`` and, per stage from the build's
+    ``results/benchmarks/summary.csv``, ``<stage>_cpu_s``.
+    """
+    import sys
+    import tempfile
+
+    import yaml
+
+    snakefile = Path(snakefile or REPO / "Snakefile")
+    base_config = Path(base_config or REPO / "config" / "config.yaml")
+    root = Path(workdir) if workdir else Path(tempfile.mkdtemp(prefix="hj-cohort-"))
+    snakemake = [sys.executable, "-m", "snakemake", "-s", str(snakefile)]
+    rows = []
+    for n in sizes:
+        scratch = root / f"subjects{n:03d}"
+        (scratch / "config").mkdir(parents=True, exist_ok=True)
+        cfg = cohort_config(n, base_config)
+        (scratch / "config" / "config.yaml").write_text(yaml.safe_dump(cfg, sort_keys=False))
+        per_subject = next(iter(cfg["subjects"].values()))["synthetic"]["trials"]
+        trials = n * sum(per_subject.values())
+        dry_s, _ = _run_measured([*snakemake, "-d", str(scratch), "-n", "--forceall"], scratch, scratch / "dryrun.log")
+        log(f"{n} subject(s), {trials} trials: dry run {dry_s:.1f} s; building ...")
+        wall, peak = _run_measured([*snakemake, "-d", str(scratch), "--cores", str(cores), "--forceall"],
+                                   scratch, scratch / "build.log")
+        summary = pd.read_csv(scratch / "results" / "benchmarks" / "summary.csv").set_index("stage")
+        row = {
+            "subjects": n, "trials": trials, "jobs": int(summary.loc["total", "jobs"]),
+            "dry_run_s": round(dry_s, 2), "wall_s": round(wall, 2), "wall_s_per_trial": round(wall / trials, 3),
+            "peak_rss_mb": round(peak, 1), "max_job_rss_mb": float(summary.loc["total", "max_rss_mb"]),
+        }
+        for stage in summary.index.drop("total"):
+            row[f"{stage}_cpu_s"] = float(summary.loc[stage, "cpu_s_total"])
+        rows.append(row)
+        log(f"  wall {wall:.1f} s, peak memory {peak:.0f} MB")
+    return pd.DataFrame(rows)

@@ -78,3 +78,60 @@ def test_fitting_stages_never_see_the_ground_truth():
     params = hj.subject_nmm(entry, "S1")
     assert params.K0 == 1.2 and params.G == 1.0  # MODEL.md defaults, not S1's true constants
     assert params.height_m == entry["height_m"]
+
+
+# ---- cohort: virtual copies of a synthetic subject ------------------------------------
+
+
+def test_clones_copy_the_template_under_new_names():
+    cfg = load_default()
+    cfg["cohort"] = {"clones": 3, "template": "S1"}
+    hj.validate_schema(cfg, SCHEMA)
+    subjects = hj.with_clones(cfg)
+    assert list(subjects)[-3:] == ["V01", "V02", "V03"]
+    assert len(subjects) == 15
+    assert subjects["V02"] == cfg["subjects"]["S1"] and subjects["V02"] is not cfg["subjects"]["S1"]
+    cfg["subjects"] = subjects
+    hj.check_config(cfg)
+    trials = hj.all_trials(cfg)
+    assert sum(t.task == "disturbance" for t in trials) == 20 + 3 * 10
+
+
+def test_clones_draw_their_own_random_streams():
+    from humanjoint.synth.cohort import trial_rng
+
+    draws = {name: trial_rng(20140501, name, "disturbance", 1).random() for name in ("S1", "V01", "V02")}
+    assert len(set(draws.values())) == 3
+
+
+def test_no_cohort_key_leaves_the_default_cohort_as_it_is():
+    cfg = load_default()
+    assert hj.with_clones(cfg) == cfg["subjects"]
+    cfg["cohort"] = {"clones": 0}
+    assert hj.with_clones(cfg) == cfg["subjects"]
+
+
+@pytest.mark.parametrize(
+    "cohort,message",
+    [
+        ({"clones": 2, "template": "S99"}, r"cohort\.template: 'S99' is not a subject"),
+        ({"clones": 2, "template": "R1"}, r"cohort\.template: R1 is not a synthetic subject"),
+        ({"clones": 2, "template": "S1", "prefix": "S"}, r"cohort: clone S01 has the name of a subject"),
+    ],
+)
+def test_clone_errors_name_the_key(cohort, message, tmp_path):
+    (tmp_path / "step").mkdir()
+    (tmp_path / "step" / "trial01.csv").write_text("")
+    cfg = {"subjects": {"S1": {"height_m": 1.7, "mass_kg": 60, "synthetic": {"trials": {"step": 1}}},
+                        "S01": {"height_m": 1.7, "mass_kg": 60, "synthetic": {"trials": {"step": 1}}},
+                        "R1": {"height_m": 1.7, "mass_kg": 60, "raw_dir": str(tmp_path)}},
+           "cohort": cohort}
+    with pytest.raises(ConfigError, match=message):
+        hj.with_clones(cfg)
+
+
+def test_schema_checks_the_cohort_key():
+    cfg = {"subjects": {"P1": {"height_m": 1.7, "mass_kg": 60, "synthetic": {"trials": {"step": 1}}}},
+           "cohort": {"clones": -1}}
+    with pytest.raises(ConfigError, match=r"cohort\.clones: -1 is less than the minimum"):
+        hj.validate_schema(cfg, SCHEMA)

@@ -113,7 +113,7 @@ properties:
     additionalProperties: false
     properties:
       clones: {type: integer, minimum: 0, maximum: 999, default: 0, description: "how many copies to add"}
-      template: {type: string, default: S2, description: "the synthetic subject they copy"}
+      template: {type: string, default: S1, description: "the synthetic subject they copy"}
       prefix:
         type: string
         pattern: "^[A-Za-z][A-Za-z0-9_-]*$"

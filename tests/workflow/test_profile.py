@@ -1,0 +1,58 @@
+"""The SLURM profile parses, groups the per-trial jobs, and keeps site settings to itself."""
+
+from __future__ import annotations
+
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import yaml
+
+REPO = Path(__file__).resolve().parents[2]
+PROFILE = REPO / "workflow" / "profiles" / "slurm"
+
+
+def test_profile_names_the_executor_and_site_settings():
+    profile = yaml.safe_load((PROFILE / "profile.yaml").read_text())
+    assert profile["executor"] == "slurm"
+    assert profile["default-resources"]["slurm_partition"]
+    assert {"synth_subject", "ingest_trial"} <= set(profile["groups"])
+    assert set(profile["group-components"]) == set(profile["groups"].values())
+
+
+def test_no_rule_file_names_a_site_setting():
+    for path in (REPO / "workflow" / "rules").glob("*.smk"):
+        text = path.read_text()
+        assert not re.search(r"slurm_(partition|account)|\bgroup:", text), f"{path.name}: site setting in a rule file"
+
+
+def test_every_rule_declares_threads_and_resources():
+    for path in (REPO / "workflow" / "rules").glob("*.smk"):
+        for rule in re.split(r"^rule ", path.read_text(), flags=re.M)[1:]:
+            name = rule.split(":", 1)[0]
+            assert "threads:" in rule, f"rule {name} declares no threads"
+            assert re.search(r"mem_mb=", rule) and re.search(r"runtime=", rule), f"rule {name}: mem_mb/runtime"
+
+
+@pytest.fixture(scope="module")
+def dry_run(tmp_path_factory):
+    pytest.importorskip("snakemake_executor_plugin_slurm")
+    workdir = tmp_path_factory.mktemp("profile")
+    (workdir / "config").mkdir()
+    (workdir / "config" / "config.yaml").write_text((REPO / "tests" / "slurm" / "config.yaml").read_text())
+    result = subprocess.run(
+        [sys.executable, "-m", "snakemake", "-s", str(REPO / "Snakefile"), "-d", str(workdir), "-n",
+         "--workflow-profile", str(PROFILE)],
+        capture_output=True, text=True, cwd=workdir,
+    )
+    assert result.returncode == 0, result.stderr[-3000:]
+    return result.stdout + result.stderr
+
+
+def test_profile_dry_run_groups_subjects(dry_run):
+    # six subjects, four per group job: two SLURM jobs for 6 synth + 17 ingest jobs
+    assert dry_run.count("Group job trials") == 2
+    assert "slurm_partition=main" in dry_run
+    assert re.search(r"rule ingest_trial:.*?resources: .*mem_mb=500.*runtime=2", dry_run, flags=re.S)

@@ -1,0 +1,10 @@
+"""Rule benchmark_summary: per-stage times and memory from the benchmark TSVs."""
+
+from humanjoint.perf import read_benchmarks, summarize_benchmarks
+from humanjoint.runner import logged
+
+with logged(snakemake.log[0]) as log:
+    jobs = read_benchmarks(snakemake.params.root)
+    table = summarize_benchmarks(jobs)
+    table.to_csv(snakemake.output[0], index=False)
+    log.info("%d jobs in %d stages:\n%s", len(jobs), len(table) - 1, table.to_string(index=False))
