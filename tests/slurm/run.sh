@@ -228,7 +228,8 @@ for id in "${ids[@]}"; do
 done
 n_ctld=$(grep -c "_slurm_rpc_submit_batch_job" "$C/log/slurmctld.log" || true)
 [ "$n_ctld" -eq "${#ids[@]}" ] || fail "slurmctld saw $n_ctld submissions, the executor reports ${#ids[@]}"
-n_rules=$(find "$SCRATCH/local/results/benchmarks" -name '*.tsv' | wc -l)   # one per rule job
+# one benchmark TSV per job; benchmark_summary is a local rule, never submitted
+n_rules=$(find "$SCRATCH/local/results/benchmarks" -name '*.tsv' -not -path '*/summary/*' | wc -l)
 say "sbatch submissions: ${#ids[@]} SLURM jobs (ids ${ids[0]}..${ids[-1]}), all COMPLETED, for $n_rules workflow jobs"
 
 python "$HERE/compare.py" "$SCRATCH/local/results" "$SCRATCH/slurm/results" \

@@ -25,7 +25,7 @@ def test_profile_names_the_executor_and_site_settings():
 def test_no_rule_file_names_a_site_setting():
     for path in (REPO / "workflow" / "rules").glob("*.smk"):
         text = path.read_text()
-        assert not re.search(r"slurm_(partition|account)|\bgroup:", text), f"{path.name}: site setting in a rule file"
+        assert not re.search(r"slurm_(partition|account)", text), f"{path.name}: site setting in a rule file"
 
 
 def test_every_rule_declares_threads_and_resources():

@@ -23,7 +23,7 @@ wildcard_constraints:
 
 
 # ---- resources: the convention every rule follows ---------------------------
-# Each rule declares what ONE of its jobs needs, measured, never a site detail:
+# Every rule states what ONE of its jobs needs (measured), never a site detail;
 #   threads:  cores the job really uses (1 for the single-threaded numpy/numba code)
 #   mem_mb:   ~2-3x the largest max_rss in results/benchmarks/<stage>/*.tsv, rounded up
 #   runtime:  minutes, ~5x the slowest benchmark "s" (at least 2 for a job of seconds:

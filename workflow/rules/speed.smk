@@ -12,7 +12,7 @@ rule benchmark_summary:
     output:
         "results/benchmarks/summary.csv",
     params:
-        root="results/benchmarks",
+        root=lambda w, output: Path(output[0]).parent,  # results/benchmarks/<stage>/*.tsv
     threads: 1
     resources:
         mem_mb=500,
