@@ -3,9 +3,9 @@
     python tests/slurm/compare.py LOCAL/results SLURM/results
 
 Every ``*.parquet`` under either tree (50 Hz trials and the synthetic ground
-truth) must exist in both, with equal schema, schema metadata and values
-(exact, NaN equal to NaN); the raw CSVs the generator wrote must be byte-identical.
-Exit status 0 when the trees agree, 1 otherwise (each difference printed).
+truth) must exist in both, with equal schema metadata and values (exact); the
+raw CSVs the generator wrote must be byte-identical. Exit status 0 when the
+trees agree, 1 otherwise (each difference printed).
 """
 
 from __future__ import annotations
@@ -15,18 +15,20 @@ from pathlib import Path
 
 import pyarrow.parquet as pq
 
+PATTERNS = {"parquet": "**/*.parquet", "raw csv": "synthetic/*/raw/*/*.csv"}
+
 
 def differences(left: Path, right: Path) -> list[str]:
     problems = []
-    for pattern, kind in (("*.parquet", "parquet"), ("synthetic/*/raw/*/*.csv", "csv")):
-        a = {p.relative_to(left) for p in left.rglob(pattern)} if kind == "parquet" else {
-            p.relative_to(left) for p in left.glob(pattern)}
-        b = {p.relative_to(right) for p in right.rglob(pattern)} if kind == "parquet" else {
-            p.relative_to(right) for p in right.glob(pattern)}
+    for kind, pattern in PATTERNS.items():
+        a = {p.relative_to(left) for p in left.glob(pattern)}
+        b = {p.relative_to(right) for p in right.glob(pattern)}
+        if not a and not b:
+            problems.append(f"no {kind} files under {left} or {right}")
         for rel in sorted(a ^ b):
             problems.append(f"{rel}: only in {left if rel in a else right}")
         for rel in sorted(a & b):
-            if kind == "csv":
+            if kind == "raw csv":
                 if (left / rel).read_bytes() != (right / rel).read_bytes():
                     problems.append(f"{rel}: raw CSV bytes differ")
                 continue
@@ -35,8 +37,6 @@ def differences(left: Path, right: Path) -> list[str]:
                 problems.append(f"{rel}: schema metadata differs")
             if not ta.equals(tb):
                 problems.append(f"{rel}: contents differ")
-        if not a and not b:
-            problems.append(f"no {kind} files under {left} or {right}")
     return problems
 
 
@@ -45,8 +45,8 @@ def main(argv: list[str]) -> int:
     problems = differences(left, right)
     for line in problems:
         print(f"compare: {line}")
-    n = len(list(left.rglob("*.parquet")))
     if not problems:
+        n = len(list(left.glob(PATTERNS["parquet"])))
         print(f"compare: {n} Parquet files and their raw CSVs identical in {left} and {right}")
     return 1 if problems else 0
 

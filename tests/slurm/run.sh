@@ -53,6 +53,8 @@ mkdir -p "$C/munge" "$C/ctld" "$C/spool" "$C/log"
 chmod 755 "$C/munge"
 PIDS=()
 BUILD_PID=""
+MADE_DIRS=()
+for d in /run/munge /run/slurm; do [ -d "$d" ] || MADE_DIRS+=("$d"); done
 
 cleanup() {
     rc=$?
@@ -78,7 +80,7 @@ cleanup() {
     if [ -L /run/slurm/conf ] && [[ "$(readlink /run/slurm/conf)" == "$C"/* ]]; then
         rm -f /run/slurm/conf
     fi
-    rmdir /run/slurm /run/munge 2>/dev/null   # only if empty
+    for d in "${MADE_DIRS[@]}"; do rmdir "$d" 2>/dev/null; done   # ours, if left empty
     if [ "${HJ_SLURM_KEEP:-0}" = 1 ]; then
         say "scratch kept: $SCRATCH"
     else
