@@ -37,6 +37,26 @@ sensitivity:              # one-factor-at-a-time sweeps of the SSE (thesis Secti
 figures:                  # which data the thesis figures show
   step_subject: S2        # Fig. 2.5: the representative subject's step trials
   disturbance_trial: {subject: S2, trial: 1}   # Figs 2.6, 2.7: subject 2, trial 1
+  profile_trial: {subject: S2, trial: 2}       # Figs 4.1, 4.2: subject 2, trial 2
+
+profiles:                 # optimized k(t) and B per disturbance trial (thesis Chapter 4)
+  methods: [interval, full]   # interval: 1 s intervals in sequence (the thesis); full: the whole trial at once
+  analysis_s: 20.0        # seconds of each trial fitted (1000 steps at 50 Hz)
+  k_bounds: [-50.0, 100.0]  # N m/rad (Eq. 4.3)
+  dk_max: 200.0           # k' [N m/rad] (Eq. 4.4)
+  ddk_max: 2.0            # k'' [N m/rad] (Eq. 4.9)
+  interval_s: 1.0         # interval length [s] (Section 4.2.1), also B's (Eq. 4.15)
+  optimize_damping: true  # B per interval optimized with k (Section 4.5)
+  B_bounds: [0.02, 2.0]   # N m s/rad
+  solver:                 # Gauss-Newton with exact Jacobians (humanjoint/fit/profiles/base.py)
+    max_iter: 40
+    rtol: 1.0e-4          # stop when an iteration lowers the SSE by less than this fraction of itself
+    atol: 3.0e-7          # ... or by less than this fraction of the constant-stiffness SSE
+    min_damping: 1.0e-6
+    damping_floor: 1.0e-3
+    interval: {max_iter: 100}
+    full: {atol: 1.0e-7}
+  recovery_min_abs_theta_rad: 0.05  # k(t) is compared with the truth only where |theta| >= this
 
 synthetic:                # the virtual rig shared by all synthetic subjects
   seed: 20140501
@@ -78,8 +98,9 @@ subjects:
       trials: {step: 6, disturbance: 10}
       nmm: {K0: 1.5, B0: 0.25, G: 1.0}
       # the term structure of thesis Table 5.4, with coefficients that keep the
-      # loop stable (MODEL.md: the published ones diverge in this model)
-      law: {"1": 1.5, "theta": 3.0, "omega": 0.3, "D": 0.8, "D*dD*theta": 1.0, "D*dD*omega": 0.2}
+      # loop stable (MODEL.md: the published ones diverge in this model); over
+      # 80 random multisines max |theta| stays below 1.2 rad
+      law: {"1": 1.8, "theta": 2.0, "omega": 0.25, "D": 0.7, "D*dD*theta": 1.0, "D*dD*omega": 0.15}
   # --- step-response subjects, ages 22-75 (thesis Section 2.2.1) ------------
   S3:
     height_m: 1.62

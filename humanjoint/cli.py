@@ -4,14 +4,12 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 from pathlib import Path
 
-import numpy as np
-import pandas as pd
-
-from .atomic import write_csv
-from .nmm import K_MAX, K_MIN, LawError, NMMParams, SimulationError, StiffnessLaw, simulate
+# numpy, pandas and the simulator load inside the commands, so that
+# `humanjoint benchmark` can pin BLAS threads before they start
 from .nmm.params import SIMULATION_DT
 
 #: Keys a subject file may carry beside the NMM constants; they are ignored.
@@ -27,8 +25,10 @@ class InputError(ValueError):
     """A command-line input file that cannot be used."""
 
 
-def read_subject(path: Path) -> NMMParams:
+def read_subject(path: Path):
     """NMM constants from ``SUBJECT.json`` (any of CONTRACT §5's keys; others default)."""
+    from .nmm import NMMParams
+
     try:
         values = json.loads(path.read_text())
     except FileNotFoundError:
@@ -44,8 +44,11 @@ def read_subject(path: Path) -> NMMParams:
         raise InputError(str(exc)) from None
 
 
-def read_inputs(path: Path) -> tuple[float, np.ndarray, np.ndarray]:
+def read_inputs(path: Path):
     """Uniform ``time_s torque_nm target_rad`` table -> (period [s], torque [N m], target [rad])."""
+    import numpy as np
+    import pandas as pd
+
     try:
         frame = pd.read_csv(path)
     except FileNotFoundError:
@@ -79,6 +82,11 @@ def read_inputs(path: Path) -> tuple[float, np.ndarray, np.ndarray]:
 
 
 def run_simulate(args: argparse.Namespace) -> int:
+    import pandas as pd
+
+    from .atomic import write_csv
+    from .nmm import K_MAX, K_MIN, StiffnessLaw, simulate
+
     params = read_subject(Path(args.subject))
     period, torque, target = read_inputs(Path(args.inputs))
     law = StiffnessLaw.load(args.law, k_min=K_MIN, k_max=K_MAX) if args.law else None
@@ -135,10 +143,17 @@ def build_parser() -> argparse.ArgumentParser:
         description=(
             "simulator: median time of one 20 s trial. cohort: build the workflow on 1, 2, 4, 8 "
             "(--sizes) copies of the default cohort's disturbance subject S1, each in a scratch "
-            "directory, and report wall time and peak memory against the number of trials (CSV + table)."
+            "directory, and report wall time and peak memory against the number of trials (CSV + table). "
+            "profiles: time the k(t) methods on built trials (after `snakemake`), and the SLSQP "
+            "finite-difference baseline on one, one BLAS thread unless OPENBLAS_NUM_THREADS is set."
         ),
     )
-    bench.add_argument("what", choices=["simulator", "cohort"], help="what to measure")
+    bench.add_argument("what", choices=["simulator", "cohort", "profiles"], help="what to measure")
+    bench.add_argument("--trials", nargs="+", metavar="PARQUET",
+                       help="profiles: built 50 Hz trials to fit (default: every disturbance trial of S2)")
+    bench.add_argument("--baseline-trial", metavar="PARQUET",
+                       help="profiles: also time the SLSQP finite-difference baseline on this trial "
+                            "(default: the thesis's S2 trial 2; 'none' to skip)")
     bench.add_argument("--repeats", type=int, default=200, help="simulator: timed calls per case")
     bench.add_argument("--sizes", type=int, nargs="+", default=[1, 2, 4, 8],
                        help="cohort: numbers of disturbance subjects (default 1 2 4 8)")
@@ -159,6 +174,22 @@ def run_benchmark(args: argparse.Namespace) -> int:
         print("median wall time of one 20 s trial (1000 analysis steps of 20 ms, 1 ms simulation step):")
         for name, seconds in times.items():
             print(f"  {name:9s} {seconds * 1e3:7.3f} ms")
+    elif args.what == "profiles":
+        import glob
+
+        trials = args.trials or sorted(glob.glob("results/trials/S2/disturbance/trial*.parquet"))
+        if not trials:
+            print("humanjoint benchmark: no trials; build them first (snakemake --cores 2)", file=sys.stderr)
+            return EXIT_BAD_INPUT
+        baseline = args.baseline_trial or "results/trials/S2/disturbance/trial02.parquet"
+        baseline = None if baseline == "none" else baseline
+        table, summary = perf.bench_profiles(trials, baseline_trial=baseline, log=lambda m: print(m, flush=True))
+        out = Path(args.out if args.out != "results/benchmarks/cohort_growth.csv" else "results/benchmarks/profiles.csv")
+        out.parent.mkdir(parents=True, exist_ok=True)
+        table.to_csv(out, index=False)
+        print(f"\nwritten to {out}")
+        for key, value in summary.items():
+            print(f"  {key}: {value if isinstance(value, str) else f'{value:.4g}'}")
     elif args.what == "cohort":
         table = perf.bench_cohort(args.sizes, cores=args.cores, workdir=args.workdir,
                                   log=lambda msg: print(msg, flush=True))
@@ -173,6 +204,13 @@ def run_benchmark(args: argparse.Namespace) -> int:
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
+    if args.command == "benchmark":
+        # one BLAS thread, as the workflow's single-thread jobs (set before the
+        # numerical libraries load their thread pools)
+        for var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+            os.environ.setdefault(var, "1")
+    from .nmm import LawError, SimulationError
+
     try:
         return args.func(args)
     except (InputError, LawError, SimulationError) as exc:

@@ -174,7 +174,8 @@ def sensitivity_trials(config: dict) -> list[TrialRef]:
 def figure_choices(config: dict) -> dict[str, TrialRef | str | None]:
     """What Figs 2.5-2.7 show (config key ``figures``).
 
-    Returns ``{"step_subject": name or None, "disturbance_trial": TrialRef or None}``:
+    Returns ``{"step_subject": name or None, "disturbance_trial": TrialRef or None,
+    "profile_trial": TrialRef or None}`` (the last for Figs 4.1, 4.2):
     the configured choice (which must exist), else the first subject with
     step trials and the first disturbance trial of the first subject that has
     one, else None (the figure is not made).
@@ -197,7 +198,13 @@ def figure_choices(config: dict) -> dict[str, TrialRef | str | None]:
     else:
         disturbance = next((TrialRef(name, "disturbance", t["disturbance"][0])
                             for name, t in trials.items() if t.get("disturbance")), None)
-    return {"step_subject": step_subject, "disturbance_trial": disturbance}
+    chosen = figures.get("profile_trial")
+    if chosen is not None:
+        profile = _trial_exists(config, TrialRef(chosen["subject"], "disturbance", int(chosen["trial"])),
+                                "figures.profile_trial")
+    else:
+        profile = disturbance
+    return {"step_subject": step_subject, "disturbance_trial": disturbance, "profile_trial": profile}
 
 
 def with_clones(config: dict) -> dict:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import contextlib
 import logging
+import os
 import sys
 import time
 import traceback
@@ -27,6 +28,8 @@ def logged(log_path, name: str = "humanjoint"):
         root.addHandler(handler)
         root.setLevel(logging.INFO)
         start = time.perf_counter()
+        threads = {v: os.environ.get(v) for v in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")}
+        logging.getLogger(name).info("thread settings %s", threads)
         with contextlib.redirect_stdout(stream), contextlib.redirect_stderr(stream):
             try:
                 yield logging.getLogger(name)

@@ -83,13 +83,15 @@ def test_fitting_stages_never_see_the_ground_truth():
 def test_default_sweep_and_figure_trials():
     cfg = load_default()
     assert hj.sensitivity_trials(cfg) == [hj.TrialRef("S2", "disturbance", 2)]
-    assert hj.figure_choices(cfg) == {"step_subject": "S2", "disturbance_trial": hj.TrialRef("S2", "disturbance", 1)}
+    assert hj.figure_choices(cfg) == {"step_subject": "S2", "disturbance_trial": hj.TrialRef("S2", "disturbance", 1),
+                                      "profile_trial": hj.TrialRef("S2", "disturbance", 2)}
 
 
 def test_figure_choices_default_to_the_first_subject_with_such_trials():
     cfg = {"subjects": {"A": {"height_m": 1.7, "mass_kg": 60, "synthetic": {"trials": {"step": 2}}},
                         "B": {"height_m": 1.7, "mass_kg": 60, "synthetic": {"trials": {"disturbance": 3}}}}}
-    assert hj.figure_choices(cfg) == {"step_subject": "A", "disturbance_trial": hj.TrialRef("B", "disturbance", 1)}
+    assert hj.figure_choices(cfg) == {"step_subject": "A", "disturbance_trial": hj.TrialRef("B", "disturbance", 1),
+                                      "profile_trial": hj.TrialRef("B", "disturbance", 1)}
     assert hj.sensitivity_trials(cfg) == []
 
 

@@ -40,8 +40,10 @@ __all__ = [
     "NYQUIST_MARGIN",
     "TRIAL_COLUMNS",
     "ingest_trial",
+    "read_table",
     "read_trial",
     "to_analysis_grid",
+    "write_table",
     "write_trial",
 ]
 
@@ -162,6 +164,12 @@ def _json_default(value: object) -> object:
 
 
 def write_trial(df: pd.DataFrame, path: str | os.PathLike[str], metadata: Mapping[str, object]) -> None:
+    """Write an analysis trial (the columns of :data:`TRIAL_COLUMNS`); see :func:`write_table`."""
+    write_table(df, path, metadata, required=TRIAL_COLUMNS)
+
+
+def write_table(df: pd.DataFrame, path: str | os.PathLike[str], metadata: Mapping[str, object],
+                required=()) -> None:
     """Write an analysis trial to Parquet atomically.
 
     Parameters
@@ -181,9 +189,9 @@ def write_trial(df: pd.DataFrame, path: str | os.PathLike[str], metadata: Mappin
     then ``os.replace``-d onto ``path``, so ``path`` never holds a partial
     file and an existing file is replaced only by a complete one.
     """
-    missing = [name for name in TRIAL_COLUMNS if name not in df.columns]
+    missing = [name for name in required if name not in df.columns]
     if missing:
-        raise ValueError(f"trial table lacks the columns {missing}")
+        raise ValueError(f"table lacks the columns {missing}")
     if not isinstance(metadata, Mapping):
         raise TypeError(f"metadata must be a mapping, got {type(metadata).__name__}")
     encoded = json.dumps(dict(metadata), default=_json_default, sort_keys=True).encode("utf-8")
@@ -198,32 +206,33 @@ def write_trial(df: pd.DataFrame, path: str | os.PathLike[str], metadata: Mappin
 
 
 def read_trial(path: str | os.PathLike[str]) -> tuple[pd.DataFrame, dict]:
-    """Read an analysis trial written by :func:`write_trial`.
-
-    Parameters
-    ----------
-    path : str or os.PathLike
-        Parquet file.
-
-    Returns
-    -------
-    df : pandas.DataFrame
-        The stored columns (at least :data:`TRIAL_COLUMNS`).
-    metadata : dict
-        The JSON metadata (empty if the file has none).
+    """Read an analysis trial written by :func:`write_trial` (see :func:`read_table`).
 
     Raises
     ------
     ValueError
         If a column of :data:`TRIAL_COLUMNS` is missing.
     """
+    return read_table(path, required=TRIAL_COLUMNS, kind="an analysis trial")
+
+
+def read_table(path: str | os.PathLike[str], required=(), kind: str = "a humanjoint table") -> tuple[pd.DataFrame, dict]:
+    """Read a Parquet table written by :func:`write_table`.
+
+    Returns
+    -------
+    df : pandas.DataFrame
+        The stored columns.
+    metadata : dict
+        The JSON metadata (empty if the file has none).
+    """
     table = pq.read_table(path)
     raw = (table.schema.metadata or {}).get(METADATA_KEY)
     metadata = json.loads(raw) if raw else {}
     df = table.to_pandas()
-    missing = [name for name in TRIAL_COLUMNS if name not in df.columns]
+    missing = [name for name in required if name not in df.columns]
     if missing:
-        raise ValueError(f"{os.fspath(path)}: not an analysis trial, columns {missing} are missing")
+        raise ValueError(f"{os.fspath(path)}: not {kind}, columns {missing} are missing")
     return df, metadata
 
 

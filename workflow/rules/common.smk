@@ -104,8 +104,48 @@ def sensitivity_outputs():
 # ---- Chapter 4: k(t) and B profiles (profiles.smk) ---------------------------
 
 
+PROFILE_METHODS = config["profiles"]["methods"]
+
+
+def disturbance_refs(subjects=None):
+    """(subject, trial number) of every disturbance trial."""
+    return [(name, n) for name in (subjects or SUBJECTS) for n in TRIALS[name].get("disturbance", [])]
+
+
+def profile_file(subject, n, method):
+    return f"results/profiles/{subject}/trial{n:02d}.{method}.parquet"
+
+
+def profile_params():
+    """The profile problem's constants from config (thesis Eqs. 4.3-4.15)."""
+    p = config["profiles"]
+    steps = int(round(p["interval_s"] / config["analysis"]["dt"]))
+    constraints = {"k_min": p["k_bounds"][0], "k_max": p["k_bounds"][1], "dk_max": p["dk_max"],
+                   "ddk_max": p["ddk_max"], "interval_steps": steps, "optimize_damping": p["optimize_damping"],
+                   "B_min": p["B_bounds"][0], "B_max": p["B_bounds"][1]}
+    return {"constraints": constraints, "solver": p["solver"],
+            "analysis_steps": int(round(p["analysis_s"] / config["analysis"]["dt"]))}
+
+
+def profile_rows():
+    return [f"results/profiles/rows/{s}_trial{n:02d}.{m}.json" for s, n in disturbance_refs() for m in PROFILE_METHODS]
+
+
+def recovery_inputs(wildcards):
+    """Profiles of the synthetic subjects and the folders holding their ground truth."""
+    refs = disturbance_refs([s for s in SYNTHETIC if TRIALS[s].get("disturbance")])
+    return {"profiles": [profile_file(s, n, m) for s, n in refs for m in PROFILE_METHODS],
+            "truth": sorted({f"{hj.SYNTHETIC_ROOT}/{s}" for s, _ in refs})}
+
+
 def profile_outputs():
-    return []
+    if not disturbance_refs():
+        return []
+    files = ["results/profiles/summary.csv"]
+    files += [profile_file(s, n, m) for s, n in disturbance_refs() for m in PROFILE_METHODS]
+    if any(TRIALS[s].get("disturbance") for s in SYNTHETIC):
+        files.append("results/profiles/recovery.csv")
+    return files
 
 
 # ---- Chapter 5: predictive laws (laws.smk) -----------------------------------
@@ -147,6 +187,9 @@ def figure_data(kind):
 def figure_params(kind):
     """Params of a figure rule, also read by its caption: subject, trial, synthetic."""
     subject, trial = figure_data(kind)
+    if kind == "profile":
+        ref = FIGURE_DATA["profile_trial"]
+        subject, trial = (ref.subject, ref.trial) if ref else ("", 0)
     return {"subject": subject, "trial": trial, "synthetic": bool(subject) and hj.is_synthetic(SUBJECTS[subject])}
 
 
@@ -183,8 +226,24 @@ def ch2_ch3_figures():
     return figures
 
 
+def profile_figure_inputs(wildcards):
+    """Figs 4.1, 4.2: the profiles of one trial (and its ground truth when synthetic)."""
+    ref = FIGURE_DATA["profile_trial"]
+    files = {m: profile_file(ref.subject, ref.trial, m) for m in PROFILE_METHODS}
+    if ref.subject in SYNTHETIC:
+        files["truth"] = f"{hj.SYNTHETIC_ROOT}/{ref.subject}"
+    return files
+
+
+def ch4_figures():
+    """Figs 4.1 and 4.2 when the cohort has a disturbance trial."""
+    if not FIGURE_DATA["profile_trial"]:
+        return []
+    return ["results/figures/fig4_1.png", "results/figures/fig4_2.png"]
+
+
 def figure_outputs():
-    return ch2_ch3_figures()
+    return ch2_ch3_figures() + ch4_figures()
 
 
 # ---- everything ---------------------------------------------------------------

@@ -116,3 +116,58 @@ rule fig3_sweeps:
         "results/benchmarks/figures/fig3_sweeps.tsv"
     script:
         "../scripts/fig3_sweeps.py"
+
+
+rule fig4_1:
+    input:
+        unpack(profile_figure_inputs),
+    output:
+        report(
+            "results/figures/fig4_1.png",
+            caption="../report/fig4_1.rst",
+            category="Chapter 4",
+            labels={"figure": "4.1", "content": "optimized stiffness"},
+        ),
+    params:
+        **figure_params("profile"),
+        methods=PROFILE_METHODS,
+        min_abs_theta=config["profiles"]["recovery_min_abs_theta_rad"],
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=5,
+    conda:
+        "../envs/humanjoint.yaml"
+    log:
+        "results/logs/figures/fig4_1.log",
+    benchmark:
+        "results/benchmarks/figures/fig4_1.tsv"
+    script:
+        "../scripts/fig4_1.py"
+
+
+rule fig4_2:
+    input:
+        unpack(profile_figure_inputs),
+    output:
+        report(
+            "results/figures/fig4_2.png",
+            caption="../report/fig4_2.rst",
+            category="Chapter 4",
+            labels={"figure": "4.2", "content": "NMM response with optimized stiffness"},
+        ),
+    params:
+        **figure_params("profile"),
+        methods=PROFILE_METHODS,
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=5,
+    conda:
+        "../envs/humanjoint.yaml"
+    log:
+        "results/logs/figures/fig4_2.log",
+    benchmark:
+        "results/benchmarks/figures/fig4_2.tsv"
+    script:
+        "../scripts/fig4_2.py"

@@ -6,6 +6,16 @@ type: object
 
 $defs:
   positive: {type: number, exclusiveMinimum: 0}
+  solver_settings:
+    description: Gauss-Newton settings of one profile method (see profiles.solver).
+    type: object
+    additionalProperties: false
+    properties:
+      max_iter: {type: integer, minimum: 1}
+      rtol: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
+      atol: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
+      min_damping: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
+      damping_floor: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
   band:
     type: array
     items: {type: number, minimum: 0}
@@ -170,6 +180,9 @@ properties:
       disturbance_trial:
         allOf: [{$ref: "#/$defs/trial_ref"}]
         description: "Figs 2.6, 2.7: the disturbance trial shown (thesis: subject 2, trial 1)"
+      profile_trial:
+        allOf: [{$ref: "#/$defs/trial_ref"}]
+        description: "Figs 4.1, 4.2: the disturbance trial whose optimized profile is shown (thesis: subject 2, trial 2)"
 
   synthetic:
     description: The virtual rig shared by all synthetic subjects (seed, excitation, noise).
@@ -216,6 +229,58 @@ properties:
         pattern: "^[A-Za-z][A-Za-z0-9_-]*$"
         default: V
         description: "names of the copies: prefix + number, e.g. V01"
+
+  profiles:
+    description: Optimized k(t) and B profiles per disturbance trial (thesis Chapter 4).
+    type: object
+    default: {}
+    additionalProperties: false
+    properties:
+      methods:
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items: {enum: [interval, full, interval_slsqp]}
+        default: [interval, full]
+        description: "interval = 1 s intervals in sequence (thesis 4.2.1); full = whole trial; interval_slsqp = finite-difference SLSQP baseline"
+      analysis_s: {$ref: "#/$defs/positive", default: 20.0, description: "seconds of each trial fitted"}
+      k_bounds:
+        type: array
+        items: {type: number}
+        minItems: 2
+        maxItems: 2
+        default: [-50.0, 100.0]
+        description: "stiffness bounds [N m/rad] (Eq. 4.3)"
+      dk_max: {$ref: "#/$defs/positive", default: 200.0, description: "k' [N m/rad] (Eq. 4.4)"}
+      ddk_max: {$ref: "#/$defs/positive", default: 2.0, description: "k'' [N m/rad] (Eq. 4.9)"}
+      interval_s: {$ref: "#/$defs/positive", default: 1.0, description: "interval length [s] (4.2.1, Eq. 4.15)"}
+      optimize_damping: {type: boolean, default: true, description: "optimize B per interval (4.5)"}
+      B_bounds:
+        type: array
+        items: {type: number, exclusiveMinimum: 0}
+        minItems: 2
+        maxItems: 2
+        default: [0.02, 2.0]
+        description: "damping bounds [N m s/rad]"
+      solver:
+        type: object
+        default: {}
+        description: Gauss-Newton settings; per-method overrides under interval/full/interval_slsqp.
+        additionalProperties: false
+        properties:
+          max_iter: {type: integer, minimum: 1, default: 40}
+          rtol: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 1.0e-4}
+          atol: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 3.0e-7}
+          min_damping: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 1.0e-6}
+          damping_floor: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 1.0e-3}
+          interval: {$ref: "#/$defs/solver_settings"}
+          full: {$ref: "#/$defs/solver_settings"}
+          interval_slsqp: {$ref: "#/$defs/solver_settings"}
+      recovery_min_abs_theta_rad:
+        type: number
+        minimum: 0
+        default: 0.05
+        description: "k(t) is compared with the synthetic truth only where |theta| >= this [rad]"
 
   subjects:
     description: >

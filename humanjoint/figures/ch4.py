@@ -1,0 +1,77 @@
+"""Chapter 4 figures: the optimized stiffness profile and the NMM response with it (thesis Figs 4.1, 4.2)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from ..io.trials import read_table
+from .base import COLORS, data_label, mark_synthetic, new_figure, save
+
+METHOD_STYLE = {"full": ("tab:blue", "-", "optimized, whole trial at once"),
+                "interval": ("tab:orange", "--", "optimized, 1 s intervals (thesis)"),
+                "interval_slsqp": ("tab:purple", ":", "optimized, SLSQP baseline")}
+
+
+def _load(profiles: dict):
+    frames, meta = {}, {}
+    for method, path in profiles.items():
+        frames[method], meta[method] = read_table(path)
+    return frames, meta
+
+
+def fig4_1(profiles: dict, out_png, truth_dir=None, min_abs_theta: float = 0.05) -> None:
+    """Optimized k(t) of one trial per method, with the true k(t) when the data are synthetic.
+
+    Samples where |theta| < ``min_abs_theta`` (k barely moves theta there, so
+    it is not identifiable) are shaded.
+    """
+    frames, meta = _load(profiles)
+    first = next(iter(meta.values()))
+    synthetic = bool(first.get("synthetic"))
+    fig, ax = new_figure(7.0, 4.2)
+    any_frame = next(iter(frames.values()))
+    t = any_frame.t.to_numpy()
+    hidden = np.abs(any_frame.theta_data.to_numpy()) < min_abs_theta
+    ax.fill_between(t, 0, 1, where=hidden, transform=ax.get_xaxis_transform(), color="0.92", step="mid",
+                    label=f"|θ| < {np.degrees(min_abs_theta):.1f}°: k not identifiable")
+    if truth_dir is not None:
+        truth = pd.read_parquet(Path(truth_dir) / "truth" / "disturbance" / f"trial{int(first['trial']):02d}.parquet")
+        n = min(len(truth), len(t))
+        ax.plot(truth.t[:n], truth.k[:n], color=COLORS["truth"], lw=1.4, label="true k(t) (hidden law + transient)")
+    for method, frame in frames.items():
+        color, style, label = METHOD_STYLE.get(method, ("k", "-", method))
+        status = meta[method].get("status")
+        ax.plot(frame.t, frame.k, color=color, ls=style, lw=1.0,
+                label=label + ("" if status == "ok" else f" [{status}]"))
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("stiffness k [N m/rad]")
+    ax.set_title(f"Optimized variable stiffness, subject {first['subject']}, trial {int(first['trial'])} "
+                 f"({data_label(synthetic)})")
+    ax.set_xlim(t[0], t[-1])
+    ax.legend(fontsize=7, loc="upper right")
+    mark_synthetic(fig, synthetic)
+    save(fig, out_png)
+
+
+def fig4_2(profiles: dict, out_png) -> None:
+    """Measured angle and the NMM's with each optimized profile [deg] (thesis Fig. 4.2)."""
+    frames, meta = _load(profiles)
+    first = next(iter(meta.values()))
+    synthetic = bool(first.get("synthetic"))
+    fig, ax = new_figure(7.0, 4.0)
+    any_frame = next(iter(frames.values()))
+    ax.plot(any_frame.t, np.degrees(any_frame.theta_data), color=COLORS["data"], lw=1.6, label=data_label(synthetic))
+    for method, frame in frames.items():
+        color, style, label = METHOD_STYLE.get(method, ("k", "-", method))
+        sse = float(meta[method].get("sse", np.nan))
+        ax.plot(frame.t, np.degrees(frame.theta_model), color=color, ls=style, lw=1.0,
+                label=f"NMM, {label} (SSE {sse:.2g} rad²)")
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("elbow angle θ [deg]")
+    ax.set_title(f"NMM response with optimized stiffness, subject {first['subject']}, trial {int(first['trial'])}")
+    ax.legend(fontsize=7, loc="upper right")
+    mark_synthetic(fig, synthetic)
+    save(fig, out_png)

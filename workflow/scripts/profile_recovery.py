@@ -1,0 +1,11 @@
+"""Rule profile_recovery: optimized k(t) against the hidden true k(t) of the synthetic subjects."""
+
+from pathlib import Path
+
+from humanjoint.fit.profiles.stage import write_recovery
+from humanjoint.runner import logged
+
+with logged(snakemake.log[0]) as log:
+    truth_dirs = {Path(p).name: p for p in snakemake.input.truth}
+    table = write_recovery(snakemake.input.profiles, truth_dirs, snakemake.params.min_abs_theta, snakemake.output[0])
+    log.info("\n%s", table.groupby("method")[["corr", "rmse", "rmse_rel"]].median().to_string())
