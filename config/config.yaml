@@ -55,7 +55,7 @@ profiles:                 # optimized k(t) and B per disturbance trial (thesis C
     min_damping: 1.0e-6
     damping_floor: 1.0e-3
     interval: {max_iter: 100}
-    full: {atol: 1.0e-7}
+    full: {atol: 1.0e-7, damping_floor: 0.1}
   recovery_min_abs_theta_rad: 0.05  # k(t) is compared with the truth only where |theta| >= this
 
 synthetic:                # the virtual rig shared by all synthetic subjects

@@ -135,8 +135,11 @@ def test_profile_recovers_a_known_smooth_stiffness(solved, method):
 
 
 def test_full_is_no_worse_than_interval(solved):
-    _, _, _, out = solved
-    assert out["full"].sse <= out["interval"].sse * 1.0000001
+    """Within the full method's stopping tolerance (atol of the start SSE): the
+    interval solution is a feasible point of the whole-trial problem."""
+    trial, _, _, out = solved
+    start = np.sum((simulate(P, trial.D, stiffness=1.2, damping=0.25).theta - trial.theta) ** 2)
+    assert out["full"].sse <= out["interval"].sse + FullTrialOptimizer().atol * start
 
 
 @pytest.mark.parametrize("method", ["interval", "full"])
