@@ -58,6 +58,23 @@ profiles:                 # optimized k(t) and B per disturbance trial (thesis C
     full: {atol: 1.0e-7, damping_floor: 0.1}
   recovery_min_abs_theta_rad: 0.05  # k(t) is compared with the truth only where |theta| >= this
 
+bench:                    # the motor bench of Chapter 6, simulated (replaces the dSPACE rig)
+  law_model: combined     # whose law.json the bench runs (a key of `models:`)
+  constant_k: 1.2         # N m/rad, the constant stiffness compared (Section 6.2.1)
+  step_deg: 20.0          # step size [deg] (Section 6.2.1)
+  step_t_end: 5.0         # s
+  speed: 0.2              # set-point rotation [rad/s] (Section 6.2.2)
+  amplitude: 0.4          # rubber-band torque amplitude [N m] (Eq. 6.2)
+  rotation_t_end: 30.0    # s
+  motor:                  # humanjoint/bench/motor.py explains each constant
+    J: 2.0e-3             # kg m^2, rotor + printed arm
+    B: 1.0e-3             # N m s/rad
+    P: 0.8                # PD gains (Section 6.1.2)
+    D: 0.6
+    control_gain: 7.5     # gain block: P * 7.5 = the NMM's Kp (Section 6.2)
+    law_gain: 1.0
+    h: 1.0e-4             # controller step [s] (Section 6.1.2)
+
 synthetic:                # the virtual rig shared by all synthetic subjects
   seed: 20140501
   rate_hz: 1000.0

@@ -148,7 +148,9 @@ def build_parser() -> argparse.ArgumentParser:
             "finite-difference baseline on one, one BLAS thread unless OPENBLAS_NUM_THREADS is set."
         ),
     )
-    bench.add_argument("what", choices=["simulator", "cohort", "profiles"], help="what to measure")
+    bench.add_argument("what", choices=["simulator", "cohort", "profiles", "law"], help="what to measure")
+    bench.add_argument("--law", dest="law_file", metavar="LAW.json",
+                       help="law: the law to time (default results/models/combined/law.json, else S2's hidden law)")
     bench.add_argument("--trials", nargs="+", metavar="PARQUET",
                        help="profiles: built 50 Hz trials to fit (default: every disturbance trial of S2)")
     bench.add_argument("--baseline-trial", metavar="PARQUET",
@@ -174,6 +176,11 @@ def run_benchmark(args: argparse.Namespace) -> int:
         print("median wall time of one 20 s trial (1000 analysis steps of 20 ms, 1 ms simulation step):")
         for name, seconds in times.items():
             print(f"  {name:9s} {seconds * 1e3:7.3f} ms")
+    elif args.what == "law":
+        per_call, law = perf.bench_law(args.law_file, repeats=max(args.repeats, 1) * 1000)
+        print(f"humanjoint.StiffnessLaw.evaluate, {len(law.terms)} terms ({', '.join(law.terms)}):")
+        print(f"  {per_call * 1e6:.3f} us per call (median of 7 runs of {max(args.repeats, 1) * 1000} calls); "
+              f"a 10 kHz loop leaves 100 us")
     elif args.what == "profiles":
         import glob
 

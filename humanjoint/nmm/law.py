@@ -220,6 +220,42 @@ class StiffnessLaw:
         """Law output clipped to ``[k_min, k_max]`` [N m/rad]."""
         return np.clip(self.raw(signals), self.k_min, self.k_max)
 
+    def evaluate(self, theta: float = 0.0, omega: float = 0.0, alpha: float = 0.0, D: float = 0.0,
+                 dD: float = 0.0, ddD: float = 0.0, err: float = 0.0) -> float:
+        """k [N m/rad] from one sample of the signals (SI), clipped to the bounds.
+
+        The fast path for a controller loop: plain Python arithmetic generated
+        once per law (see :meth:`compiled`), about a microsecond per call.
+        """
+        return self.compiled()(theta, omega, alpha, D, dD, ddD, err)
+
+    def compiled(self):
+        """A plain-Python function ``k(theta, omega, alpha, D, dD, ddD, err)`` of this law.
+
+        The monomials are written out as products (``D*dD*theta``), the
+        coefficients inlined, the bounds applied; no numpy, so the call costs
+        no array set-up. Generated once and cached on the law.
+        """
+        fn = self.__dict__.get("_compiled")
+        if fn is None:
+            parts = []
+            for coef, powers in zip(self.coefficients, self._exponents):
+                factors = [repr(float(coef))]
+                for signal, p in zip(SIGNALS, powers):
+                    factors += [signal] * int(p)
+                parts.append("*".join(factors))
+            body = " + ".join(parts) if parts else "0.0"
+            source = (f"def k({', '.join(SIGNALS)}):\n"
+                      f"    value = {body}\n"
+                      f"    if value < {self.k_min!r}:\n        return {self.k_min!r}\n"
+                      f"    if value > {self.k_max!r}:\n        return {self.k_max!r}\n"
+                      f"    return value\n")
+            namespace: dict = {}
+            exec(compile(source, f"<law {self.to_dict()}>", "exec"), namespace)  # noqa: S102 (our own text)
+            fn = namespace["k"]
+            object.__setattr__(self, "_compiled", fn)
+        return fn
+
     # -- units --------------------------------------------------------------
     def to_degree_regressors(self) -> StiffnessLaw:
         """The same law with angular signals read in degrees (k stays in N m/rad).

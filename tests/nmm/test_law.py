@@ -85,3 +85,27 @@ def test_degree_regressors_round_trip_and_scale():
     z_deg = z_si.copy()
     z_deg[:3] = np.degrees(z_deg[:3])
     assert si.raw(z_si) == pytest.approx(law.raw(z_deg))
+
+
+def test_fast_evaluator_agrees_with_the_simulators_law():
+    rng = np.random.default_rng(4)
+    law = StiffnessLaw.from_dict({"1": 1.8, "theta": 2.0, "omega": 0.25, "D": 0.7, "D*dD*theta": 1.0,
+                                  "D*dD*omega": 0.15, "alpha^3": -6e-4, "err^2": 3.0})
+    z = rng.normal(scale=[0.3, 2.0, 20.0, 1.0, 3.0, 10.0, 0.3], size=(500, 7))
+    z[:5] *= 60  # some far outside, to hit both bounds
+    fast = np.array([law.evaluate(*row) for row in z])
+    np.testing.assert_allclose(fast, law(z), rtol=1e-12, atol=1e-12)
+    assert fast.max() == 100.0 and fast.min() == -50.0
+
+
+def test_fast_evaluator_matches_the_compiled_simulator(multisine_20s):
+    """The k the simulator applied equals the evaluator's k on the signals it read."""
+    from humanjoint.nmm import NMMParams, simulate
+
+    t, D, dD, ddD = multisine_20s
+    law = StiffnessLaw.from_dict({"1": 1.5, "theta": 2.0, "D*dD*omega": 0.2})
+    res = simulate(NMMParams(), D, law=law, law_signals=np.column_stack([D, dD, ddD]))
+    i = np.arange(1, t.size)
+    k = [law.evaluate(res.theta[j - 1], res.omega[j - 1], res.alpha[j - 1], D[j - 1], dD[j - 1], ddD[j - 1],
+                      -res.theta[j - 1]) for j in i]
+    np.testing.assert_allclose(res.k[1:], k, rtol=1e-12)

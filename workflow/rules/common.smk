@@ -165,8 +165,16 @@ def validation_outputs():
 # ---- Chapter 6: motor bench (bench.smk) --------------------------------------
 
 
+def bench_law():
+    """law.json of the model the bench runs, or None while no such model is configured."""
+    name = config["bench"]["law_model"]
+    return f"results/models/{name}/law.json" if name in (config.get("models") or {}) else None
+
+
 def bench_outputs():
-    return []
+    if bench_law() is None:
+        return []
+    return [f"results/bench/{name}.csv" for name in ("step", "rotation", "summary")]
 
 
 # ---- figures and tables (figures.smk) ----------------------------------------
@@ -242,8 +250,12 @@ def ch4_figures():
     return ["results/figures/fig4_1.png", "results/figures/fig4_2.png"]
 
 
+def ch6_figures():
+    return ["results/figures/fig6_4.png", "results/figures/fig6_5.png"] if bench_law() else []
+
+
 def figure_outputs():
-    return ch2_ch3_figures() + ch4_figures()
+    return ch2_ch3_figures() + ch4_figures() + ch6_figures()
 
 
 # ---- everything ---------------------------------------------------------------

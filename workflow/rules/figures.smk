@@ -171,3 +171,57 @@ rule fig4_2:
         "results/benchmarks/figures/fig4_2.tsv"
     script:
         "../scripts/fig4_2.py"
+
+
+rule fig6_4:
+    input:
+        "results/bench/step.csv",
+    output:
+        report(
+            "results/figures/fig6_4.png",
+            caption="../report/fig6_4.rst",
+            category="Chapter 6",
+            labels={"figure": "6.4", "content": "bench step response"},
+        ),
+    params:
+        constant_k=config["bench"]["constant_k"],
+        law_model=config["bench"]["law_model"],
+    threads: 1
+    resources:
+        mem_mb=500,
+        runtime=5,
+    conda:
+        "../envs/humanjoint.yaml"
+    log:
+        "results/logs/figures/fig6_4.log",
+    benchmark:
+        "results/benchmarks/figures/fig6_4.tsv"
+    script:
+        "../scripts/fig6_4.py"
+
+
+rule fig6_5:
+    input:
+        "results/bench/rotation.csv",
+    output:
+        report(
+            "results/figures/fig6_5.png",
+            caption="../report/fig6_5.rst",
+            category="Chapter 6",
+            labels={"figure": "6.5", "content": "bench disturbance rejection"},
+        ),
+    params:
+        constant_k=config["bench"]["constant_k"],
+        law_model=config["bench"]["law_model"],
+    threads: 1
+    resources:
+        mem_mb=500,
+        runtime=5,
+    conda:
+        "../envs/humanjoint.yaml"
+    log:
+        "results/logs/figures/fig6_5.log",
+    benchmark:
+        "results/benchmarks/figures/fig6_5.tsv"
+    script:
+        "../scripts/fig6_5.py"

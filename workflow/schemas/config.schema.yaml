@@ -282,6 +282,32 @@ properties:
         default: 0.05
         description: "k(t) is compared with the synthetic truth only where |theta| >= this [rad]"
 
+  bench:
+    description: The motor bench of thesis Chapter 6, simulated.
+    type: object
+    default: {}
+    additionalProperties: false
+    properties:
+      law_model: {type: string, default: combined, description: "the model (key of models) whose law the bench runs"}
+      constant_k: {type: number, default: 1.2, description: "constant stiffness compared [N m/rad]"}
+      step_deg: {type: number, default: 20.0}
+      step_t_end: {$ref: "#/$defs/positive", default: 5.0}
+      speed: {type: number, default: 0.2, description: "set-point rotation [rad/s]"}
+      amplitude: {type: number, default: 0.4, description: "rubber-band torque amplitude [N m] (Eq. 6.2)"}
+      rotation_t_end: {$ref: "#/$defs/positive", default: 30.0}
+      motor:
+        type: object
+        default: {}
+        additionalProperties: false
+        properties:
+          J: {$ref: "#/$defs/positive", default: 2.0e-3}
+          B: {type: number, minimum: 0, default: 1.0e-3}
+          P: {type: number, minimum: 0, default: 0.8}
+          D: {type: number, minimum: 0, default: 0.6}
+          control_gain: {type: number, minimum: 0, default: 7.5}
+          law_gain: {type: number, minimum: 0, default: 1.0}
+          h: {type: number, exclusiveMinimum: 0, maximum: 0.001, default: 1.0e-4}
+
   subjects:
     description: >
       One entry per subject (CONTRACT §3). A real subject names its raw_dir;
