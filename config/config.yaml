@@ -105,8 +105,10 @@ subjects:
     synthetic:
       trials: {step: 6, disturbance: 10}
       nmm: {K0: 0.9, B0: 0.32, G: 1.25}
-      # differs from S2 in terms and constants (thesis Section 5.4)
-      law: {"1": 0.9, "theta^2": 6.0, "D^2": 1.2, "dD*omega": -0.1}
+      # differs from S2's in three terms and shares two (the constant and
+      # D*dD*omega, same coefficients): the mixed model of Section 7.1 has a
+      # general and a subject-specific part to tell apart (thesis Section 5.4)
+      law: {"1": 1.8, "theta^2": 6.0, "D^2": 1.2, "dD*omega": -0.1, "D*dD*omega": 0.15}
   S2:
     height_m: 1.76
     mass_kg: 72

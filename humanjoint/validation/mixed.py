@@ -1,0 +1,142 @@
+"""Which terms of a law are general and which subject-specific (thesis Sections 7.1, 7.3).
+
+A linear mixed model of the optimized stiffness on a law's terms::
+
+    k(i) = sum_j (beta_j + beta_j,s + b_j,trial) phi_j(z(i-1)) + e(i)
+
+with a fixed effect per term (``beta_j``), a fixed per-subject shift of every
+term's coefficient (``beta_j,s``, the subject-specific part, zero for the
+reference subject), and random slopes by trial (``b_j,trial``, diagonal
+covariance: how much a term's coefficient wanders from trial to trial within
+a subject). A term is *subject-specific* when its between-subject shift is
+significant against the trial-to-trial scatter (Wald z of the shift), and
+*general* otherwise. With a single subject, only the trial-level variances are
+reported. statsmodels ``MixedLM`` (REML).
+
+The samples are those the profile fits can see (|theta| at least a threshold)
+after the early transient, thinned to one every ``stride`` steps so that the
+autocorrelation of a 50 Hz trial does not masquerade as evidence.
+"""
+
+from __future__ import annotations
+
+import warnings
+from collections.abc import Sequence
+
+import numpy as np
+import pandas as pd
+
+from ..fit.trial import Trial
+from ..io.trials import read_table
+from ..nmm.law import SIGNALS, design_matrix, parse_term
+
+
+def _signals(trial: Trial) -> np.ndarray:
+    return np.column_stack([trial.theta, trial.omega, trial.alpha, trial.D, trial.dD, trial.ddD,
+                            trial.target - trial.theta])
+
+
+def stack_samples(pairs: Sequence[tuple[Trial, pd.DataFrame]], terms: Sequence[str], *, min_abs_theta: float,
+                  t_min: float, stride: int, delay: int = 1) -> pd.DataFrame:
+    """Rows (subject, trial, k, term values) of the identifiable, thinned samples of every trial."""
+    exps = np.array([parse_term(t) for t in terms], dtype=np.int64).reshape(-1, len(SIGNALS))
+    frames = []
+    for trial, profile in pairs:
+        k = profile.k.to_numpy()
+        z = _signals(trial)
+        n = min(len(k), len(z))
+        idx = np.arange(delay, n)
+        keep = (np.abs(trial.theta[idx - delay]) >= min_abs_theta) & (trial.t[idx] >= t_min)
+        idx = idx[keep][::stride]
+        X = design_matrix(z[idx - delay], exps)
+        frame = pd.DataFrame(X, columns=list(terms))
+        frame.insert(0, "k", k[idx])
+        frame.insert(0, "trial", f"{trial.subject}/{trial.number:02d}")
+        frame.insert(0, "subject", trial.subject)
+        frames.append(frame)
+    return pd.concat(frames, ignore_index=True)
+
+
+def mixed_effects(data: pd.DataFrame, terms: Sequence[str], *, alpha: float = 0.01) -> pd.DataFrame:
+    """Fit the mixed model; one row per (term, subject) with the verdict.
+
+    Columns: ``term subject coefficient stderr shift shift_stderr z verdict
+    trial_sd converged`` — ``coefficient`` is the term's coefficient for that
+    subject (SI), ``shift`` its difference from the reference subject's,
+    ``trial_sd`` the SD of the term's coefficient between trials.
+    """
+    from scipy import stats
+    from statsmodels.regression.mixed_linear_model import MixedLM, MixedLMParams
+
+    terms = list(terms)
+    subjects = sorted(data.subject.unique())
+    ref = subjects[0]
+    # scale each term to unit SD so that the optimizer sees comparable slopes
+    scale = data[terms].std().replace(0, 1.0).to_numpy()
+    Xs = data[terms].to_numpy() / scale
+    blocks, names = [Xs], list(terms)
+    for s in subjects[1:]:
+        blocks.append(Xs * (data.subject.to_numpy() == s)[:, None])
+        names += [f"{t}|{s}" for t in terms]
+    exog = np.hstack(blocks)
+    p, q = exog.shape[1], len(terms)
+    free = MixedLMParams.from_components(fe_params=np.ones(p), cov_re=np.eye(q))
+    model = MixedLM(data.k.to_numpy(), exog, groups=data.trial.to_numpy(), exog_re=Xs)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # convergence chatter; the flag below is what counts
+        fit = model.fit(reml=True, free=free, method=["lbfgs", "powell"])
+    fe = np.asarray(fit.fe_params)
+    cov = np.asarray(fit.cov_params())[:p, :p]
+    trial_sd = np.sqrt(np.clip(np.diag(np.asarray(fit.cov_re)), 0, None)) / scale
+    rows = []
+    crit = stats.norm.ppf(1 - alpha / 2)
+    for j, term in enumerate(terms):
+        base, base_se = fe[j], np.sqrt(max(cov[j, j], 0.0))
+        rows.append({"term": term, "subject": ref, "coefficient": base / scale[j], "stderr": base_se / scale[j],
+                     "shift": 0.0, "shift_stderr": 0.0, "z": np.nan, "trial_sd": trial_sd[j]})
+        for m, s in enumerate(subjects[1:], start=1):
+            i = m * q + j
+            shift, shift_se = fe[i], np.sqrt(max(cov[i, i], 0.0))
+            var_sum = cov[j, j] + cov[i, i] + 2 * cov[i, j]
+            rows.append({"term": term, "subject": s, "coefficient": (base + shift) / scale[j],
+                         "stderr": np.sqrt(max(var_sum, 0.0)) / scale[j], "shift": shift / scale[j],
+                         "shift_stderr": shift_se / scale[j], "z": shift / shift_se if shift_se > 0 else np.nan,
+                         "trial_sd": trial_sd[j]})
+    table = pd.DataFrame(rows)
+    if len(subjects) > 1:
+        zmax = table.groupby("term").z.apply(lambda z: np.nanmax(np.abs(z.to_numpy())))
+        table["verdict"] = table.term.map(lambda t: "subject-specific" if zmax[t] > crit else "general")
+    else:
+        table["verdict"] = "single subject"
+    table["converged"] = bool(fit.converged)
+    table["n_samples"] = len(data)
+    table["n_trials"] = data.trial.nunique()
+    return table
+
+
+def load_pairs(trial_paths: Sequence, profile_paths: Sequence) -> list[tuple[Trial, pd.DataFrame]]:
+    return [(Trial.load(t), read_table(p)[0]) for t, p in zip(trial_paths, profile_paths)]
+
+
+def compare_with_truth(table: pd.DataFrame, hidden: dict[str, dict[str, float]], *, rel_tol: float = 0.25
+                       ) -> pd.DataFrame:
+    """Add the hidden laws' coefficients and the ground-truth verdict per term.
+
+    ``hidden`` maps subject -> {term: SI coefficient}. A term is truly
+    subject-specific when its hidden coefficients differ between subjects by
+    more than ``rel_tol`` of the larger magnitude (a term absent from a law has
+    coefficient 0 there).
+    """
+    from ..nmm.law import canonical
+
+    hidden = {s: {canonical(t): c for t, c in law.items()} for s, law in hidden.items()}
+    out = table.copy()
+    out["true_coefficient"] = [hidden.get(s, {}).get(t, 0.0) for s, t in zip(out.subject, out.term)]
+    truth = {}
+    for term, group in out.groupby("term"):
+        c = group.true_coefficient.to_numpy()
+        spread = np.ptp(c)
+        truth[term] = "subject-specific" if spread > rel_tol * max(np.max(np.abs(c)), 1e-12) else "general"
+    out["true_verdict"] = out.term.map(truth)
+    out["agrees"] = out.verdict == out.true_verdict
+    return out

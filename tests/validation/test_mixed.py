@@ -1,0 +1,40 @@
+"""The mixed model separates a term two subjects share from one they do not."""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+from humanjoint.fit.trial import Trial
+from humanjoint.nmm import NMMParams, StiffnessLaw, simulate
+from humanjoint.validation.mixed import compare_with_truth, mixed_effects, stack_samples
+
+LAWS = {"A": {"1": 1.5, "theta^2": 6.0, "D": 0.5}, "B": {"1": 1.5, "theta^2": 1.0, "D": 0.5}}
+
+
+def _pairs():
+    pairs = []
+    rng = np.random.default_rng(11)
+    t = np.arange(600) * 0.02
+    for subject, law in LAWS.items():
+        for n in range(1, 5):
+            D = sum(np.sin(2 * np.pi * f * t + rng.uniform(0, 6.3)) / np.sqrt(f) for f in np.linspace(0.2, 1.5, 8))
+            D *= 1.2 / np.abs(D).max()
+            dD = np.gradient(D, 0.02)
+            res = simulate(NMMParams(), D, law=StiffnessLaw.from_dict(law), law_signals=np.column_stack([D, dD, dD]))
+            trial = Trial(t=t, theta=res.theta, omega=res.omega, alpha=res.alpha, D=D, dD=dD, ddD=dD,
+                          target=np.zeros(t.size), subject=subject, task="disturbance", number=n, synthetic=True)
+            k = res.k + rng.normal(0, 0.05, t.size)  # a profile's small error
+            pairs.append((trial, pd.DataFrame({"t": t, "k": k})))
+    return pairs
+
+
+def test_shared_terms_are_general_and_the_differing_one_specific():
+    terms = ["1", "theta^2", "D"]
+    data = stack_samples(_pairs(), terms, min_abs_theta=0.02, t_min=1.0, stride=3)
+    table = compare_with_truth(mixed_effects(data, terms), LAWS)
+    verdict = table.groupby("term").verdict.first().to_dict()
+    assert verdict == {"1": "general", "theta^2": "subject-specific", "D": "general"}
+    assert table.agrees.all()
+    a = table[(table.term == "theta^2") & (table.subject == "A")].coefficient.iloc[0]
+    assert abs(a - 6.0) < 0.5
