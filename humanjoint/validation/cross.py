@@ -1,0 +1,119 @@
+"""Cross-subject and cross-trial validation of a fitted law (thesis Sections 5.4, 7.1).
+
+For a model (a law fitted on its training trials) and every disturbance trial
+it was **not** trained on, the improvement over the trial's optimized constant
+stiffness (``1 - SSE_law / SSE_const``) under several strategies:
+
+``as_is``
+    The law unchanged, with the subject's fitted NMM constants (what the
+    thesis did for subject 1, Fig. 5.6).
+``refit_constants``
+    The law's shape and coefficients kept; the subject's NMM constants
+    (``G`` and ``B0`` by default) re-fitted with the law in the loop on the
+    subject's *other* disturbance trials — the thesis's stated hypothesis for
+    the missing gain on subject 1.
+``refit_law``
+    The law's terms kept, its coefficients re-fitted in closed loop on the
+    subject's other disturbance trials (leave-one-trial-out within the
+    subject).
+
+Every refit leaves the scored trial out (folds of
+:func:`leave_one_out`), so no strategy is ever scored on a trial it was fitted
+on.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+
+import numpy as np
+import pandas as pd
+from scipy.optimize import least_squares
+
+from .. import status as st
+from ..fit.trial import Trial, simulate_trial
+from ..nmm import NMMParams, StiffnessLaw
+from ..nmm.simulator import THETA_LIMIT
+
+STRATEGIES = ("as_is", "refit_constants", "refit_law")
+
+
+def leave_one_out(numbers: Sequence[int], held_out: int, max_train: int | None = None) -> list[int]:
+    """Training trials of a fold: the subject's others, the nearest ``max_train`` of them."""
+    others = [n for n in numbers if n != held_out]
+    others.sort(key=lambda n: (abs(n - held_out), n))
+    return sorted(others[:max_train] if max_train else others)
+
+
+def refit_constants(law: StiffnessLaw, params: NMMParams, trials: Sequence[Trial],
+                    free: Sequence[str] = ("G", "B0"), bounds: Mapping | None = None) -> tuple[NMMParams, str]:
+    """Subject constants re-fitted with ``law`` in the loop (stacked residual, least squares).
+
+    Returns the constants and a status (``ok``, ``not_converged``, ``diverged``).
+    """
+    bounds = dict(bounds or {"G": (0.25, 40.0), "B0": (0.01, 5.0), "Kp": (0.0, 100.0), "Kd": (0.0, 10.0)})
+    free = list(free)
+    x0 = np.array([getattr(params, name) for name in free], dtype=float)
+    lo = np.array([bounds[name][0] for name in free])
+    hi = np.array([bounds[name][1] for name in free])
+    x0 = np.clip(x0, lo, hi)
+
+    def residual(x):
+        p = params.replace(**dict(zip(free, map(float, x))))
+        parts = []
+        for trial in trials:
+            r = simulate_trial(p, trial, law=law).theta - trial.theta
+            parts.append(np.where(np.isfinite(r), r, THETA_LIMIT))
+        return np.concatenate(parts)
+
+    res = least_squares(residual, x0, bounds=(lo, hi), method="trf", jac="2-point", max_nfev=60 * len(free))
+    fitted = params.replace(**dict(zip(free, map(float, res.x))))
+    if not all(simulate_trial(fitted, t, law=law).ok for t in trials):
+        return fitted, st.DIVERGED
+    return fitted, st.OK if res.status > 0 else st.NOT_CONVERGED
+
+
+def score(law: StiffnessLaw, params: NMMParams, trial: Trial) -> tuple[float, str]:
+    """SSE of the law on a trial and its status (``ok``, ``pinned``, ``diverged``)."""
+    result = simulate_trial(params, trial, law=law)
+    if not result.ok:
+        return float("inf"), st.DIVERGED
+    return result.sse(trial.theta), st.PINNED if result.n_pinned else st.OK
+
+
+def validate_model(model: str, law: StiffnessLaw, train: set[tuple[str, int]], subject: str, params: NMMParams,
+                   trials: Mapping[int, Trial], sse_const: Mapping[int, float], *, refit_law_fn,
+                   max_train: int = 3, constants_free: Sequence[str] = ("G", "B0"),
+                   strategies: Sequence[str] = STRATEGIES) -> pd.DataFrame:
+    """One row per (held-out trial, strategy) of one subject under one model.
+
+    ``refit_law_fn(terms, start, cases) -> (StiffnessLaw, status)`` re-fits a
+    law's coefficients in closed loop (the law stage's refit). ``max_train``
+    limits each fold's training trials to the nearest others (cost).
+    """
+    rows = []
+    numbers = sorted(trials)
+    for n in numbers:
+        if (subject, n) in train:
+            continue  # a model is never scored on its own training trial
+        fold = leave_one_out(numbers, n, max_train)
+        base = {"model": model, "subject": subject, "trial": n, "sse_const": sse_const.get(n, np.nan),
+                "fit_trials": " ".join(f"{k:02d}" for k in fold)}
+        for strategy in strategies:
+            status = st.OK
+            if strategy == "as_is":
+                sse, status = score(law, params, trials[n])
+            elif strategy == "refit_constants":
+                fitted, status = refit_constants(law, params, [trials[k] for k in fold], constants_free)
+                sse, s2 = score(law, fitted, trials[n])
+                status = s2 if status == st.OK else status
+            elif strategy == "refit_law":
+                refitted, status = refit_law_fn(law.terms, law.coefficients, [(params, trials[k]) for k in fold])
+                sse, s2 = score(refitted, params, trials[n])
+                status = s2 if status == st.OK else status
+            else:
+                raise ValueError(f"unknown validation strategy {strategy!r}; choose from {STRATEGIES}")
+            ok = status in (st.OK, st.PINNED) and np.isfinite(sse) and np.isfinite(base["sse_const"])
+            rows.append({**base, "strategy": strategy, "sse": sse if np.isfinite(sse) else np.nan,
+                         "improvement": 1.0 - sse / base["sse_const"] if ok else np.nan, "status": status})
+    return pd.DataFrame(rows)
