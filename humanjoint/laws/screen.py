@@ -1,0 +1,239 @@
+"""Screening the candidate library against the optimized k(t) (thesis Eq. 5.1), two methods.
+
+* :class:`StepwiseScreen` -- bidirectional stepwise least squares by an
+  information criterion (BIC by default): from the constant, add the term
+  that lowers the criterion most, then remove any term whose removal lowers it,
+  until no move helps or ``max_terms`` are in. The search runs on standardized
+  columns with exact rank-one updates of the residual sum of squares; the kept
+  terms are then fitted with statsmodels (``WLS``) in SI units, which gives the
+  coefficients and their standard errors.
+* :class:`LassoScreen` -- an L1-regularized fit (the lasso, by coordinate
+  descent on the Gram matrix of the standardized columns, warm-started along
+  a path of penalties); at each penalty the surviving terms are refitted by
+  OLS, and the penalty whose survivors give the lowest criterion wins; the
+  winners are fitted with statsmodels as above.
+
+The criterion of a least-squares fit with ``p`` coefficients on ``n``
+samples is ``n log(RSS/n) + c p`` with ``c = log n`` (BIC) or ``2`` (AIC),
+statsmodels' ``bic``/``aic`` up to a constant. The samples of one trial are
+strongly autocorrelated, so either criterion admits more terms than the data
+really support; ``max_terms`` caps the screen, and the closed-loop 3 % rule
+(:mod:`humanjoint.laws.prune`) makes the final cut.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+from numba import njit
+
+from .base import Screen, as_weights
+from .library import Standardizer
+
+CRITERIA = ("bic", "aic")
+
+
+def _penalty(criterion: str, n: int) -> float:
+    return float(np.log(n)) if criterion == "bic" else 2.0
+
+
+class StepwiseScreen(Screen):
+    """Bidirectional stepwise least squares by an information criterion.
+
+    Parameters
+    ----------
+    criterion : {"bic", "aic"}
+    max_terms : int
+        Most terms kept, the constant included.
+    keep_constant : bool
+        The constant ``1`` is in from the start and never removed.
+    """
+
+    def __init__(self, criterion: str = "bic", max_terms: int = 12, keep_constant: bool = True) -> None:
+        if criterion not in CRITERIA:
+            raise ValueError(f"criterion {criterion!r}: choose one of {', '.join(CRITERIA)}")
+        if isinstance(max_terms, bool) or not isinstance(max_terms, int) or max_terms < 1:
+            raise ValueError(f"max_terms must be an integer >= 1, got {max_terms!r}")
+        self.criterion = criterion
+        self.max_terms = max_terms
+        self.keep_constant = bool(keep_constant)
+
+    def fit(self, terms: Sequence[str], X: np.ndarray, y: np.ndarray, weights=None) -> StepwiseScreen:
+        terms = list(terms)
+        X = np.asarray(X, dtype=float)
+        y = np.asarray(y, dtype=float)
+        n, m = X.shape
+        w = as_weights(weights, n)
+        sw = np.sqrt(w)
+        A = Standardizer.fit(terms, X, w).transform(X) * sw[:, None]
+        b = y * sw
+        pen = _penalty(self.criterion, n)
+        floor = 1e-14 * float(b @ b) + 1e-300  # an exact fit has RSS ~ 0: the criterion stops there
+        col2 = np.einsum("ij,ij->j", A, A)
+
+        def rss_of(cols: list[int]) -> float:
+            if not cols:
+                return float(b @ b)
+            coef, *_ = np.linalg.lstsq(A[:, cols], b, rcond=None)
+            r = b - A[:, cols] @ coef
+            return float(r @ r)
+
+        def crit(rss: float, p: int) -> float:
+            return n * np.log(max(rss, floor) / n) + pen * p
+
+        forced = [terms.index("1")] if self.keep_constant and "1" in terms else []
+        chosen = list(forced)
+        rss = rss_of(chosen)
+        best = crit(rss, len(chosen))
+        self.history_ = [{"step": 0, "move": "start", "term": "1" if forced else "", "n_terms": len(chosen),
+                          "rss": rss, self.criterion: best}]
+        while len(chosen) < min(self.max_terms, m):
+            # forward: the exact RSS drop of adding each column, from the residual of the current fit
+            if chosen:
+                Q, _ = np.linalg.qr(A[:, chosen])
+                r = b - Q @ (Q.T @ b)
+                proj = np.einsum("ij,ij->j", Q.T @ A, Q.T @ A)
+            else:
+                r, proj = b, np.zeros(m)
+            denom = col2 - proj
+            ok = denom > 1e-8 * np.maximum(col2, 1e-300)
+            gain = np.where(ok, (A.T @ r) ** 2 / np.where(ok, denom, 1.0), 0.0)
+            gain[chosen] = 0.0
+            j = int(np.argmax(gain))
+            new_rss = rss_of([*chosen, j])
+            new = crit(new_rss, len(chosen) + 1)
+            if gain[j] <= 0 or not new < best:
+                break
+            chosen.append(j)
+            rss, best = new_rss, new
+            self.history_.append({"step": len(self.history_), "move": "add", "term": terms[j],
+                                  "n_terms": len(chosen), "rss": rss, self.criterion: best})
+            # backward: drop a term while that lowers the criterion
+            while len(chosen) > len(forced) + 1:
+                options = [(crit(rss_of([c for c in chosen if c != k]), len(chosen) - 1), k)
+                           for k in chosen if k not in forced and k != j]
+                if not options:
+                    break
+                value, k = min(options)
+                if not value < best:
+                    break
+                chosen.remove(k)
+                rss, best = rss_of(chosen), value
+                self.history_.append({"step": len(self.history_), "move": "remove", "term": terms[k],
+                                      "n_terms": len(chosen), "rss": rss, self.criterion: best})
+        if not chosen:
+            chosen = [int(np.argmax(col2))]
+        return self._finish(terms, X, y, w, chosen)
+
+
+class LassoScreen(Screen):
+    """L1-regularized least squares along a penalty path, then OLS on the survivors.
+
+    Parameters
+    ----------
+    criterion : {"bic", "aic"}
+        Picks the penalty: the one whose survivors' OLS fit scores best.
+    max_terms : int
+        Survivor sets larger than this are not considered.
+    n_alphas : int
+        Penalties on the path, geometric from the smallest that keeps only the
+        constant down to ``alpha_min_ratio`` times it.
+    alpha_min_ratio : float
+    keep_constant : bool
+        The constant is always kept (and not penalized).
+    """
+
+    def __init__(self, criterion: str = "bic", max_terms: int = 12, n_alphas: int = 20,
+                 alpha_min_ratio: float = 1e-3, keep_constant: bool = True) -> None:
+        if criterion not in CRITERIA:
+            raise ValueError(f"criterion {criterion!r}: choose one of {', '.join(CRITERIA)}")
+        if isinstance(max_terms, bool) or not isinstance(max_terms, int) or max_terms < 1:
+            raise ValueError(f"max_terms must be an integer >= 1, got {max_terms!r}")
+        if not isinstance(n_alphas, int) or n_alphas < 2:
+            raise ValueError(f"n_alphas must be an integer >= 2, got {n_alphas!r}")
+        if not 0 < alpha_min_ratio < 1:
+            raise ValueError(f"alpha_min_ratio must lie in (0, 1), got {alpha_min_ratio!r}")
+        self.criterion = criterion
+        self.max_terms = max_terms
+        self.n_alphas = n_alphas
+        self.alpha_min_ratio = alpha_min_ratio
+        self.keep_constant = bool(keep_constant)
+
+    def fit(self, terms: Sequence[str], X: np.ndarray, y: np.ndarray, weights=None) -> LassoScreen:
+        terms = list(terms)
+        X = np.asarray(X, dtype=float)
+        y = np.asarray(y, dtype=float)
+        n, m = X.shape
+        w = as_weights(weights, n)
+        sw = np.sqrt(w)
+        pen = _penalty(self.criterion, n)
+        const = terms.index("1") if "1" in terms else None
+        # weighted centring removes the constant, which then needs no penalty
+        Z = Standardizer.fit(terms, X, w).transform(X)
+        ybar = float(w @ y / w.sum()) if const is not None else 0.0
+        others = [j for j in range(m) if j != const]
+        A = Z[:, others] * sw[:, None]
+        b = (y - ybar) * sw
+        alpha_max = float(np.max(np.abs(A.T @ b)) / n) if others else 0.0
+        floor = 1e-14 * float(b @ b) + 1e-300
+        self.history_ = []
+        best = (np.inf, [const] if const is not None else [])
+        gram = A.T @ A / n
+        corr = A.T @ b / n
+        beta = np.zeros(len(others))
+        for alpha in alpha_max * np.geomspace(1.0, self.alpha_min_ratio, self.n_alphas):
+            beta = _lasso_cd(gram, corr, alpha, beta.copy())
+            survivors = [others[i] for i in np.flatnonzero(np.abs(beta) > 1e-12)]
+            chosen = ([const] if const is not None and self.keep_constant else []) + survivors
+            if not chosen or len(chosen) > self.max_terms:
+                continue
+            coef, *_ = np.linalg.lstsq(Z[:, chosen] * sw[:, None], y * sw, rcond=None)
+            r = y * sw - (Z[:, chosen] * sw[:, None]) @ coef
+            value = n * np.log(max(float(r @ r), floor) / n) + pen * len(chosen)
+            self.history_.append({"step": len(self.history_), "move": f"alpha={alpha:.4g}", "term": "",
+                                  "n_terms": len(chosen), "rss": float(r @ r), self.criterion: value})
+            if value < best[0]:
+                best = (value, chosen)
+        chosen = best[1] or [int(np.argmax(np.einsum("ij,ij->j", X, X)))]
+        return self._finish(terms, X, y, w, chosen)
+
+
+@njit(cache=True)
+def _lasso_cd(gram, corr, alpha, beta, max_sweeps=2000, tol=1e-9):
+    """Minimize ``0.5 b'G b - c'b + alpha |b|_1`` by cyclic coordinate descent (G: Gram matrix / n)."""
+    m = beta.size
+    grad = gram @ beta  # G b, kept up to date
+    for _ in range(max_sweeps):
+        biggest = 0.0
+        for j in range(m):
+            gjj = gram[j, j]
+            if gjj <= 0.0:
+                continue
+            rho = corr[j] - grad[j] + gjj * beta[j]
+            new = 0.0
+            if rho > alpha:
+                new = (rho - alpha) / gjj
+            elif rho < -alpha:
+                new = (rho + alpha) / gjj
+            delta = new - beta[j]
+            if delta != 0.0:
+                for k in range(m):
+                    grad[k] += gram[k, j] * delta
+                beta[j] = new
+                if abs(delta) > biggest:
+                    biggest = abs(delta)
+        if biggest < tol:
+            break
+    return beta
+
+
+#: Selection methods by config name (``laws.screen.method``).
+SCREENS = {"stepwise": StepwiseScreen, "lasso": LassoScreen}
+
+
+def make_screen(method: str = "stepwise", **settings) -> Screen:
+    """A screen by name with its settings (``criterion``, ``max_terms``, ...)."""
+    if method not in SCREENS:
+        raise ValueError(f"unknown screen method {method!r}; choose from {', '.join(SCREENS)}")
+    return SCREENS[method](**settings)

@@ -1,0 +1,58 @@
+"""Screening (Eq. 5.1): every selection method finds the terms of an exactly known law."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from known_laws import KNOWN_LAW
+
+from humanjoint.laws import SCREENS, Screen, make_screen
+from humanjoint.laws.library import Library, design, drop_aliases, lagged, trial_signals
+
+
+def library_data(trial, k):
+    y, z = lagged(k, trial_signals(trial))
+    terms = list(Library().terms)
+    kept, X, _ = drop_aliases(terms, design(terms, z))
+    return kept, X, y
+
+
+@pytest.mark.parametrize("method", sorted(SCREENS))
+def test_screen_finds_the_terms_of_an_exact_law(method, known_trial):
+    kept, X, y = library_data(*known_trial)
+    screen = make_screen(method, criterion="bic", max_terms=8).fit(kept, X, y)
+    assert isinstance(screen, Screen)
+    found = dict(zip(screen.terms_, screen.coef_))
+    assert set(KNOWN_LAW) <= set(found)
+    for term, value in KNOWN_LAW.items():
+        assert found[term] == pytest.approx(value, rel=1e-3)
+    assert len(screen.stderr_) == len(screen.terms_) and np.all(np.isfinite(screen.stderr_))
+    assert screen.result_.nobs == y.size  # the statsmodels fit behind the standard errors
+
+
+def test_stepwise_keeps_exactly_the_law_and_reports_its_search(known_trial):
+    kept, X, y = library_data(*known_trial)
+    screen = make_screen("stepwise").fit(kept, X, y)
+    assert set(screen.terms_) == set(KNOWN_LAW)
+    assert [h["term"] for h in screen.history_ if h["move"] == "add"]
+    assert screen.summary()[0]["term"] == screen.terms_[0]
+
+
+def test_stepwise_with_noise_stops_by_the_criterion(known_trial):
+    trial, k = known_trial
+    noisy = k + np.random.default_rng(3).normal(0, 0.05, k.size)
+    kept, X, y = library_data(trial, noisy)
+    screen = make_screen("stepwise", criterion="bic", max_terms=12).fit(kept, X, y)
+    assert set(KNOWN_LAW) <= set(screen.terms_)
+    assert len(screen.terms_) < 12
+    bic = np.log(y.size)
+    # the criterion is statsmodels' BIC up to a constant: the last accepted move lowered it
+    assert screen.history_[-1]["bic"] < screen.history_[-2]["bic"] and bic > 2
+
+
+@pytest.mark.parametrize("bad", [{"criterion": "cp"}, {"max_terms": 0}])
+def test_bad_settings_are_refused(bad):
+    with pytest.raises(ValueError):
+        make_screen("stepwise", **bad)
+    with pytest.raises(ValueError, match="unknown screen method"):
+        make_screen("forward")
