@@ -58,6 +58,25 @@ profiles:                 # optimized k(t) and B per disturbance trial (thesis C
     full: {atol: 1.0e-7}
   recovery_min_abs_theta_rad: 0.05  # k(t) is compared with the truth only where |theta| >= this
 
+models:                   # predictive stiffness models (thesis Table 5.1; CONTRACT §3), each with its training trials
+  model1: {train: [{subject: S2, trial: 1}]}
+  model2: {train: [{subject: S2, trial: 2}]}
+  combined: {train: [{subject: S2, trial: 1}, {subject: S2, trial: 2}]}
+
+laws:                     # how a model's law is found (thesis Chapter 5)
+  library: {max_factors: 4, max_power: 3, max_degree: 4}   # candidate monomials (MODEL.md defaults)
+  screen:                 # Eq. 5.1: the optimized k(t) on the library
+    method: stepwise      # stepwise (OLS, bidirectional, by an information criterion) or lasso
+    criterion: bic
+    max_terms: 12         # at most this many terms (the constant included) leave the screen
+    profile_method: full  # which Chapter 4 profile is the k_optimized of Eq. 5.1
+    min_abs_theta_rad: 0.05   # screen only samples where k is identifiable (|theta| >= this) ...
+    skip_s: 3.0               # ... after the early stiffness swing of thesis Fig. 4.1
+  prune: {threshold: 0.03, keep_constant: true}   # Eq. 5.2: the 3 % rule
+  refit: {nfev_per_term: 40}
+  thesis_models: {model1: model1, model2: model2, combined: combined}  # Tables/Figs 5.2, 5.3, 5.4 (5.5, 5.6: combined)
+  other_subject_trial: {subject: S1, trial: 1}   # Fig. 5.6: the other subject under the combined law
+
 synthetic:                # the virtual rig shared by all synthetic subjects
   seed: 20140501
   rate_hz: 1000.0

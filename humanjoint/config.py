@@ -151,6 +151,15 @@ def check_config(config: dict) -> None:
         subject_trials(name, entry)
     sensitivity_trials(config)
     figure_choices(config)
+    law_models(config)
+    law_roles(config)
+    other_subject_trial(config)
+    laws = config.get("laws") or {}
+    method = (laws.get("screen") or {}).get("profile_method", "full")
+    methods = (config.get("profiles") or {}).get("methods", ["interval", "full"])
+    if law_models(config) and method not in methods:
+        raise ConfigError(f"laws.screen.profile_method: {method!r} is not among profiles.methods ({', '.join(methods)}); "
+                          "the screen needs that profile")
 
 
 def _trial_exists(config: dict, ref: TrialRef, key: str) -> TrialRef:
@@ -239,3 +248,66 @@ def with_clones(config: dict) -> dict:
             raise ConfigError(f"cohort: clone {name} has the name of a subject under subjects:; set cohort.prefix")
         subjects[name] = copy.deepcopy(entry)
     return subjects
+
+
+def law_models(config: dict) -> dict[str, list[TrialRef]]:
+    """The predictive models of config ``models`` (CONTRACT §3): name -> its training disturbance trials.
+
+    Every training trial must exist; the error names the key (``models.<name>.train[i]``).
+    """
+    models = config.get("models") or {}
+    out = {}
+    for name, entry in models.items():
+        if not re.fullmatch(r"[A-Za-z0-9_-]+", str(name)):
+            raise ConfigError(f"models.{name}: model names may hold letters, digits, '_' and '-' only")
+        train = (entry or {}).get("train") or []
+        if not train:
+            raise ConfigError(f"models.{name}.train: name at least one training trial, e.g. [{{subject: S2, trial: 1}}]")
+        refs = [_trial_exists(config, TrialRef(e["subject"], "disturbance", int(e["trial"])), f"models.{name}.train[{i}]")
+                for i, e in enumerate(train)]
+        if len(set(refs)) != len(refs):
+            raise ConfigError(f"models.{name}.train: a trial is named twice")
+        out[str(name)] = refs
+    return out
+
+
+#: The thesis's model roles (Tables 5.2-5.4, Figs 5.2-5.4): Model 1, Model 2, Combined.
+LAW_ROLES = ("model1", "model2", "combined")
+
+
+def law_roles(config: dict) -> dict[str, str]:
+    """Which model plays each thesis role (config ``laws.thesis_models``; default the model of that name)."""
+    models = law_models(config)
+    chosen = (config.get("laws") or {}).get("thesis_models") or {}
+    out = {}
+    for role in LAW_ROLES:
+        name = chosen.get(role, role if role in models else None)
+        if name is None:
+            continue
+        if name not in models:
+            raise ConfigError(f"laws.thesis_models.{role}: {name!r} is not a model under models: "
+                              f"({', '.join(models) or 'none'})")
+        out[role] = name
+    return out
+
+
+def other_subject_trial(config: dict) -> TrialRef | None:
+    """Fig. 5.6: a disturbance trial of a subject the combined model was not trained on.
+
+    The configured ``laws.other_subject_trial`` (which must exist), else the
+    first disturbance trial of the first subject outside the combined model's
+    training set; None without a combined model or such a trial.
+    """
+    roles = law_roles(config)
+    if "combined" not in roles:
+        return None
+    chosen = (config.get("laws") or {}).get("other_subject_trial")
+    if chosen is not None:
+        return _trial_exists(config, TrialRef(chosen["subject"], "disturbance", int(chosen["trial"])),
+                             "laws.other_subject_trial")
+    trained = {ref.subject for ref in law_models(config)[roles["combined"]]}
+    for name, entry in (config.get("subjects") or {}).items():
+        numbers = subject_trials(name, entry).get("disturbance", [])
+        if name not in trained and numbers:
+            return TrialRef(name, "disturbance", numbers[0])
+    return None

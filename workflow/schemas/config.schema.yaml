@@ -282,6 +282,95 @@ properties:
         default: 0.05
         description: "k(t) is compared with the synthetic truth only where |theta| >= this [rad]"
 
+  models:
+    description: >
+      Predictive stiffness models to fit (CONTRACT §3, thesis Table 5.1), each with its
+      training disturbance trials. Every model is evaluated on every disturbance trial of
+      every subject. config/config.yaml names the thesis's three; none when absent.
+    type: object
+    default: {}
+    propertyNames: {pattern: "^[A-Za-z0-9_-]+$"}
+    additionalProperties:
+      type: object
+      additionalProperties: false
+      required: [train]
+      properties:
+        train:
+          description: The disturbance trials the law is fitted on (SSE summed over them).
+          type: array
+          minItems: 1
+          items: {$ref: "#/$defs/trial_ref"}
+        description: {type: string, description: "free text, reported nowhere but here"}
+
+  laws:
+    description: How a model's law is found (thesis Chapter 5; humanjoint/laws).
+    type: object
+    default: {}
+    additionalProperties: false
+    properties:
+      library:
+        description: Candidate terms (MODEL.md "Predictive stiffness law").
+        type: object
+        default: {}
+        additionalProperties: false
+        properties:
+          signals:
+            type: array
+            minItems: 1
+            uniqueItems: true
+            items: {enum: [theta, omega, alpha, D, dD, ddD, err]}
+            default: [theta, omega, alpha, D, dD, ddD, err]
+            description: "signals the terms may use"
+          max_factors: {type: integer, minimum: 1, maximum: 7, default: 4, description: "most distinct signals in a term"}
+          max_power: {type: integer, minimum: 1, maximum: 6, default: 3, description: "highest power of one signal"}
+          max_degree: {type: integer, minimum: 1, maximum: 8, default: 4, description: "highest total degree"}
+      screen:
+        description: Eq. 5.1, the optimized k(t) fitted on the library.
+        type: object
+        default: {}
+        additionalProperties: false
+        properties:
+          method: {enum: [stepwise, lasso], default: stepwise, description: "stepwise OLS by a criterion, or L1 path + OLS on the survivors"}
+          criterion: {enum: [bic, aic], default: bic}
+          max_terms: {type: integer, minimum: 1, maximum: 60, default: 12, description: "most terms kept, constant included"}
+          n_alphas: {type: integer, minimum: 2, maximum: 200, description: "lasso only: penalties on the path (default 20)"}
+          alpha_min_ratio: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, description: "lasso only: smallest penalty / largest (default 1e-3)"}
+          profile_method: {enum: [interval, full, interval_slsqp], default: full, description: "the Chapter 4 profile screened; must be in profiles.methods"}
+          min_abs_theta_rad: {type: number, minimum: 0, default: 0.05, description: "screen only samples with |theta| >= this [rad]"}
+          skip_s: {type: number, minimum: 0, default: 3.0, description: "and not the first seconds of a trial [s]"}
+      prune:
+        description: Eq. 5.2, the 3 % rule.
+        type: object
+        default: {}
+        additionalProperties: false
+        properties:
+          threshold: {type: number, minimum: 0, exclusiveMaximum: 1, default: 0.03, description: "smallest mean relative SSE increase that keeps a term"}
+          keep_constant: {type: boolean, default: true, description: "never drop the constant term"}
+      refit:
+        description: The closed-loop refit (scipy least_squares, finite differences).
+        type: object
+        default: {}
+        additionalProperties: false
+        properties:
+          nfev_per_term: {type: integer, minimum: 1, default: 40, description: "residual evaluations allowed per coefficient"}
+      thesis_models:
+        description: >
+          Which model plays each thesis role: model1 (Table/Fig 5.2), model2 (5.3), combined
+          (5.4, and the law of Figs 5.5, 5.6). A role not given is played by the model of
+          the same name, if there is one.
+        type: object
+        default: {}
+        additionalProperties: false
+        properties:
+          model1: {type: string}
+          model2: {type: string}
+          combined: {type: string}
+      other_subject_trial:
+        allOf: [{$ref: "#/$defs/trial_ref"}]
+        description: >
+          Fig. 5.6: a disturbance trial of a subject the combined law was not trained on
+          (default: the first such trial).
+
   subjects:
     description: >
       One entry per subject (CONTRACT §3). A real subject names its raw_dir;
