@@ -24,6 +24,7 @@ TINY = {
                     "gain": {"min": 0.25, "max": 40, "n": 5, "spacing": "log"},
                     "damping": {"min": 0.05, "max": 2, "n": 5, "spacing": "log"},
                     "stiffness": {"min": -1, "max": 20, "n": 5}},
+    "models": {"model1": {"train": [{"subject": "T1", "trial": 1}]}},
     "subjects": {
         "T1": {
             "height_m": 1.7,
@@ -72,6 +73,32 @@ def test_builds_constants_sweep_and_figures(built):
         assert (built / f"results/figures/fig{n}.png").stat().st_size > 10_000
     assert "no step trials" not in (built / "results/logs/constant/T1_nmm.log").read_text()
     assert (built / "results/benchmarks/sensitivity/T1_trial01.tsv").exists()
+
+
+def test_builds_a_law_its_tables_and_figure(built, tmp_path):
+    model = built / "results/models/model1"
+    coefficients = pd.read_csv(model / "coefficients.csv")
+    assert {"term", "coefficient", "stderr", "unit"} <= set(coefficients.columns) and "1" in set(coefficients.term)
+    performance = pd.read_csv(model / "performance.csv")
+    assert {"subject", "trial", "train", "sse_const", "sse_law", "improvement", "status"} <= set(performance.columns)
+    assert performance.train.tolist() == [True] and performance.status.tolist() == ["ok"]
+    np.testing.assert_allclose(performance.improvement, 1 - performance.sse_law / performance.sse_const)
+    assert len(pd.read_csv(model / "step.csv")) == 1
+    assert set(pd.read_csv(model / "recovery.csv").role) <= {"found", "missed", "extra"}
+    for n in (1, 2, 5):
+        assert (built / f"results/tables/table5_{n}.csv").exists() and (built / f"results/tables/table5_{n}.md").exists()
+    assert not (built / "results/tables/table5_4.csv").exists()  # no combined model in this config
+    assert (built / "results/figures/fig5_2.png").stat().st_size > 10_000
+    # law.json is what `humanjoint simulate --law` reads (CONTRACT §5)
+    inputs = tmp_path / "inputs.csv"
+    frame, _ = read_trial(built / "results/trials/T1/disturbance/trial01.parquet")
+    pd.DataFrame({"time_s": frame.t, "torque_nm": frame.D, "target_rad": frame.target}).to_csv(inputs, index=False)
+    out = tmp_path / "out.csv"
+    cli = subprocess.run([sys.executable, "-m", "humanjoint.cli", "simulate", "--subject",
+                          str(built / "results/constant/T1_nmm.json"), "--inputs", str(inputs), "--out", str(out),
+                          "--law", str(model / "law.json")], capture_output=True, text=True)
+    assert cli.returncode == 0, cli.stderr
+    assert pd.read_csv(out).k.std() > 0
 
 
 def test_adding_a_subject_reruns_no_job_of_another(built):

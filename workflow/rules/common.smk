@@ -150,9 +150,80 @@ def profile_outputs():
 
 # ---- Chapter 5: predictive laws (laws.smk) -----------------------------------
 
+# name -> training trials [{subject, trial}]; each trial checked to exist (humanjoint.config.law_models)
+MODELS = {name: [{"subject": r.subject, "trial": r.trial} for r in refs] for name, refs in hj.law_models(config).items()}
+LAW_ROLES = hj.law_roles(config)  # thesis role (model1, model2, combined) -> model name
+LAW_PROFILE = config["laws"]["screen"]["profile_method"]
+
+
+def model_file(model, name):
+    return f"results/models/{model}/{name}"
+
+
+def disturbance_file(subject, n):
+    return f"results/trials/{subject}/disturbance/trial{int(n):02d}.parquet"
+
+
+def model_train_inputs(wildcards):
+    """Aligned per training trial: the 50 Hz trial, its Chapter 4 profile, its subject's constants and fits."""
+    refs = MODELS[wildcards.model]
+    return {
+        "trials": [disturbance_file(r["subject"], r["trial"]) for r in refs],
+        "profiles": [profile_file(r["subject"], r["trial"], LAW_PROFILE) for r in refs],
+        "nmm": [f"results/constant/{r['subject']}_nmm.json" for r in refs],
+        "constant": [f"results/constant/{r['subject']}.csv" for r in refs],
+    }
+
+
+def model_runtime(wildcards):
+    """Minutes for one law_model job: ~10-30 s per training trial measured, so 5 + 5 per trial."""
+    return 5 + 5 * len(MODELS[wildcards.model])
+
+
+def performance_inputs(wildcards):
+    """Every model's law; every trial of every subject with its subject's constants and per-trial fits."""
+    return {
+        "laws": [model_file(m, "law.json") for m in MODELS],
+        "trials": trial_files(),
+        "nmm": [f"results/constant/{s}_nmm.json" for s in SUBJECTS],
+        "constant": [f"results/constant/{s}.csv" for s in SUBJECTS],
+    }
+
+
+def performance_runtime(wildcards):
+    """Minutes for the law_performance job: ~2 ms per law and trial, plus the start; 2 + 1 per 5000."""
+    return 2 + len(MODELS) * len(trial_files()) // 5000
+
+
+def recovery_subjects(model):
+    """The synthetic subjects among a model's training trials (their ground truth can be compared)."""
+    return [s for s in dict.fromkeys(r["subject"] for r in MODELS[model]) if s in SYNTHETIC]
+
+
+RECOVERY_MODELS = [m for m in MODELS if recovery_subjects(m)]
+RECOVERY_SUBJECTS = list(dict.fromkeys(s for m in RECOVERY_MODELS for s in recovery_subjects(m)))
+
+
+def law_recovery_inputs(wildcards):
+    """Laws and performance of the models trained on synthetic subjects; those subjects' truth and trials."""
+    subjects = RECOVERY_SUBJECTS
+    return {
+        "laws": [model_file(m, "law.json") for m in RECOVERY_MODELS],
+        "performance": [model_file(m, "performance.csv") for m in RECOVERY_MODELS],
+        "truth": [f"{hj.SYNTHETIC_ROOT}/{s}" for s in subjects],
+        "trials": trial_files(task="disturbance", subjects=subjects),
+        "nmm": [f"results/constant/{s}_nmm.json" for s in subjects],
+        "constant": [f"results/constant/{s}.csv" for s in subjects],
+    }
+
 
 def law_outputs():
-    return []
+    files = []
+    for model in MODELS:
+        files += [model_file(model, name) for name in ("coefficients.csv", "law.json", "performance.csv", "step.csv")]
+        if model in RECOVERY_MODELS:
+            files.append(model_file(model, "recovery.csv"))
+    return files
 
 
 # ---- Sections 5.4, 7.1: validation (validation.smk) --------------------------
@@ -242,8 +313,81 @@ def ch4_figures():
     return ["results/figures/fig4_1.png", "results/figures/fig4_2.png"]
 
 
+LAW_OTHER_TRIAL = hj.other_subject_trial(config)  # Fig. 5.6
+
+
+def law_table_keys():
+    """Tables 5.1-5.5 the configured models can fill: 5.1 with any model, 5.2-5.4 per thesis role, 5.5 with any role."""
+    if not MODELS:
+        return []
+    keys = ["table5_1"]
+    keys += [f"table5_{n}" for role, n in (("model1", 2), ("model2", 3), ("combined", 4)) if role in LAW_ROLES]
+    if LAW_ROLES:
+        keys.append("table5_5")
+    return keys
+
+
+def law_table_outputs():
+    return [f"results/tables/{key}.{ext}" for key in law_table_keys() for ext in ("csv", "md")]
+
+
+def law_table_inputs(wildcards):
+    return {kind: [model_file(m, name) for m in MODELS]
+            for kind, name in (("coefficients", "coefficients.csv"), ("performance", "performance.csv"),
+                               ("fit", "fit.json"))}
+
+
+def law_figure_params(role, kind="train"):
+    """Params of a Chapter 5 figure (also read by its caption): the model, its role, what data it shows."""
+    model = LAW_ROLES.get(role, "")
+    if kind == "step":
+        subjects = [FIGURE_DATA["step_subject"] or ""]
+    elif kind == "other":
+        subjects = [LAW_OTHER_TRIAL.subject if LAW_OTHER_TRIAL else ""]
+    else:
+        subjects = list(dict.fromkeys(r["subject"] for r in MODELS.get(model, [])))
+    synthetic = any(s and hj.is_synthetic(SUBJECTS[s]) for s in subjects)
+    trials = ([LAW_OTHER_TRIAL.trial] if kind == "other" and LAW_OTHER_TRIAL else
+              [r["trial"] for r in MODELS.get(model, [])] if kind == "train" else [])
+    return {"model": model, "role": role, "subjects": subjects, "trials": trials, "synthetic": synthetic}
+
+
+def law_figure_inputs(role, kind="train"):
+    """Inputs of a Chapter 5 figure: the role's law, the trials shown, their subjects' constants and fits."""
+
+    def inputs(wildcards):
+        model = LAW_ROLES[role]
+        if kind == "step":
+            subject = FIGURE_DATA["step_subject"]
+            refs = [(subject, None)]
+            trials = trial_files(task="step", subjects=[subject])
+        elif kind == "other":
+            refs = [(LAW_OTHER_TRIAL.subject, LAW_OTHER_TRIAL.trial)]
+            trials = [disturbance_file(*refs[0])]
+        else:
+            refs = [(r["subject"], r["trial"]) for r in MODELS[model]]
+            trials = [disturbance_file(s, n) for s, n in refs]
+        subjects = list(dict.fromkeys(s for s, _ in refs))
+        return {"law": model_file(model, "law.json"), "trials": trials,
+                "nmm": [f"results/constant/{s}_nmm.json" for s in subjects],
+                "constant": [f"results/constant/{s}.csv" for s in subjects]}
+
+    return inputs
+
+
+def ch5_figures():
+    """Figs 5.2-5.4 per thesis role, 5.5 (step response) and 5.6 (other subject) under the combined law."""
+    figures = [f"results/figures/fig5_{n}.png" for role, n in (("model1", 2), ("model2", 3), ("combined", 4))
+               if role in LAW_ROLES]
+    if "combined" in LAW_ROLES and FIGURE_DATA["step_subject"]:
+        figures.append("results/figures/fig5_5.png")
+    if LAW_OTHER_TRIAL:
+        figures.append("results/figures/fig5_6.png")
+    return figures
+
+
 def figure_outputs():
-    return ch2_ch3_figures() + ch4_figures()
+    return ch2_ch3_figures() + ch4_figures() + ch5_figures() + law_table_outputs()
 
 
 # ---- everything ---------------------------------------------------------------

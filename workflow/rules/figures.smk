@@ -171,3 +171,174 @@ rule fig4_2:
         "results/benchmarks/figures/fig4_2.tsv"
     script:
         "../scripts/fig4_2.py"
+
+
+# ---- Chapter 5: predictive stiffness laws (models and roles: config `models`, `laws.thesis_models`) ----
+
+
+rule fig5_2:
+    input:
+        unpack(law_figure_inputs("model1")),
+    output:
+        report(
+            "results/figures/fig5_2.png",
+            caption="../report/fig5_2.rst",
+            category="Chapter 5",
+            labels={"figure": "5.2", "content": "Model 1 on its training trial"},
+        ),
+    params:
+        **law_figure_params("model1"),
+        title="Model performance, predictive Model 1 (Table 5.2)",
+        columns=1,
+        subject_nmm=False,
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=5,
+    conda:
+        "../envs/humanjoint.yaml"
+    log:
+        "results/logs/figures/fig5_2.log",
+    benchmark:
+        "results/benchmarks/figures/fig5_2.tsv"
+    script:
+        "../scripts/fig5_law.py"
+
+
+rule fig5_3:
+    input:
+        unpack(law_figure_inputs("model2")),
+    output:
+        report(
+            "results/figures/fig5_3.png",
+            caption="../report/fig5_3.rst",
+            category="Chapter 5",
+            labels={"figure": "5.3", "content": "Model 2 on its training trial"},
+        ),
+    params:
+        **law_figure_params("model2"),
+        title="Model performance, predictive Model 2 (Table 5.3)",
+        columns=1,
+        subject_nmm=False,
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=5,
+    conda:
+        "../envs/humanjoint.yaml"
+    log:
+        "results/logs/figures/fig5_3.log",
+    benchmark:
+        "results/benchmarks/figures/fig5_3.tsv"
+    script:
+        "../scripts/fig5_law.py"
+
+
+rule fig5_4:
+    input:
+        unpack(law_figure_inputs("combined")),
+    output:
+        report(
+            "results/figures/fig5_4.png",
+            caption="../report/fig5_4.rst",
+            category="Chapter 5",
+            labels={"figure": "5.4", "content": "Combined model on its training trials"},
+        ),
+    params:
+        **law_figure_params("combined"),
+        title="Model performance, combined predictive model (Table 5.4)",
+        columns=1,
+        subject_nmm=False,
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=5,
+    conda:
+        "../envs/humanjoint.yaml"
+    log:
+        "results/logs/figures/fig5_4.log",
+    benchmark:
+        "results/benchmarks/figures/fig5_4.tsv"
+    script:
+        "../scripts/fig5_law.py"
+
+
+rule fig5_5:
+    input:
+        unpack(law_figure_inputs("combined", "step")),
+    output:
+        report(
+            "results/figures/fig5_5.png",
+            caption="../report/fig5_5.rst",
+            category="Chapter 5",
+            labels={"figure": "5.5", "content": "step response, combined law vs constant"},
+        ),
+    params:
+        **law_figure_params("combined", "step"),
+        title="Step response with the combined predictive law (Section 5.3.3) and with constant stiffness",
+        columns=2,
+        subject_nmm=True,
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=5,
+    conda:
+        "../envs/humanjoint.yaml"
+    log:
+        "results/logs/figures/fig5_5.log",
+    benchmark:
+        "results/benchmarks/figures/fig5_5.tsv"
+    script:
+        "../scripts/fig5_law.py"
+
+
+rule fig5_6:
+    input:
+        unpack(law_figure_inputs("combined", "other")),
+    output:
+        report(
+            "results/figures/fig5_6.png",
+            caption="../report/fig5_6.rst",
+            category="Chapter 5",
+            labels={"figure": "5.6", "content": "other subject under the combined law"},
+        ),
+    params:
+        **law_figure_params("combined", "other"),
+        title="Disturbance rejection of another subject under the combined predictive law",
+        columns=1,
+        subject_nmm=False,
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=5,
+    conda:
+        "../envs/humanjoint.yaml"
+    log:
+        "results/logs/figures/fig5_6.log",
+    benchmark:
+        "results/benchmarks/figures/fig5_6.tsv"
+    script:
+        "../scripts/fig5_law.py"
+
+
+rule law_tables:
+    input:
+        unpack(law_table_inputs),
+    output:
+        law_table_outputs(),
+    params:
+        models=MODELS,
+        roles=LAW_ROLES,
+        tables=law_table_keys(),
+    threads: 1
+    resources:
+        mem_mb=500,
+        runtime=2,
+    conda:
+        "../envs/humanjoint.yaml"
+    log:
+        "results/logs/laws/tables.log",
+    benchmark:
+        "results/benchmarks/laws/tables.tsv"
+    script:
+        "../scripts/law_tables.py"

@@ -1,0 +1,12 @@
+"""Rule law_recovery: each model's law against the hidden law of its synthetic training subjects."""
+
+from humanjoint.laws.recovery import run_recovery
+from humanjoint.runner import logged
+
+with logged(snakemake.log[0]) as log:
+    p = snakemake.params
+    models = p.recovered
+    run_recovery(p.models, dict(zip(models, snakemake.input.laws)), dict(zip(models, snakemake.input.performance)),
+                 dict(zip(p.subjects, snakemake.input.truth)), snakemake.input.trials,
+                 dict(zip(p.subjects, snakemake.input.nmm)), dict(zip(p.subjects, snakemake.input.constant)),
+                 dict(zip(models, snakemake.output)), log)
