@@ -330,6 +330,7 @@ rule law_tables:
         models=MODELS,
         roles=LAW_ROLES,
         tables=law_table_keys(),
+        synthetic=any(hj.is_synthetic(SUBJECTS[r["subject"]]) for refs in MODELS.values() for r in refs),
     threads: 1
     resources:
         mem_mb=500,

@@ -10,6 +10,7 @@ with logged(snakemake.log[0]) as log:
     files = {Path(f).name: f for f in snakemake.output}
     out = {key: (files[f"{key}.csv"], files[f"{key}.md"]) for key in snakemake.params.tables}
     tables = write_tables(models, snakemake.params.roles, dict(zip(models, snakemake.input.coefficients)),
-                          dict(zip(models, snakemake.input.performance)), dict(zip(models, snakemake.input.fit)), out)
+                          dict(zip(models, snakemake.input.performance)), dict(zip(models, snakemake.input.fit)), out,
+                          synthetic=snakemake.params.synthetic)
     for key, table in tables.items():
         log.info("%s\n%s", key, table.to_string(index=False))
