@@ -22,7 +22,7 @@ A law whose simulation leaves the angle range on a training trial is
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 from scipy.optimize import least_squares
@@ -145,8 +145,6 @@ class RefitResult:
     status: str
     nfev: int
     message: str = ""
-    start: str = ""
-    extra: dict = field(default_factory=dict)
 
     @property
     def sse(self) -> float:

@@ -18,7 +18,6 @@ stiffness bound keeps its SSE with status ``pinned``.
 
 from __future__ import annotations
 
-import json
 import logging
 from collections.abc import Mapping, Sequence
 from pathlib import Path
@@ -241,6 +240,3 @@ def run_performance(models: Mapping[str, Sequence[Mapping]], law_paths: Sequence
                          group.ratio_nmm.min(), group.ratio_nmm.max(), group.status.value_counts().to_dict())
     return table
 
-
-def read_fit(path) -> dict:
-    return json.loads(Path(path).read_text())
