@@ -32,6 +32,7 @@ from .. import __version__
 from ..atomic import replacing
 from ..nmm.params import ANALYSIS_DT
 from ..signals import FilterSpec, derivatives, resample_hold, resample_linear
+from .errors import RawDataError
 from .raw import RawTrial, ValidationLimits, read_raw_trial
 
 __all__ = [
@@ -109,15 +110,22 @@ def to_analysis_grid(raw: RawTrial, dt: float = ANALYSIS_DT, spec: FilterSpec = 
     Raises
     ------
     ValueError
-        If ``dt`` is not a finite number > 0 or the trial is shorter than two
-        analysis steps.
+        If ``dt`` is not a finite number > 0.
+    RawDataError
+        If the trial is too short to be gridded: shorter than two analysis
+        steps, or fewer than 3 raw samples (the second-order differences need
+        them). Validation limits that allow such a trial are lax; the error
+        then names the file like every other rule of the raw data.
     """
     if not isinstance(dt, (int, float, np.integer, np.floating)) or not (math.isfinite(dt) and dt > 0):
         raise ValueError(f"dt must be a finite number > 0, got {dt!r}")
     dt = float(dt)
     n_grid = math.floor(raw.duration_s / dt + 1e-9)
     if n_grid < 2:
-        raise ValueError(f"{raw.path}: trial of {raw.duration_s:g} s is shorter than two analysis steps of {dt:g} s")
+        raise RawDataError(raw.path, f"the trial lasts {raw.duration_s:.6g} s ({raw.n_samples} samples), shorter "
+                           f"than the two analysis steps of {dt:g} s the 50 Hz grid needs", column="time_s")
+    if raw.n_samples < 3:
+        raise RawDataError(raw.path, f"only {raw.n_samples} samples; the derivatives need at least 3", column="time_s")
 
     used_spec, lowered = _effective_spec(raw.rate_hz, spec)
     # Relative times of the actual samples, so a small clock jitter is honoured.
