@@ -65,6 +65,7 @@ def subject_trials(name: str, entry: dict) -> dict[str, list[int]]:
     root = raw_dir(name, entry)
     if not root.is_dir():
         raise ConfigError(f"subjects.{name}.raw_dir: {root} is not a directory")
+    _check_raw_layout(name, root)
     found: dict[str, list[int]] = {}
     for task in TASKS:
         numbers: dict[int, Path] = {}
@@ -74,6 +75,8 @@ def subject_trials(name: str, entry: dict) -> dict[str, list[int]]:
             if not m:
                 continue
             n = int(m.group(1))
+            if n == 0:
+                raise ConfigError(f"subjects.{name}.raw_dir: {task}/{path.name}: trial numbers start at 01")
             if n in numbers:
                 raise ConfigError(
                     f"subjects.{name}.raw_dir: both {numbers[n].name} and {path.name} in {task_dir}; keep one"
@@ -134,6 +137,12 @@ def _schema_message(error) -> str:
         return f"{key}: unknown key(s) {', '.join(unexpected)}; allowed keys: {allowed}"
     if error.validator == "anyOf" and {"raw_dir", "synthetic"} <= set(error.schema.get("properties", {})):
         return f"{key}: a subject needs raw_dir (real data) or synthetic (a ground truth)"
+    if error.validator in ("minItems", "maxItems") and isinstance(error.instance, list):
+        low, high = error.schema.get("minItems"), error.schema.get("maxItems")
+        wanted = f"exactly {low}" if low == high else (f"at least {low}" if error.validator == "minItems"
+                                                      else f"at most {high}")
+        pair = " ([lower, upper])" if low == high == 2 else ""
+        return f"{key}: {error.instance!r} has {len(error.instance)} item(s); it needs {wanted}{pair}"
     if error.validator == "enum":
         return f"{key}: {error.instance!r} is not allowed; allowed values: {', '.join(map(str, error.validator_value))}"
     return f"{key}: {error.message}"
@@ -151,6 +160,7 @@ def check_config(config: dict) -> None:
         subject_trials(name, entry)
     sensitivity_trials(config)
     figure_choices(config)
+    check_ranges(config)
 
 
 def _trial_exists(config: dict, ref: TrialRef, key: str) -> TrialRef:
@@ -239,3 +249,99 @@ def with_clones(config: dict) -> dict:
             raise ConfigError(f"cohort: clone {name} has the name of a subject under subjects:; set cohort.prefix")
         subjects[name] = copy.deepcopy(entry)
     return subjects
+
+
+# ---- checks across keys (before any job runs) -----------------------------------------
+
+_TRIAL_LIKE = re.compile(r"^trial.*\.(csv|mat)$", re.IGNORECASE)
+
+
+def _check_raw_layout(name: str, root: Path) -> None:
+    """Trial files a user meant as trials but that the contract's layout would silently skip."""
+    for folder in sorted(p for p in root.iterdir() if p.is_dir() and p.name not in TASKS):
+        if any(_TRIAL_LIKE.match(f.name) for f in folder.iterdir()):
+            raise ConfigError(f"subjects.{name}.raw_dir: folder {folder.name}/ holds trial files but is not a task; "
+                              f"allowed task folders: {', '.join(TASKS)}")
+    for task in TASKS:
+        task_dir = root / task
+        for path in sorted(task_dir.iterdir()) if task_dir.is_dir() else []:
+            if _TRIAL_LIKE.match(path.name) and not TRIAL_FILE.match(path.name):
+                raise ConfigError(f"subjects.{name}.raw_dir: {task}/{path.name} is not named trialNN.csv or "
+                                  f"trialNN.mat (NN two digits from 01); rename it")
+
+
+def _section(config: dict, *keys):
+    node = config
+    for key in keys:
+        node = (node or {}).get(key) if isinstance(node, dict) else None
+    return node
+
+
+def _ordered(config: dict, *keys: str) -> None:
+    pair = _section(config, *keys)
+    if pair is not None and len(pair) == 2 and not pair[0] < pair[1]:
+        raise ConfigError(f"{'.'.join(keys)}: {list(pair)} must be [lower, upper] with lower < upper")
+
+
+def check_ranges(config: dict) -> None:
+    """Ranges and agreements between keys that the schema cannot check (a job would fail on them).
+
+    Each rule raises ConfigError naming the key(s) and what is allowed; keys a
+    config leaves out (before Snakemake fills the defaults) are skipped.
+    """
+    for keys in (("profiles", "k_bounds"), ("profiles", "B_bounds"), ("synthetic", "disturbance_band_hz"),
+                 ("synthetic", "step_onset_s"), ("synthetic", "step_amplitude_deg"),
+                 ("synthetic", "noise", "motor_noise_band_hz")):
+        _ordered(config, *keys)
+    for constant in _section(config, "constant", "bounds") or {}:
+        _ordered(config, "constant", "bounds", constant)
+    for parameter in ("gain", "damping", "stiffness"):
+        sweep = _section(config, "sensitivity", parameter)
+        if not sweep:
+            continue
+        key = f"sensitivity.{parameter}"
+        if not sweep["min"] < sweep["max"]:
+            raise ConfigError(f"{key}: min ({sweep['min']}) must be below max ({sweep['max']})")
+        if sweep.get("spacing") == "log" and sweep["min"] <= 0:
+            raise ConfigError(f"{key}: spacing log needs min > 0, got {sweep['min']}; use spacing linear")
+
+    dt = _section(config, "analysis", "dt")
+    cutoff = _section(config, "analysis", "filter", "cutoff_hz")
+    if dt and cutoff and not cutoff < 0.5 / dt:
+        raise ConfigError(f"analysis.filter.cutoff_hz: {cutoff} Hz must lie below {0.5 / dt:g} Hz, the Nyquist "
+                          f"frequency of the analysis grid (analysis.dt {dt} s), or the 50 Hz trials alias")
+    interval = _section(config, "profiles", "interval_s")
+    if dt and interval and round(interval / dt) < 3:
+        raise ConfigError(f"profiles.interval_s: {interval} s is fewer than 3 analysis steps of {dt} s")
+
+    durations = _section(config, "analysis", "limits", "min_duration_s") or {}
+    analysis_s = _section(config, "profiles", "analysis_s")
+    shortest = durations.get("disturbance")
+    if analysis_s is not None and shortest is not None and analysis_s > shortest * (1 + 1e-9):
+        raise ConfigError(f"profiles.analysis_s: {analysis_s} s is longer than the shortest disturbance trial "
+                          f"ingest accepts (analysis.limits.min_duration_s.disturbance {shortest} s); a trial "
+                          f"shorter than the analysis would be fitted on fewer seconds. Raise that limit to at "
+                          f"least {analysis_s} or lower profiles.analysis_s")
+
+    synthetic = [(n, e) for n, e in (config.get("subjects") or {}).items() if is_synthetic(e) and "raw_dir" not in e]
+    rig = config.get("synthetic") or {}
+    for name, entry in synthetic:
+        _check_ground_truth(name, entry)
+        counts = entry["synthetic"].get("trials", {})
+        for task, key in (("disturbance", "disturbance_duration_s"), ("step", "step_duration_s")):
+            if counts.get(task) and key in rig and task in durations and rig[key] < durations[task] * (1 - 1e-9):
+                raise ConfigError(f"synthetic.{key}: {rig[key]} s is shorter than analysis.limits.min_duration_s."
+                                  f"{task} ({durations[task]} s); every {task} trial of {name} would fail ingest")
+    min_rate = _section(config, "analysis", "limits", "min_rate_hz")
+    if synthetic and "rate_hz" in rig and min_rate and rig["rate_hz"] < min_rate:
+        raise ConfigError(f"synthetic.rate_hz: {rig['rate_hz']} Hz is below analysis.limits.min_rate_hz ({min_rate})")
+
+
+def _check_ground_truth(name: str, entry: dict) -> None:
+    """The synthetic subject's law and constants, as the generator will read them."""
+    from .synth.cohort import SyntheticSubject
+
+    try:
+        SyntheticSubject.from_config(name, entry)
+    except ValueError as exc:  # LawError and NMMParams' errors name subjects.NAME.synthetic...
+        raise ConfigError(str(exc)) from None
