@@ -7,6 +7,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from .. import status as st
 from ..io.trials import read_table
 from .base import COLORS, data_label, mark_synthetic, new_figure, save
 
@@ -44,8 +45,10 @@ def fig4_1(profiles: dict, out_png, truth_dir=None, min_abs_theta: float = 0.05)
     for method, frame in frames.items():
         color, style, label = METHOD_STYLE.get(method, ("k", "-", method))
         status = meta[method].get("status")
-        ax.plot(frame.t, frame.k, color=color, ls=style, lw=1.0,
-                label=label + ("" if status == "ok" else f" [{status}]"))
+        if status == st.OK:
+            ax.plot(frame.t, frame.k, color=color, ls=style, lw=1.0, label=label)
+        else:  # drawn faint and labelled: not a result
+            ax.plot(frame.t, frame.k, color=color, ls=":", lw=0.8, alpha=0.6, label=f"{label} [{status}]")
     ax.set_xlabel("time [s]")
     ax.set_ylabel("stiffness k [N m/rad]")
     ax.set_title(f"Optimized variable stiffness, subject {first['subject']}, trial {int(first['trial'])} "
@@ -66,9 +69,18 @@ def fig4_2(profiles: dict, out_png) -> None:
     ax.plot(any_frame.t, np.degrees(any_frame.theta_data), color=COLORS["data"], lw=1.6, label=data_label(synthetic))
     for method, frame in frames.items():
         color, style, label = METHOD_STYLE.get(method, ("k", "-", method))
-        sse = float(meta[method].get("sse", np.nan))
-        ax.plot(frame.t, np.degrees(frame.theta_model), color=color, ls=style, lw=1.0,
-                label=f"NMM, {label} (SSE {sse:.2g} rad²)")
+        status = meta[method].get("status")
+        if status == st.OK:
+            sse = float(meta[method].get("sse", np.nan))
+            ax.plot(frame.t, np.degrees(frame.theta_model), color=color, ls=style, lw=1.0,
+                    label=f"NMM, {label} (SSE {sse:.2g} rad²)")
+        else:  # drawn faint and labelled; its SSE is not a result
+            ax.plot(frame.t, np.degrees(frame.theta_model), color=color, ls=":", lw=0.8, alpha=0.6,
+                    label=f"NMM, {label} [{status}: no SSE]")
+    # the data set the scale, so that a diverging model cannot squash them
+    data_deg = np.degrees(any_frame.theta_data.to_numpy())
+    span = max(float(np.ptp(data_deg)), 1.0)
+    ax.set_ylim(data_deg.min() - 0.25 * span, data_deg.max() + 0.25 * span)
     ax.set_xlabel("time [s]")
     ax.set_ylabel("elbow angle θ [deg]")
     ax.set_title(f"NMM response with optimized stiffness, subject {first['subject']}, trial {int(first['trial'])}")
