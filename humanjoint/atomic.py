@@ -8,17 +8,24 @@ error the temporary file is removed and the target is left as it was.
 from __future__ import annotations
 
 import contextlib
+import glob
 import json
 import os
+import re
 import secrets
 from pathlib import Path
 
 
 @contextlib.contextmanager
 def replacing(path, suffix: str = ".tmp"):
-    """Yield a temporary path beside ``path``; rename it onto ``path`` on success."""
+    """Yield a temporary path beside ``path``; rename it onto ``path`` on success.
+
+    A process killed outright (SIGKILL, power loss) cannot remove its
+    temporary file; the next write of the same ``path`` removes it.
+    """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
+    remove_stale_temporaries(path)
     # dot-prefixed, so that globs such as trial*.parquet never see it
     tmp = path.with_name(f".{path.name}.{os.getpid()}.{secrets.token_hex(4)}{suffix}")
     try:
@@ -27,6 +34,36 @@ def replacing(path, suffix: str = ".tmp"):
     except BaseException:
         tmp.unlink(missing_ok=True)
         raise
+
+
+def remove_stale_temporaries(path) -> list[Path]:
+    """Remove temporaries of ``path`` left by writers that are no longer running; return them.
+
+    Only files named as :func:`replacing` names them whose process id is not a
+    live process here are removed: two writers of one file at once are excluded
+    by Snakemake's locks, so a temporary of a dead process is litter.
+    """
+    path = Path(path)
+    pattern = re.compile(rf"^\.{re.escape(path.name)}\.(\d+)\.[0-9a-f]{{8}}\.\w+$")
+    removed = []
+    for candidate in path.parent.glob(f".{glob.escape(path.name)}.*"):
+        match = pattern.match(candidate.name)
+        if match and not _alive(int(match.group(1))):
+            candidate.unlink(missing_ok=True)
+            removed.append(candidate)
+    return removed
+
+
+def _alive(pid: int) -> bool:
+    if pid == os.getpid():
+        return True
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # someone else's live process
+        return True
+    return True
 
 
 def write_csv(frame, path, float_format: str = "%.9g") -> None:
