@@ -145,10 +145,12 @@ def build_parser() -> argparse.ArgumentParser:
             "(--sizes) copies of the default cohort's disturbance subject S1, each in a scratch "
             "directory, and report wall time and peak memory against the number of trials (CSV + table). "
             "profiles: time the k(t) methods on built trials (after `snakemake`), and the SLSQP "
-            "finite-difference baseline on one, one BLAS thread unless OPENBLAS_NUM_THREADS is set."
+            "finite-difference baseline on one, one BLAS thread unless OPENBLAS_NUM_THREADS is set. "
+            "ingest: read, validate, grid and write one long raw trial (default 10 minutes at 1 kHz) "
+            "in a fresh process; wall time and peak memory."
         ),
     )
-    bench.add_argument("what", choices=["simulator", "cohort", "profiles"], help="what to measure")
+    bench.add_argument("what", choices=["simulator", "cohort", "profiles", "ingest"], help="what to measure")
     bench.add_argument("--trials", nargs="+", metavar="PARQUET",
                        help="profiles: built 50 Hz trials to fit (default: every disturbance trial of S2)")
     bench.add_argument("--baseline-trial", metavar="PARQUET",
@@ -158,8 +160,12 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument("--sizes", type=int, nargs="+", default=[1, 2, 4, 8],
                        help="cohort: numbers of disturbance subjects (default 1 2 4 8)")
     bench.add_argument("--cores", type=int, default=2, help="cohort: snakemake --cores of each build")
+    bench.add_argument("--duration", type=float, default=600.0,
+                       help="ingest: seconds of the raw trial (default 600, a 10-minute trial)")
+    bench.add_argument("--rate", type=float, default=1000.0, help="ingest: its sample rate [Hz] (default 1000)")
     bench.add_argument("--workdir", metavar="DIR",
-                       help="cohort: where the scratch builds go (default: a new folder under $TMPDIR, kept)")
+                       help="cohort: where the scratch builds go (default: a new folder under $TMPDIR, kept); "
+                            "ingest: where the trial is written (default: a temporary folder, removed)")
     bench.add_argument("--out", metavar="CSV", default="results/benchmarks/cohort_growth.csv",
                        help="cohort: table to write (default results/benchmarks/cohort_growth.csv)")
     bench.set_defaults(func=run_benchmark)
@@ -190,6 +196,13 @@ def run_benchmark(args: argparse.Namespace) -> int:
         print(f"\nwritten to {out}")
         for key, value in summary.items():
             print(f"  {key}: {value if isinstance(value, str) else f'{value:.4g}'}")
+    elif args.what == "ingest":
+        row = perf.bench_ingest(args.duration, args.rate, workdir=args.workdir)
+        print(f"ingest of one {args.duration:g} s trial at {args.rate:g} Hz ({row['samples']} samples, "
+              f"{row['file_mb']:.1f} MB of CSV) -> {row['rows_50hz']} rows at 50 Hz, in a fresh process:")
+        print(f"  imports      {row['import_s']:6.2f} s")
+        print(f"  ingest       {row['ingest_s']:6.2f} s  (read, validate, filter, resample, write Parquet)")
+        print(f"  peak memory  {row['peak_rss_mb']:6.0f} MB (after the imports: {row['rss_after_import_mb']:.0f} MB)")
     elif args.what == "cohort":
         table = perf.bench_cohort(args.sizes, cores=args.cores, workdir=args.workdir,
                                   log=lambda msg: print(msg, flush=True))
