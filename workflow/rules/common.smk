@@ -4,6 +4,7 @@ from pathlib import Path
 from snakemake.utils import validate
 
 from humanjoint import config as hj
+from humanjoint import provenance
 
 
 hj.validate_schema(config, workflow.source_path("../schemas/config.schema.yaml"))
@@ -32,6 +33,18 @@ wildcard_constraints:
 # Short per-trial rules are batched there with `groups:`/`group-components:`
 # (README, "Running on a SLURM cluster"); a new stage measures its jobs with
 # `humanjoint benchmark cohort` and results/benchmarks/summary.csv.
+
+
+# ---- package code: jobs re-run when the humanjoint code their script imports changes ----
+
+
+def package_code(script):
+    """Hash of the package modules workflow/scripts/<script> imports (humanjoint/provenance.py).
+
+    Each rule passes it as the param `code`. Snakemake's own code trigger sees
+    only the few lines of the script; its params trigger sees this hash.
+    """
+    return provenance.code_hash(Path(workflow.basedir) / "workflow" / "scripts" / script)
 
 
 def synth_runtime(wildcards):

@@ -8,6 +8,7 @@ rule constant_subject:
     output:
         "results/constant/{subject}_nmm.json",
     params:
+        code=package_code("constant_subject.py"),
         start=subject_start,
         free=config["constant"]["subject_free"],
         bounds=config["constant"]["bounds"],
@@ -32,6 +33,7 @@ rule constant_trials:
     output:
         "results/constant/{subject}.csv",
     params:
+        code=package_code("constant_trials.py"),
         free=config["constant"]["trial_free"],
         bounds=config["constant"]["bounds"],
     threads: 1

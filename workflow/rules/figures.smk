@@ -13,6 +13,7 @@ rule fig2_5:
             labels={"figure": "2.5", "content": "step response"},
         ),
     params:
+        code=package_code("fig2_5.py"),
         **figure_params("step"),
     threads: 1
     resources:
@@ -39,6 +40,7 @@ rule fig2_6:
             labels={"figure": "2.6", "content": "disturbance rejection"},
         ),
     params:
+        code=package_code("fig2_6.py"),
         **figure_params("disturbance"),
     threads: 1
     resources:
@@ -65,6 +67,7 @@ rule fig2_7:
             labels={"figure": "2.7", "content": "torque disturbance"},
         ),
     params:
+        code=package_code("fig2_7.py"),
         **figure_params("disturbance"),
     threads: 1
     resources:
@@ -103,6 +106,7 @@ rule fig3_sweeps:
             labels={"figure": "3.3", "content": "SSE vs stiffness"},
         ),
     params:
+        code=package_code("fig3_sweeps.py"),
         **figure_params("sweep"),
     threads: 1
     resources:
@@ -129,6 +133,7 @@ rule fig4_1:
             labels={"figure": "4.1", "content": "optimized stiffness"},
         ),
     params:
+        code=package_code("fig4_1.py"),
         **figure_params("profile"),
         methods=PROFILE_METHODS,
         min_abs_theta=config["profiles"]["recovery_min_abs_theta_rad"],
@@ -157,6 +162,7 @@ rule fig4_2:
             labels={"figure": "4.2", "content": "NMM response with optimized stiffness"},
         ),
     params:
+        code=package_code("fig4_2.py"),
         **figure_params("profile"),
         methods=PROFILE_METHODS,
     threads: 1

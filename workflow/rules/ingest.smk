@@ -7,6 +7,7 @@ rule ingest_trial:
     output:
         "results/trials/{subject}/{task}/trial{nn}.parquet",
     params:
+        code=package_code("ingest_trial.py"),
         raw=raw_trial,
         analysis=config["analysis"],
         meta=trial_metadata,

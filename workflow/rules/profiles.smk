@@ -16,6 +16,7 @@ rule profile_trial:
         profile="results/profiles/{subject}/trial{nn}.{method}.parquet",
         row="results/profiles/rows/{subject}_trial{nn}.{method}.json",
     params:
+        code=package_code("profile_trial.py"),
         **profile_params(),
     threads: 1
     resources:
@@ -36,6 +37,8 @@ rule profile_summary:
         profile_rows(),
     output:
         "results/profiles/summary.csv",
+    params:
+        code=package_code("profile_summary.py"),
     threads: 1
     resources:
         mem_mb=500,
@@ -56,6 +59,7 @@ rule profile_recovery:
     output:
         "results/profiles/recovery.csv",
     params:
+        code=package_code("profile_recovery.py"),
         min_abs_theta=config["profiles"]["recovery_min_abs_theta_rad"],
     threads: 1
     resources:

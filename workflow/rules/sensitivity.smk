@@ -8,6 +8,7 @@ rule sensitivity_sweep:
     output:
         "results/sensitivity/{subject}_trial{nn}.csv",
     params:
+        code=package_code("sensitivity_sweep.py"),
         specs={p: config["sensitivity"][p] for p in ("gain", "damping", "stiffness")},
     threads: 1
     resources:

@@ -12,6 +12,7 @@ rule benchmark_summary:
     output:
         "results/benchmarks/summary.csv",
     params:
+        code=package_code("benchmark_summary.py"),
         root=lambda w, output: Path(output[0]).parent,  # results/benchmarks/<stage>/*.tsv
     threads: 1
     resources:

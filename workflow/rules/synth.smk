@@ -7,6 +7,7 @@ rule synth_subject:
     output:
         directory(f"{hj.SYNTHETIC_ROOT}/{{subject}}"),
     params:
+        code=package_code("synth_subject.py"),
         entry=lambda w: SUBJECTS[w.subject],
         settings=config["synthetic"],
         dt=config["analysis"]["dt"],

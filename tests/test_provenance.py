@@ -1,0 +1,73 @@
+"""Package code a rule depends on: its hash follows code changes, not documentation (humanjoint/provenance.py)."""
+
+from __future__ import annotations
+
+import re
+import shutil
+from pathlib import Path
+
+import pytest
+
+from humanjoint import provenance
+
+REPO = Path(__file__).resolve().parents[1]
+SCRIPTS = REPO / "workflow" / "scripts"
+
+
+def modules(script):
+    return set(provenance.code_closure(SCRIPTS / script))
+
+
+def test_a_script_depends_on_what_it_imports_and_no_more():
+    ingest = modules("ingest_trial.py")
+    assert {"humanjoint.io.raw", "humanjoint.io.trials", "humanjoint.signals", "humanjoint.runner",
+            "humanjoint.atomic", "humanjoint.nmm.params"} <= ingest
+    assert not {m for m in ingest if m.startswith(("humanjoint.fit", "humanjoint.figures", "humanjoint.synth"))}
+    assert "humanjoint.nmm.simulator" not in ingest  # io imports nmm.params only, and nmm loads lazily
+    # `from ..nmm import simulate` reaches the simulator through humanjoint.nmm's lazy table
+    assert {"humanjoint.nmm.simulator", "humanjoint.synth.cohort"} <= modules("synth_subject.py")
+    assert "humanjoint.figures.ch4" in modules("fig4_1.py") and "humanjoint.figures.ch4" not in modules("fig2_5.py")
+
+
+@pytest.fixture
+def package(tmp_path):
+    root = tmp_path / "humanjoint"
+    shutil.copytree(provenance.ROOT, root, ignore=shutil.ignore_patterns("__pycache__"))
+    return root
+
+
+def edit(path: Path, old: str, new: str) -> None:
+    text = path.read_text()
+    assert old in text
+    path.write_text(text.replace(old, new, 1))
+
+
+def test_documentation_changes_nothing_code_changes_its_dependants(package):
+    scripts = ("ingest_trial.py", "fig4_1.py", "profile_trial.py")
+    before = {s: provenance.code_hash(SCRIPTS / s, root=package) for s in scripts}
+    assert before == {s: provenance.code_hash(SCRIPTS / s) for s in scripts}
+    edit(package / "signals.py", '"""Zero-phase Butterworth low-pass', '"""A zero-phase Butterworth low-pass')
+    edit(package / "signals.py", "    x = np.asarray(x, dtype=float)\n",
+         "    # a comment, and a blank line\n\n    x = np.asarray(x, dtype=float)\n")
+    assert {s: provenance.code_hash(SCRIPTS / s, root=package) for s in scripts} == before
+    edit(package / "figures" / "ch4.py", "lw=1.0", "lw=1.5")
+    after = {s: provenance.code_hash(SCRIPTS / s, root=package) for s in scripts}
+    assert after["fig4_1.py"] != before["fig4_1.py"]
+    assert after["ingest_trial.py"] == before["ingest_trial.py"]
+    assert after["profile_trial.py"] == before["profile_trial.py"]
+    edit(package / "signals.py", "edge_order=2)", "edge_order=1)")
+    assert all(provenance.code_hash(SCRIPTS / s, root=package) != after[s] for s in scripts)
+
+
+def test_every_rule_with_a_script_carries_the_hash_of_its_package_code():
+    for path in sorted((REPO / "workflow" / "rules").glob("*.smk")):
+        for rule in re.split(r"^rule ", path.read_text(), flags=re.M)[1:]:
+            name = rule.split(":", 1)[0]
+            script = re.search(r'script:\s+"\.\./scripts/([\w.]+)"', rule)
+            if script:
+                assert f'code=package_code("{script.group(1)}")' in rule, f"{path.name}: rule {name}"
+
+
+def test_an_unknown_module_is_an_error():
+    with pytest.raises(ValueError, match="humanjoint.nope is not a module"):
+        provenance.code_closure("humanjoint.nope")
