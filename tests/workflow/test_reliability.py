@@ -142,6 +142,29 @@ def test_a_solve_that_does_not_converge_is_a_status_through_tables_and_figures(r
     assert "not_converged" in (results / "logs" / "profiles" / "summary.log").read_text()
 
 
+# ---- package code --------------------------------------------------------------------
+
+
+def test_a_change_to_package_code_reruns_the_jobs_that_import_it(reference, tmp_path):
+    # a checkout whose Chapter 4 figure code differs (Snakemake imports the package beside the Snakefile)
+    checkout = tmp_path / "checkout"
+    checkout.mkdir()
+    shutil.copy2(REPO / "Snakefile", checkout)
+    for folder in ("workflow", "humanjoint"):  # copy2 keeps the times: the rule scripts are not newer
+        shutil.copytree(REPO / folder, checkout / folder, ignore=shutil.ignore_patterns("__pycache__"))
+    dry_run = [sys.executable, "-m", "snakemake", "-s", str(checkout / "Snakefile"), "-d", str(reference), "-n"]
+    result = subprocess.run(dry_run, capture_output=True, text=True, cwd=reference)
+    assert "Nothing to be done" in result.stdout + result.stderr, result.stdout[-2000:]
+    ch4 = checkout / "humanjoint" / "figures" / "ch4.py"
+    ch4.write_text(ch4.read_text().replace("lw=1.0", "lw=1.5"))
+    result = subprocess.run(dry_run, capture_output=True, text=True, cwd=reference)
+    assert result.returncode == 0, result.stderr[-3000:]
+    out = result.stdout + result.stderr
+    assert set(re.findall(r"^(?:local)?rule (\w+):", out, flags=re.M)) == {"fig4_1", "fig4_2", "benchmark_summary",
+                                                                             "all"}
+    assert "Params have changed since last execution" in out
+
+
 # ---- isolation -------------------------------------------------------------------------
 
 
