@@ -127,9 +127,35 @@ def test_arbitrary_bytes_only_ever_raise_the_validation_error(tmp_path, data, su
     _ingest_outcome(tmp_path, data, "step", ValidationLimits(), suffix)
 
 
+def _valid_mat() -> bytes:
+    import io
+
+    import scipy.io
+
+    t = np.arange(300) / 100.0
+    buffer = io.BytesIO()
+    scipy.io.savemat(buffer, {"time_s": t, "theta_rad": 0.2 * np.sin(t), "torque_nm": 0.1 * np.cos(t),
+                              "target_rad": np.zeros_like(t)}, do_compression=False)
+    return buffer.getvalue()
+
+
+VALID_MAT = _valid_mat()
+
+
+@settings(max_examples=100, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(flips=st.lists(st.tuples(fraction, st.integers(0, 255)), min_size=1, max_size=8),
+       keep=st.floats(0.0, 1.0) | st.just(1.0))
+def test_corrupted_mat_files_only_ever_raise_the_validation_error(tmp_path, flips, keep):
+    data = bytearray(VALID_MAT)
+    for where, value in flips:
+        data[min(int(where * len(data)), len(data) - 1)] = value
+    _ingest_outcome(tmp_path, bytes(data[: int(keep * len(data))]), "step", ValidationLimits(), ".mat")
+
+
 def test_the_generator_also_makes_valid_trials(tmp_path):
     # the property above is not vacuous: an unbroken file of the same kind ingests
     t = np.arange(200) / 100.0
     frame = pd.DataFrame({"time_s": t, "theta_rad": 0.3 * np.sin(t), "torque_nm": 0.5 * np.cos(t),
                           "target_rad": 0.0})
     _ingest_outcome(tmp_path, frame.to_csv(index=False).encode(), "step", ValidationLimits())
+    _ingest_outcome(tmp_path, VALID_MAT, "step", ValidationLimits(), ".mat")
