@@ -10,6 +10,7 @@ rule bench_tests:
         rotation="results/bench/rotation.csv",
         summary="results/bench/summary.csv",
     params:
+        code=package_code("bench_tests.py"),
         bench=config["bench"],
     threads: 1
     resources:

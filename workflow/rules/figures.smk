@@ -190,6 +190,7 @@ rule fig6_4:
             labels={"figure": "6.4", "content": "bench step response"},
         ),
     params:
+        code=package_code("fig6_4.py"),
         constant_k=config["bench"]["constant_k"],
         law_model=config["bench"]["law_model"],
     threads: 1
@@ -217,6 +218,7 @@ rule fig6_5:
             labels={"figure": "6.5", "content": "bench disturbance rejection"},
         ),
     params:
+        code=package_code("fig6_5.py"),
         constant_k=config["bench"]["constant_k"],
         law_model=config["bench"]["law_model"],
     threads: 1
