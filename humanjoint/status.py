@@ -33,6 +33,7 @@ STATUS_TABLES = {
     "sensitivity/*.csv": ("sse",),
     "profiles/summary.csv": ("sse_profile", "ratio"),
     "profiles/recovery.csv": ("corr", "rmse", "rmse_rel", "bias"),
+    "bench/summary.csv": ("final_theta", "max_abs_deviation", "rms_deviation"),
 }
 
 
