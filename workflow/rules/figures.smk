@@ -13,6 +13,7 @@ rule fig2_5:
             labels={"figure": "2.5", "content": "step response"},
         ),
     params:
+        code=package_code("fig2_5.py"),
         **figure_params("step"),
     threads: 1
     resources:
@@ -39,6 +40,7 @@ rule fig2_6:
             labels={"figure": "2.6", "content": "disturbance rejection"},
         ),
     params:
+        code=package_code("fig2_6.py"),
         **figure_params("disturbance"),
     threads: 1
     resources:
@@ -65,6 +67,7 @@ rule fig2_7:
             labels={"figure": "2.7", "content": "torque disturbance"},
         ),
     params:
+        code=package_code("fig2_7.py"),
         **figure_params("disturbance"),
     threads: 1
     resources:
@@ -103,6 +106,7 @@ rule fig3_sweeps:
             labels={"figure": "3.3", "content": "SSE vs stiffness"},
         ),
     params:
+        code=package_code("fig3_sweeps.py"),
         **figure_params("sweep"),
     threads: 1
     resources:
@@ -129,6 +133,7 @@ rule fig4_1:
             labels={"figure": "4.1", "content": "optimized stiffness"},
         ),
     params:
+        code=package_code("fig4_1.py"),
         **figure_params("profile"),
         methods=PROFILE_METHODS,
         min_abs_theta=config["profiles"]["recovery_min_abs_theta_rad"],
@@ -157,6 +162,7 @@ rule fig4_2:
             labels={"figure": "4.2", "content": "NMM response with optimized stiffness"},
         ),
     params:
+        code=package_code("fig4_2.py"),
         **figure_params("profile"),
         methods=PROFILE_METHODS,
     threads: 1
@@ -187,6 +193,7 @@ rule fig5_2:
             labels={"figure": "5.2", "content": "Model 1 on its training trial"},
         ),
     params:
+        code=package_code("fig5_law.py"),
         **law_figure_params("model1"),
         title="Model performance, predictive Model 1 (Table 5.2)",
         columns=1,
@@ -216,6 +223,7 @@ rule fig5_3:
             labels={"figure": "5.3", "content": "Model 2 on its training trial"},
         ),
     params:
+        code=package_code("fig5_law.py"),
         **law_figure_params("model2"),
         title="Model performance, predictive Model 2 (Table 5.3)",
         columns=1,
@@ -245,6 +253,7 @@ rule fig5_4:
             labels={"figure": "5.4", "content": "Combined model on its training trials"},
         ),
     params:
+        code=package_code("fig5_law.py"),
         **law_figure_params("combined"),
         title="Model performance, combined predictive model (Table 5.4)",
         columns=1,
@@ -274,6 +283,7 @@ rule fig5_5:
             labels={"figure": "5.5", "content": "step response, combined law vs constant"},
         ),
     params:
+        code=package_code("fig5_law.py"),
         **law_figure_params("combined", "step"),
         title="Step response with the combined predictive law (Section 5.3.3) and with constant stiffness",
         columns=2,
@@ -303,6 +313,7 @@ rule fig5_6:
             labels={"figure": "5.6", "content": "other subject under the combined law"},
         ),
     params:
+        code=package_code("fig5_law.py"),
         **law_figure_params("combined", "other"),
         title="Disturbance rejection of another subject under the combined predictive law",
         columns=1,
@@ -327,6 +338,7 @@ rule law_tables:
     output:
         law_table_outputs(),
     params:
+        code=package_code("law_tables.py"),
         models=MODELS,
         roles=LAW_ROLES,
         tables=law_table_keys(),
@@ -356,6 +368,7 @@ rule fig6_4:
             labels={"figure": "6.4", "content": "bench step response"},
         ),
     params:
+        code=package_code("fig6_4.py"),
         constant_k=config["bench"]["constant_k"],
         law_model=config["bench"]["law_model"],
     threads: 1
@@ -383,6 +396,7 @@ rule fig6_5:
             labels={"figure": "6.5", "content": "bench disturbance rejection"},
         ),
     params:
+        code=package_code("fig6_5.py"),
         constant_k=config["bench"]["constant_k"],
         law_model=config["bench"]["law_model"],
     threads: 1

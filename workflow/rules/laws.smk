@@ -18,6 +18,7 @@ rule law_model:
         prune="results/models/{model}/prune.csv",
         fit="results/models/{model}/fit.json",
     params:
+        code=package_code("law_model.py"),
         train=lambda w: MODELS[w.model],
         laws=config["laws"],
     threads: 1
@@ -40,6 +41,7 @@ rule law_performance:
     output:
         [model_file(m, name) for m in MODELS for name in ("performance.csv", "step.csv")],
     params:
+        code=package_code("law_performance.py"),
         models=MODELS,
         subjects=list(SUBJECTS),
     threads: 1
@@ -62,6 +64,7 @@ rule law_recovery:
     output:
         [model_file(m, "recovery.csv") for m in RECOVERY_MODELS],
     params:
+        code=package_code("law_recovery.py"),
         models=MODELS,
         recovered=RECOVERY_MODELS,
         subjects=RECOVERY_SUBJECTS,
