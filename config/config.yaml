@@ -58,6 +58,16 @@ profiles:                 # optimized k(t) and B per disturbance trial (thesis C
     full: {atol: 1.0e-7, damping_floor: 0.1}
   recovery_min_abs_theta_rad: 0.05  # k(t) is compared with the truth only where |theta| >= this
 
+validation:               # laws on trials and subjects they were not fitted on (thesis Sections 5.4, 7.1)
+  strategies: [as_is, refit_constants, refit_law]   # README "Validation" explains each
+  max_train: 3            # each refit uses the subject's 3 nearest other trials (never the scored one)
+  refit_constants_free: [G, B0]   # NMM constants re-fitted with the law kept (the thesis's hypothesis)
+  mixed_model: combined   # whose kept terms the mixed model of Section 7.1 tests
+  mixed_stride: 5         # one sample in 5 (autocorrelation)
+  mixed_min_abs_theta_rad: 0.05
+  mixed_skip_s: 3.0       # after the early stiffness swing
+  mixed_alpha: 0.01       # a term is subject-specific when its between-subject shift is significant at this level
+
 bench:                    # the motor bench of Chapter 6, simulated (replaces the dSPACE rig)
   law_model: combined     # whose law.json the bench runs (a key of `models:`)
   constant_k: 1.2         # N m/rad, the constant stiffness compared (Section 6.2.1)

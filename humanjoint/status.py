@@ -34,6 +34,16 @@ STATUS_TABLES = {
     "profiles/summary.csv": ("sse_profile", "ratio"),
     "profiles/recovery.csv": ("corr", "rmse", "rmse_rel", "bias"),
     "bench/summary.csv": ("final_theta", "max_abs_deviation", "rms_deviation"),
+    # a law's status on a trial: pinned and diverged rows keep their diagnostics but no score
+    "models/*/performance.csv": ("improvement",),
+    "models/*/step.csv": ("ratio", "ratio_nmm"),
+    # the model's own status (its fit), shown beside its coefficients; the prune history's
+    # status is that of each reduced law weighed (a diverging one costs inf: never dropped)
+    "models/*/coefficients.csv": (),
+    "models/*/prune.csv": (),
+    "tables/table5_1.csv": (),
+    "validation/cross_subject.csv": ("improvement",),
+    "validation/rows/*.csv": ("improvement",),
 }
 
 

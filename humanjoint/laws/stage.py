@@ -13,7 +13,8 @@ Scoring (MODEL.md): ``improvement = 1 - SSE_law / SSE_const`` where
 (``results/constant/{subject}.csv``). The law runs with the subject's fitted
 constants (``{subject}_nmm.json``) and replaces their K0. A law that diverges
 on a trial gets no SSE (NaN) and status ``diverged``; one clipped to a
-stiffness bound keeps its SSE with status ``pinned``.
+stiffness bound keeps its SSE (a diagnostic) with status ``pinned`` but no
+improvement or ratio: only ``ok`` rows are scored (:mod:`humanjoint.status`).
 """
 
 from __future__ import annotations
@@ -181,7 +182,8 @@ def evaluate_law(law: StiffnessLaw, params: NMMParams, trial: Trial, const: dict
     status = law_status(not result.ok, result.n_pinned)
     sse_law = result.sse(trial.theta) if result.ok else np.nan
     sse_const = const["sse"]
-    improvement = 1.0 - sse_law / sse_const if np.isfinite(sse_law) and np.isfinite(sse_const) else np.nan
+    scored = status == st.OK and np.isfinite(sse_law) and np.isfinite(sse_const)
+    improvement = 1.0 - sse_law / sse_const if scored else np.nan
     return {"sse_const": sse_const, "sse_law": sse_law, "improvement": improvement, "status": status,
             "n_pinned": int(result.n_pinned), "K_const": const["K"]}
 
@@ -224,8 +226,9 @@ def run_performance(models: Mapping[str, Sequence[Mapping]], law_paths: Sequence
         mine = table[table.model == model]
         dist = mine[mine.task == "disturbance"].sort_values(["subject", "trial"], ignore_index=True)
         step = mine[mine.task == "step"].sort_values(["subject", "trial"], ignore_index=True).copy()
-        step["ratio"] = step.sse_law / step.sse_const
-        step["ratio_nmm"] = step.sse_law / step.sse_nmm
+        scored = step.status == st.OK
+        step["ratio"] = (step.sse_law / step.sse_const).where(scored)
+        step["ratio_nmm"] = (step.sse_law / step.sse_nmm).where(scored)
         write_csv(dist[list(PERFORMANCE_COLUMNS)], out_performance)
         write_csv(step[list(STEP_COLUMNS)], out_step)
         for (subject, train), group in dist.groupby(["subject", "train"]):

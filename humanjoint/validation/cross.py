@@ -97,8 +97,8 @@ def validate_model(model: str, law: StiffnessLaw, train: set[tuple[str, int]], s
         if (subject, n) in train:
             continue  # a model is never scored on its own training trial
         fold = leave_one_out(numbers, n, max_train)
-        base = {"model": model, "subject": subject, "trial": n, "sse_const": sse_const.get(n, np.nan),
-                "fit_trials": " ".join(f"{k:02d}" for k in fold)}
+        base = {"model": model, "subject": subject, "trial": n, "sse_const": sse_const.get(n, np.nan)}
+        fold_text = " ".join(f"{k:02d}" for k in fold)
         for strategy in strategies:
             status = st.OK
             if strategy == "as_is":
@@ -113,7 +113,55 @@ def validate_model(model: str, law: StiffnessLaw, train: set[tuple[str, int]], s
                 status = s2 if status == st.OK else status
             else:
                 raise ValueError(f"unknown validation strategy {strategy!r}; choose from {STRATEGIES}")
-            ok = status in (st.OK, st.PINNED) and np.isfinite(sse) and np.isfinite(base["sse_const"])
+            # a law pinned at a bound or diverging is reported, never scored
+            ok = status == st.OK and np.isfinite(sse) and np.isfinite(base["sse_const"])
             rows.append({**base, "strategy": strategy, "sse": sse if np.isfinite(sse) else np.nan,
-                         "improvement": 1.0 - sse / base["sse_const"] if ok else np.nan, "status": status})
+                         "improvement": 1.0 - sse / base["sse_const"] if ok else np.nan, "status": status,
+                         "fit_trials": "" if strategy == "as_is" else fold_text})
     return pd.DataFrame(rows)
+
+
+def law_refitter(refit_fn=None):
+    """The law stage's closed-loop refit as ``(terms, start, cases) -> (law, status)``."""
+    if refit_fn is None:
+        from ..laws.refit import refit as refit_fn
+
+    def run(terms, start, cases):
+        result = refit_fn(terms, start, cases)
+        return result.law, result.status
+
+    return run
+
+
+def run_validation(model: str, law_path, train: Sequence[Mapping], subject: str, trial_paths: Sequence, nmm_json,
+                   constant_csv, out_csv, *, strategies: Sequence[str] = STRATEGIES, max_train: int = 3,
+                   constants_free: Sequence[str] = ("G", "B0"), log=None) -> pd.DataFrame:
+    """Rule ``validate_subject``: one model on one subject's disturbance trials, every strategy."""
+    from ..atomic import write_csv
+    from ..laws.stage import constant_row
+
+    law = StiffnessLaw.load(law_path)
+    params = NMMParams.load(nmm_json)
+    trials = {t.number: t for t in (Trial.load(p) for p in trial_paths)}
+    sse_const = {n: constant_row(constant_csv, "disturbance", n)["sse"] for n in trials}
+    train_set = {(r["subject"], int(r["trial"])) for r in train}
+    table = validate_model(model, law, train_set, subject, params, trials, sse_const, refit_law_fn=law_refitter(),
+                           max_train=max_train, constants_free=constants_free, strategies=strategies)
+    if log is not None and len(table):
+        log.info("%s on %s: median improvement %s", model, subject,
+                 table.groupby("strategy").improvement.median().round(3).to_dict())
+    write_csv(table, out_csv)
+    return table
+
+
+def write_cross_subject(row_files, out_csv) -> pd.DataFrame:
+    """Rule ``cross_subject``: every (model, subject, trial, strategy) row in one table."""
+    from ..atomic import write_csv
+
+    frames = [pd.read_csv(p) for p in row_files]
+    frames = [f for f in frames if len(f)]
+    columns = ["model", "subject", "trial", "strategy", "improvement", "sse_const", "sse", "status", "fit_trials"]
+    table = pd.concat(frames, ignore_index=True)[columns] if frames else pd.DataFrame(columns=columns)
+    table = table.sort_values(["model", "subject", "trial", "strategy"])
+    write_csv(table, out_csv)
+    return table

@@ -242,8 +242,49 @@ def law_outputs():
 # ---- Sections 5.4, 7.1: validation (validation.smk) --------------------------
 
 
+VALIDATION = config["validation"]
+
+
+def validation_subjects():
+    """Subjects with disturbance trials, each validated under every model."""
+    return [s for s in SUBJECTS if TRIALS[s].get("disturbance")]
+
+
+def validation_inputs(wildcards):
+    """One model's law and one subject's disturbance trials, constants and per-trial fits."""
+    s = wildcards.subject
+    return {"law": model_file(wildcards.model, "law.json"),
+            "trials": [disturbance_file(s, n) for n in TRIALS[s]["disturbance"]],
+            "nmm": f"results/constant/{s}_nmm.json", "constant": f"results/constant/{s}.csv"}
+
+
+def validation_rows():
+    return [f"results/validation/rows/{m}_{s}.csv" for m in MODELS for s in validation_subjects()]
+
+
+def mixed_inputs(wildcards):
+    """The mixed model's terms (a fitted model's coefficients) and every disturbance trial with its profile."""
+    refs = disturbance_refs()
+    files = {"coefficients": model_file(VALIDATION["mixed_model"], "coefficients.csv"),
+             "trials": [disturbance_file(s, n) for s, n in refs],
+             "profiles": [profile_file(s, n, LAW_PROFILE) for s, n in refs]}
+    truth = sorted({f"{hj.SYNTHETIC_ROOT}/{s}" for s, _ in refs if s in SYNTHETIC})
+    if truth:
+        files["truth"] = truth
+    return files
+
+
+def validation_synthetic():
+    return any(s in SYNTHETIC for s in validation_subjects())
+
+
 def validation_outputs():
-    return []
+    if not MODELS or not validation_subjects():
+        return []
+    files = ["results/validation/cross_subject.csv", "results/figures/cross_subject.png"]
+    if VALIDATION["mixed_model"] in MODELS:
+        files += ["results/validation/mixed_effects.csv", "results/figures/mixed_effects.png"]
+    return files
 
 
 # ---- Chapter 6: motor bench (bench.smk) --------------------------------------

@@ -371,6 +371,31 @@ properties:
           Fig. 5.6: a disturbance trial of a subject the combined law was not trained on
           (default: the first such trial).
 
+  validation:
+    description: Laws on trials and subjects they were not fitted on; general vs subject-specific terms.
+    type: object
+    default: {}
+    additionalProperties: false
+    properties:
+      strategies:
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items: {enum: [as_is, refit_constants, refit_law]}
+        default: [as_is, refit_constants, refit_law]
+      max_train: {type: integer, minimum: 1, default: 3, description: "trials each leave-one-out refit uses"}
+      refit_constants_free:
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items: {enum: [G, B0, Kp, Kd]}
+        default: [G, B0]
+      mixed_model: {type: string, default: combined, description: "the model whose terms the mixed model tests"}
+      mixed_stride: {type: integer, minimum: 1, default: 5}
+      mixed_min_abs_theta_rad: {type: number, minimum: 0, default: 0.05}
+      mixed_skip_s: {type: number, minimum: 0, default: 3.0}
+      mixed_alpha: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 0.01}
+
   bench:
     description: The motor bench of thesis Chapter 6, simulated.
     type: object

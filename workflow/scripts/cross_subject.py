@@ -1,0 +1,8 @@
+"""Rule cross_subject: results/validation/cross_subject.csv from every (model, subject) part."""
+
+from humanjoint.runner import logged
+from humanjoint.validation.cross import write_cross_subject
+
+with logged(snakemake.log[0]) as log:
+    table = write_cross_subject(snakemake.input, snakemake.output[0])
+    log.info("\n%s", table.groupby(["model", "subject", "strategy"]).improvement.median().to_string())
