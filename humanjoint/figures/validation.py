@@ -11,26 +11,38 @@ from .base import mark_synthetic, new_figure, save
 def fig_cross_subject(cross_csv, out_png, synthetic: bool) -> None:
     """Improvement over constant stiffness per model, subject and strategy (one point per held-out trial)."""
     table = pd.read_csv(cross_csv)
-    fig, ax = new_figure(7.2, 4.2)
+    fig, ax = new_figure(8.2, 4.2)
     groups = list(table.groupby(["model", "subject"]))
     strategies = list(dict.fromkeys(table.strategy))
     width = 0.8 / max(len(strategies), 1)
-    colors = {"as_is": "tab:gray", "refit_constants": "tab:blue", "refit_law": "tab:red"}
+    colors = {"as_is": "tab:gray", "refit_constants": "tab:blue", "refit_law": "tab:red", "constants_only": "tab:green"}
+    values_all = table.improvement.to_numpy(dtype=float)
+    low = max(-1.5, np.nanmin(values_all, initial=0.0) - 0.1)
     for g, (_, frame) in enumerate(groups):
         for s, strategy in enumerate(strategies):
-            values = frame[frame.strategy == strategy].improvement.to_numpy()
+            values = frame[frame.strategy == strategy].improvement.to_numpy(dtype=float)
             x = g + (s - (len(strategies) - 1) / 2) * width
             ok = np.isfinite(values)
-            ax.scatter(np.full(ok.sum(), x), values[ok], s=10, color=colors.get(strategy, "k"),
+            color = colors.get(strategy, "k")
+            inside = ok & (values >= low)
+            ax.scatter(np.full(inside.sum(), x), values[inside], s=10, color=color,
                        label=strategy if g == 0 else None)
-            if ok.any():
+            below = ok & (values < low)
+            if below.any():  # off the axis: a marker on its edge and the median written
+                ax.scatter([x], [low + 0.03], marker="v", s=25, color=color)
+                ax.annotate(f"{below.sum()} below\nmedian {np.median(values[ok]):.2f}", (x, low + 0.08),
+                            ha="center", fontsize=5.5, color=color)
+            if ok.any() and np.median(values[ok]) >= low:
                 ax.plot([x - width / 2.5, x + width / 2.5], [np.median(values[ok])] * 2, color="k", lw=1.5)
+            failed = (~ok).sum()
+            if failed:
+                ax.annotate(f"{failed} failed", (x, 1.0), ha="center", fontsize=5.5, color="tab:red")
     ax.axhline(0.0, color="0.5", lw=0.8)
     ax.set_xticks(range(len(groups)), [f"{m}\non {s}" for (m, s), _ in groups], fontsize=7)
     ax.set_ylabel("improvement 1 − SSE_law / SSE_const")
-    ax.set_ylim(max(-1.5, np.nanmin(table.improvement.to_numpy(dtype=float), initial=0) - 0.1), 1.05)
+    ax.set_ylim(low, 1.05)
     ax.set_title("Laws on trials they were not fitted on (bars: medians)")
-    ax.legend(fontsize=7, loc="lower left")
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.0, 1.0))
     mark_synthetic(fig, synthetic)
     save(fig, out_png)
 
@@ -52,7 +64,11 @@ def fig_mixed_effects(mixed_csv, out_png, synthetic: bool) -> None:
             ax.scatter(x, rows.true_coefficient / scale, marker="x", color="k", s=25,
                        label="hidden law" if s == 0 else None)
     verdicts = table.groupby("term").verdict.first().loc[terms]
-    ax.set_xticks(range(len(terms)), [f"{t}\n{v}" for t, v in zip(terms, verdicts)], fontsize=6)
+    labels = [f"{t}\n{v}" for t, v in zip(terms, verdicts)]
+    if "true_verdict" in table:  # the ground truth's verdict where it differs
+        truth = table.groupby("term").true_verdict.first().loc[terms]
+        labels = [f"{lab}\n(truth: {tv})" if tv != v else lab for lab, v, tv in zip(labels, verdicts, truth)]
+    ax.set_xticks(range(len(terms)), labels, fontsize=6)
     ax.axhline(0.0, color="0.6", lw=0.8)
     ax.set_ylabel("coefficient / largest |coefficient| of the term")
     ax.set_title("General or subject-specific: each term's coefficient per subject")

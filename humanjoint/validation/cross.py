@@ -16,6 +16,11 @@ stiffness (``1 - SSE_law / SSE_const``) under several strategies:
     The law's terms kept, its coefficients re-fitted in closed loop on the
     subject's other disturbance trials (leave-one-trial-out within the
     subject).
+``constants_only``
+    The control for ``refit_constants``: no law, a constant stiffness, with
+    ``K0`` and the same constants re-fitted on the same trials. What
+    ``refit_constants`` gains beyond it is the law's; what it gains up to it
+    the re-fitted constants alone would give.
 
 Every refit leaves the scored trial out (folds of
 :func:`leave_one_out`), so no strategy is ever scored on a trial it was fitted
@@ -35,7 +40,7 @@ from ..fit.trial import Trial, simulate_trial
 from ..nmm import NMMParams, StiffnessLaw
 from ..nmm.simulator import THETA_LIMIT
 
-STRATEGIES = ("as_is", "refit_constants", "refit_law")
+STRATEGIES = ("as_is", "refit_constants", "refit_law", "constants_only")
 
 
 def leave_one_out(numbers: Sequence[int], held_out: int, max_train: int | None = None) -> list[int]:
@@ -45,13 +50,15 @@ def leave_one_out(numbers: Sequence[int], held_out: int, max_train: int | None =
     return sorted(others[:max_train] if max_train else others)
 
 
-def refit_constants(law: StiffnessLaw, params: NMMParams, trials: Sequence[Trial],
+def refit_constants(law: StiffnessLaw | None, params: NMMParams, trials: Sequence[Trial],
                     free: Sequence[str] = ("G", "B0"), bounds: Mapping | None = None) -> tuple[NMMParams, str]:
     """Subject constants re-fitted with ``law`` in the loop (stacked residual, least squares).
 
+    ``law=None`` is the constant-stiffness NMM (``K0`` may then be free).
     Returns the constants and a status (``ok``, ``not_converged``, ``diverged``).
     """
-    bounds = dict(bounds or {"G": (0.25, 40.0), "B0": (0.01, 5.0), "Kp": (0.0, 100.0), "Kd": (0.0, 10.0)})
+    bounds = dict(bounds or {"G": (0.25, 40.0), "B0": (0.01, 5.0), "Kp": (0.0, 100.0), "Kd": (0.0, 10.0),
+                             "K0": (-50.0, 100.0)})
     free = list(free)
     x0 = np.array([getattr(params, name) for name in free], dtype=float)
     lo = np.array([bounds[name][0] for name in free])
@@ -73,8 +80,8 @@ def refit_constants(law: StiffnessLaw, params: NMMParams, trials: Sequence[Trial
     return fitted, st.OK if res.status > 0 else st.NOT_CONVERGED
 
 
-def score(law: StiffnessLaw, params: NMMParams, trial: Trial) -> tuple[float, str]:
-    """SSE of the law on a trial and its status (``ok``, ``pinned``, ``diverged``)."""
+def score(law: StiffnessLaw | None, params: NMMParams, trial: Trial) -> tuple[float, str]:
+    """SSE of the law (None: constant ``K0``) on a trial and its status (``ok``, ``pinned``, ``diverged``)."""
     result = simulate_trial(params, trial, law=law)
     if not result.ok:
         return float("inf"), st.DIVERGED
@@ -106,6 +113,11 @@ def validate_model(model: str, law: StiffnessLaw, train: set[tuple[str, int]], s
             elif strategy == "refit_constants":
                 fitted, status = refit_constants(law, params, [trials[k] for k in fold], constants_free)
                 sse, s2 = score(law, fitted, trials[n])
+                status = s2 if status == st.OK else status
+            elif strategy == "constants_only":
+                free = list(dict.fromkeys([*constants_free, "K0"]))
+                fitted, status = refit_constants(None, params, [trials[k] for k in fold], free)
+                sse, s2 = score(None, fitted, trials[n])
                 status = s2 if status == st.OK else status
             elif strategy == "refit_law":
                 refitted, status = refit_law_fn(law.terms, law.coefficients, [(params, trials[k]) for k in fold])

@@ -88,12 +88,16 @@ def test_refit_constants_recovers_a_wrong_gain_with_the_law_kept(subject):
     params, law, trials, sse_const = subject
     off = params.replace(G=1.8)  # the subject's constants misjudged; the law itself is right
     table = validate_model("m", law, set(), "X", off, trials, sse_const, refit_law_fn=None, max_train=2,
-                           constants_free=["G"], strategies=["as_is", "refit_constants"])
+                           constants_free=["G"], strategies=["as_is", "refit_constants", "constants_only"])
     as_is = table[table.strategy == "as_is"].improvement
     refit = table[table.strategy == "refit_constants"].improvement
+    control = table[table.strategy == "constants_only"]
     assert (table.status == st.OK).all()
     assert refit.min() > 0.99
     assert as_is.max() < refit.min() - 0.05
+    # the control re-fits the same constants (and K0) without the law: it cannot explain a varying k
+    assert control.improvement.max() < refit.min() - 0.3
+    assert (control.fit_trials.to_numpy() == table[table.strategy == "refit_constants"].fit_trials.to_numpy()).all()
 
 
 def test_a_pinned_law_is_reported_not_scored(subject, tmp_path):

@@ -80,7 +80,7 @@ rule fig_cross_subject:
         report(
             "results/figures/cross_subject.png",
             caption="../report/cross_subject.rst",
-            category="Validation",
+            category="Chapter 7: validation",
             labels={"figure": "cross-subject", "content": "laws on unseen trials"},
         ),
     params:
@@ -108,7 +108,7 @@ rule fig_mixed_effects:
         report(
             "results/figures/mixed_effects.png",
             caption="../report/mixed_effects.rst",
-            category="Validation",
+            category="Chapter 7: validation",
             labels={"figure": "mixed model", "content": "general vs subject-specific terms"},
         ),
     params:

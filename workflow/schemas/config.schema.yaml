@@ -381,8 +381,8 @@ properties:
         type: array
         minItems: 1
         uniqueItems: true
-        items: {enum: [as_is, refit_constants, refit_law]}
-        default: [as_is, refit_constants, refit_law]
+        items: {enum: [as_is, refit_constants, refit_law, constants_only]}
+        default: [as_is, refit_constants, refit_law, constants_only]
       max_train: {type: integer, minimum: 1, default: 3, description: "trials each leave-one-out refit uses"}
       refit_constants_free:
         type: array
