@@ -130,9 +130,9 @@ def simulate_bench(bench: MotorBench, t_end: float, reference, reference_rate, d
         dev, dev_rate = theta - rest, omega - rest_rate
         d_ext = disturbance(t)
         if fn is not None and i % period == 0:
-            if held is not None:
-                k = fn(*held)
-            held = (dev, dev_rate, alpha, d_ext, d_disturbance(t), dd_disturbance(t), ref - theta)
+            current = (dev, dev_rate, alpha, d_ext, d_disturbance(t), dd_disturbance(t), ref - theta)
+            k = fn(*(held if held is not None else current))  # at t = 0 the resting state is the old sample
+            held = current
         u = P * (ref - theta) - Dg * dev_rate
         alpha = (g_u * u + d_ext - g_k * k * dev - B * omega) / J
         if i % every == 0:

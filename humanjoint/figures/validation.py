@@ -37,12 +37,16 @@ def fig_cross_subject(cross_csv, out_png, synthetic: bool) -> None:
             failed = (~ok).sum()
             if failed:
                 ax.annotate(f"{failed} failed", (x, 1.0), ha="center", fontsize=5.5, color="tab:red")
+    if not len(table):
+        ax.text(0.5, 0.5, "no disturbance trial outside the models' training sets", ha="center",
+                transform=ax.transAxes)
     ax.axhline(0.0, color="0.5", lw=0.8)
     ax.set_xticks(range(len(groups)), [f"{m}\non {s}" for (m, s), _ in groups], fontsize=7)
     ax.set_ylabel("improvement 1 − SSE_law / SSE_const")
     ax.set_ylim(low, 1.05)
     ax.set_title("Laws on trials they were not fitted on (bars: medians)")
-    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.0, 1.0))
+    if len(table):
+        ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.0, 1.0))
     mark_synthetic(fig, synthetic)
     save(fig, out_png)
 

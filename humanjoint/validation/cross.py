@@ -41,6 +41,8 @@ from ..nmm import NMMParams, StiffnessLaw
 from ..nmm.simulator import THETA_LIMIT
 
 STRATEGIES = ("as_is", "refit_constants", "refit_law", "constants_only")
+#: Columns of one validation row (``results/validation/rows/*.csv``, ``cross_subject.csv``).
+ROW_COLUMNS = ("model", "subject", "trial", "strategy", "improvement", "sse_const", "sse", "status", "fit_trials")
 
 
 def leave_one_out(numbers: Sequence[int], held_out: int, max_train: int | None = None) -> list[int]:
@@ -130,7 +132,7 @@ def validate_model(model: str, law: StiffnessLaw, train: set[tuple[str, int]], s
             rows.append({**base, "strategy": strategy, "sse": sse if np.isfinite(sse) else np.nan,
                          "improvement": 1.0 - sse / base["sse_const"] if ok else np.nan, "status": status,
                          "fit_trials": "" if strategy == "as_is" else fold_text})
-    return pd.DataFrame(rows)
+    return pd.DataFrame(rows, columns=list(ROW_COLUMNS))  # the columns also when no trial is left to score
 
 
 def law_refitter(refit_fn=None):
@@ -172,7 +174,7 @@ def write_cross_subject(row_files, out_csv) -> pd.DataFrame:
 
     frames = [pd.read_csv(p) for p in row_files]
     frames = [f for f in frames if len(f)]
-    columns = ["model", "subject", "trial", "strategy", "improvement", "sse_const", "sse", "status", "fit_trials"]
+    columns = list(ROW_COLUMNS)
     table = pd.concat(frames, ignore_index=True)[columns] if frames else pd.DataFrame(columns=columns)
     table = table.sort_values(["model", "subject", "trial", "strategy"])
     write_csv(table, out_csv)

@@ -8,6 +8,7 @@ Run with ``pytest -m slow tests/laws/test_new_subject.py``.
 
 from __future__ import annotations
 
+import json
 import subprocess
 import sys
 from pathlib import Path
@@ -57,7 +58,8 @@ def test_a_new_subject_s_law_is_found_and_predicts_its_other_trials(tmp_path):
     assert set(performance[performance.train].trial) == train and len(train) == 3
     other = performance[~performance.train]
     assert len(other) == entry["synthetic"]["trials"]["disturbance"] - 3 and (other.status == "ok").all()
-    print("improvement on the other trials:", other.improvement.round(3).tolist())
+    print("improvement on the training trials:", performance[performance.train].improvement.round(3).tolist(),
+          "on the other trials:", other.improvement.round(3).tolist())
     assert other.improvement.median() >= 0.5
 
     hidden = StiffnessLaw.from_dict(entry["synthetic"]["law"])
@@ -67,5 +69,10 @@ def test_a_new_subject_s_law_is_found_and_predicts_its_other_trials(tmp_path):
     recovery = pd.read_csv(tmp_path / f"results/models/{model}/recovery.csv")
     found = set(recovery[recovery.role == "found"].term)
     print("hidden terms by contribution [N m/rad]:", {t: round(v, 3) for t, v in contribution.items()},
-          "found:", sorted(found), "missed:", sorted(set(recovery[recovery.role == "missed"].term)))
+          "found:", sorted(found), "missed:", sorted(set(recovery[recovery.role == "missed"].term)),
+          "extra:", sorted(set(recovery[recovery.role == "extra"].term)),
+          "hidden law's own improvement on the other trials:", round(float(recovery.hidden_improvement_other.iloc[0]), 3))
+    fitted = json.loads((tmp_path / f"results/constant/{subject}_nmm.json").read_text())
+    print("fitted constants:", {k: round(fitted[k], 3) for k in ("K0", "B0", "G")},
+          "truth:", {k: entry["synthetic"]["nmm"].get(k) for k in ("K0", "B0", "G")})
     assert {"1", dominant} <= found

@@ -89,6 +89,7 @@ def test_a_law_clipped_to_a_bound_is_pinned_not_ok(known_trial, params):
     law = StiffnessLaw.from_dict({"1": 60.0, "D": 50.0})  # k = 60 + 50 D leaves [-50, 100] where D > 0.8 N m
     row = evaluate_law(law, params, trial, {"sse": 1.0, "K": 1.2})
     assert row["status"] == st.PINNED and row["n_pinned"] > 0 and np.isfinite(row["sse_law"])
+    assert np.isnan(row["improvement"])  # reported, never scored
     refitted = refit(law.terms, law.coefficients, [(params, trial)], max_nfev=1)
     assert refitted.status in (st.PINNED, st.NOT_CONVERGED, st.OK)
     assert (refitted.status == st.OK) == (refitted.score.n_pinned.sum() == 0)

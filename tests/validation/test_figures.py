@@ -30,3 +30,13 @@ def test_mixed_effects_figure_with_truth(tmp_path):
     table.to_csv(tmp_path / "mixed.csv", index=False)
     fig_mixed_effects(tmp_path / "mixed.csv", tmp_path / "mixed.png", synthetic=True)
     assert (tmp_path / "mixed.png").read_bytes()[:8] == PNG
+
+
+def test_cross_subject_figure_when_every_trial_was_a_training_trial(tmp_path):
+    from humanjoint.validation.cross import ROW_COLUMNS, write_cross_subject
+
+    pd.DataFrame(columns=list(ROW_COLUMNS)).to_csv(tmp_path / "rows.csv", index=False)
+    table = write_cross_subject([tmp_path / "rows.csv"], tmp_path / "cross.csv")
+    assert table.empty and list(table.columns) == list(ROW_COLUMNS)
+    fig_cross_subject(tmp_path / "cross.csv", tmp_path / "cross.png", synthetic=False)
+    assert (tmp_path / "cross.png").read_bytes()[:8] == PNG
