@@ -125,7 +125,11 @@ def cohort_config(n_subjects: int, base_config, template: str = "S1") -> dict:
 
     The rig (``synthetic``, ``analysis``) is the default config's; the
     subjects are ``template`` itself and ``n_subjects - 1`` clones of it
-    (config key ``cohort``), each with its own random streams.
+    (config key ``cohort``), each with its own random streams. One model,
+    ``combined``, is trained on the template's trials 1 and 2 (as the thesis's
+    Combined model on S2), so that every stage runs: profiles, the law, its
+    performance on every subject, cross-subject validation of every subject,
+    the mixed model over all of them, the bench, the figures.
     """
     import yaml
 
@@ -139,6 +143,7 @@ def cohort_config(n_subjects: int, base_config, template: str = "S1") -> dict:
         "synthetic": base.get("synthetic", {}),
         "subjects": {template: base["subjects"][template]},
         "cohort": {"clones": n_subjects - 1, "template": template},
+        "models": {"combined": {"train": [{"subject": template, "trial": 1}, {"subject": template, "trial": 2}]}},
     }
 
 

@@ -68,3 +68,5 @@ def test_cohort_config_has_n_disturbance_subjects(n):
     assert len(subjects) == n
     trials = {name: hj.subject_trials(name, entry) for name, entry in subjects.items()}
     assert all(len(t["disturbance"]) == 10 and len(t["step"]) == 6 for t in trials.values())
+    # one model on the template's trials, so that the law and validation stages grow with the cohort too
+    assert [(r.subject, r.trial) for r in hj.law_models({**cfg, "subjects": subjects})["combined"]] == [("S1", 1), ("S1", 2)]

@@ -28,10 +28,18 @@ default-resources:
 # far below a scheduler's per-job overhead, so a subject's generator job and
 # all its ingest jobs run as one SLURM job, and `group-components` packs four
 # such subjects (or four trials of a real subject, which have no generator
-# job) into each submission. Heavier per-trial stages stay ungrouped unless
-# they are added here; see the README.
+# job) into each submission. The same for the constant fits (a subject's
+# constant_subject and constant_trials, ~3-10 s, four subjects a job) and the
+# per-trial profiles (profile_trial, ~2-6 s, ten a job). The per-model and
+# cross-subject jobs (laws, validation, figures) are few and stay ungrouped;
+# see the README.
 groups:
   synth_subject: trials
   ingest_trial: trials
+  constant_subject: fits
+  constant_trials: fits
+  profile_trial: profiles
 group-components:
   trials: 4
+  fits: 4
+  profiles: 10
