@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import dataclasses
 import io
-import time
 
 import numpy as np
 import pytest
@@ -432,14 +431,11 @@ def test_relaxed_limits_accept_a_slow_file(write_csv, make_lines):
 # ---------------------------------------------------------------------------
 
 
-@pytest.mark.slow
-def test_ten_minute_1khz_trial_reads_fast(write_csv, make_lines):
+def test_ten_minute_1khz_trial_reads_whole(write_csv, make_lines):
+    # its speed and memory are measured by `humanjoint benchmark ingest`, not asserted here
     path = write_csv(make_lines(rate_hz=1000.0, duration_s=600.0, columns=("time_s", "theta_rad", "torque_nm")))
-    start = time.perf_counter()
     raw = read_raw_trial(path, "disturbance")
-    elapsed = time.perf_counter() - start
     assert raw.n_samples == 600_000
-    assert elapsed < 3.0, f"reading took {elapsed:.2f} s"
 
 
 def test_raw_data_error_is_value_error():
