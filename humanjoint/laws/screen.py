@@ -38,6 +38,17 @@ def _penalty(criterion: str, n: int) -> float:
     return float(np.log(n)) if criterion == "bic" else 2.0
 
 
+def _set_common(screen: Screen, criterion: str, max_terms: int, keep_constant: bool) -> None:
+    """Check and set the settings both screens share."""
+    if criterion not in CRITERIA:
+        raise ValueError(f"criterion {criterion!r}: choose one of {', '.join(CRITERIA)}")
+    if isinstance(max_terms, bool) or not isinstance(max_terms, int) or max_terms < 1:
+        raise ValueError(f"max_terms must be an integer >= 1, got {max_terms!r}")
+    screen.criterion = criterion
+    screen.max_terms = max_terms
+    screen.keep_constant = bool(keep_constant)
+
+
 class StepwiseScreen(Screen):
     """Bidirectional stepwise least squares by an information criterion.
 
@@ -51,13 +62,7 @@ class StepwiseScreen(Screen):
     """
 
     def __init__(self, criterion: str = "bic", max_terms: int = 12, keep_constant: bool = True) -> None:
-        if criterion not in CRITERIA:
-            raise ValueError(f"criterion {criterion!r}: choose one of {', '.join(CRITERIA)}")
-        if isinstance(max_terms, bool) or not isinstance(max_terms, int) or max_terms < 1:
-            raise ValueError(f"max_terms must be an integer >= 1, got {max_terms!r}")
-        self.criterion = criterion
-        self.max_terms = max_terms
-        self.keep_constant = bool(keep_constant)
+        _set_common(self, criterion, max_terms, keep_constant)
 
     def fit(self, terms: Sequence[str], X: np.ndarray, y: np.ndarray, weights=None) -> StepwiseScreen:
         terms = list(terms)
@@ -146,19 +151,13 @@ class LassoScreen(Screen):
 
     def __init__(self, criterion: str = "bic", max_terms: int = 12, n_alphas: int = 20,
                  alpha_min_ratio: float = 1e-3, keep_constant: bool = True) -> None:
-        if criterion not in CRITERIA:
-            raise ValueError(f"criterion {criterion!r}: choose one of {', '.join(CRITERIA)}")
-        if isinstance(max_terms, bool) or not isinstance(max_terms, int) or max_terms < 1:
-            raise ValueError(f"max_terms must be an integer >= 1, got {max_terms!r}")
+        _set_common(self, criterion, max_terms, keep_constant)
         if not isinstance(n_alphas, int) or n_alphas < 2:
             raise ValueError(f"n_alphas must be an integer >= 2, got {n_alphas!r}")
         if not 0 < alpha_min_ratio < 1:
             raise ValueError(f"alpha_min_ratio must lie in (0, 1), got {alpha_min_ratio!r}")
-        self.criterion = criterion
-        self.max_terms = max_terms
         self.n_alphas = n_alphas
         self.alpha_min_ratio = alpha_min_ratio
-        self.keep_constant = bool(keep_constant)
 
     def fit(self, terms: Sequence[str], X: np.ndarray, y: np.ndarray, weights=None) -> LassoScreen:
         terms = list(terms)
