@@ -151,8 +151,10 @@ def _start(params: NMMParams, free: Sequence[str], lo: np.ndarray, hi: np.ndarra
     return np.clip(x0, lo + margin, hi - margin)
 
 
-def _residual_function(params: NMMParams, trials: Sequence[Trial], free: Sequence[str]):
+def _residual_function(params: NMMParams, trials: Sequence[Trial], free: Sequence[str], law=None):
     """theta_NMM - theta_data [rad] over all trials; a diverged stretch counts pi per sample.
+
+    With ``law`` (a :class:`~humanjoint.nmm.StiffnessLaw`) the stiffness follows it instead of ``K0``.
 
     The fixed penalty keeps the residual finite where the model leaves the
     angle range, larger than any residual of a run that stays in it, so the
@@ -164,7 +166,7 @@ def _residual_function(params: NMMParams, trials: Sequence[Trial], free: Sequenc
         p = params.replace(**dict(zip(free, map(float, x))))
         parts = []
         for trial, theta in zip(trials, data):
-            r = simulate_trial(p, trial).theta - theta
+            r = simulate_trial(p, trial, law=law).theta - theta
             parts.append(np.where(np.isfinite(r), r, THETA_LIMIT))
         return np.concatenate(parts)
 
@@ -188,8 +190,12 @@ def _standard_errors(jac: np.ndarray, sse: float, n: int, active: np.ndarray) ->
 
 
 def fit_trials(params: NMMParams, trials: Sequence[Trial], *, free: Sequence[str] = ("K0",),
-               bounds: Mapping | None = None, max_nfev: int | None = None) -> ConstantFit:
+               bounds: Mapping | None = None, max_nfev: int | None = None, law=None) -> ConstantFit:
     """Fit constants ``free`` of ``params`` jointly to ``trials`` (Eq. 2.1 summed over them).
+
+    With ``law`` the stiffness law runs in the loop (it replaces ``K0``); the
+    other constants are fitted around it (cross-subject validation, thesis
+    Section 5.4).
 
     Parameters
     ----------
@@ -216,7 +222,7 @@ def fit_trials(params: NMMParams, trials: Sequence[Trial], *, free: Sequence[str
         raise ValueError("fit: no trials to fit")
     lo, hi = resolve_bounds(free, bounds)
     x0 = _start(params, free, lo, hi)
-    residual = _residual_function(params, trials, free)
+    residual = _residual_function(params, trials, free, law)
     n = sum(trial.n for trial in trials)
     max_nfev = max_nfev or NFEV_PER_PARAMETER * len(free)
     counter = {"n": 0}
@@ -236,7 +242,7 @@ def fit_trials(params: NMMParams, trials: Sequence[Trial], *, free: Sequence[str
     fitted = params.replace(**values)
     active = res.active_mask != 0
     at_bound = tuple(name for name, a in zip(free, active) if a)
-    diverged = any(not simulate_trial(fitted, trial).ok for trial in trials)
+    diverged = any(not simulate_trial(fitted, trial, law=law).ok for trial in trials)
     sse = float(2.0 * res.cost)
     if diverged:
         status = st.DIVERGED

@@ -33,12 +33,11 @@ from collections.abc import Mapping, Sequence
 
 import numpy as np
 import pandas as pd
-from scipy.optimize import least_squares
 
 from .. import status as st
+from ..fit.constant import fit_trials
 from ..fit.trial import Trial, simulate_trial
 from ..nmm import NMMParams, StiffnessLaw
-from ..nmm.simulator import THETA_LIMIT
 
 STRATEGIES = ("as_is", "refit_constants", "refit_law", "constants_only")
 #: Columns of one validation row (``results/validation/rows/*.csv``, ``cross_subject.csv``).
@@ -54,32 +53,15 @@ def leave_one_out(numbers: Sequence[int], held_out: int, max_train: int | None =
 
 def refit_constants(law: StiffnessLaw | None, params: NMMParams, trials: Sequence[Trial],
                     free: Sequence[str] = ("G", "B0"), bounds: Mapping | None = None) -> tuple[NMMParams, str]:
-    """Subject constants re-fitted with ``law`` in the loop (stacked residual, least squares).
+    """Subject constants re-fitted with ``law`` in the loop, jointly on ``trials``.
 
-    ``law=None`` is the constant-stiffness NMM (``K0`` may then be free).
-    Returns the constants and a status (``ok``, ``not_converged``, ``diverged``).
+    The constant-parameter fit of Chapters 2-3 (:func:`humanjoint.fit.constant.fit_trials`, its
+    search ranges unless ``bounds`` says otherwise) with the law running; ``law=None`` is the
+    constant-stiffness NMM (``K0`` may then be free). Returns the constants and the fit's
+    status (``ok``, ``not_converged``, ``diverged``, ``failed``).
     """
-    bounds = dict(bounds or {"G": (0.25, 40.0), "B0": (0.01, 5.0), "Kp": (0.0, 100.0), "Kd": (0.0, 10.0),
-                             "K0": (-50.0, 100.0)})
-    free = list(free)
-    x0 = np.array([getattr(params, name) for name in free], dtype=float)
-    lo = np.array([bounds[name][0] for name in free])
-    hi = np.array([bounds[name][1] for name in free])
-    x0 = np.clip(x0, lo, hi)
-
-    def residual(x):
-        p = params.replace(**dict(zip(free, map(float, x))))
-        parts = []
-        for trial in trials:
-            r = simulate_trial(p, trial, law=law).theta - trial.theta
-            parts.append(np.where(np.isfinite(r), r, THETA_LIMIT))
-        return np.concatenate(parts)
-
-    res = least_squares(residual, x0, bounds=(lo, hi), method="trf", jac="2-point", max_nfev=60 * len(free))
-    fitted = params.replace(**dict(zip(free, map(float, res.x))))
-    if not all(simulate_trial(fitted, t, law=law).ok for t in trials):
-        return fitted, st.DIVERGED
-    return fitted, st.OK if res.status > 0 else st.NOT_CONVERGED
+    fit = fit_trials(params, trials, free=free, bounds=bounds, law=law)
+    return fit.params, fit.status
 
 
 def score(law: StiffnessLaw | None, params: NMMParams, trial: Trial) -> tuple[float, str]:
