@@ -23,9 +23,14 @@ class IntervalOptimizer(ProfileOptimizer):
         total, all_ok, messages = 0, True, []
         for m in range(problem.n_groups):
             c0, c1 = m * L, min((m + 1) * L, N)
-            its, ok, msg = self._gauss_newton(problem, c0, c1, (m, m + 1), (c0 + 1, min(c1 + 1, N)))
+            its, ok, msg = self._solve_interval(problem, c0, c1, (m, m + 1), (c0 + 1, min(c1 + 1, N)))
             total += its
             if not ok:
                 all_ok = False
                 messages.append(f"interval {m + 1}: {msg}")
         return total, all_ok, "; ".join(messages) if messages else f"{problem.n_groups} intervals converged"
+
+    def _solve_interval(self, problem: _Problem, c0: int, c1: int, groups: tuple[int, int],
+                        rows: tuple[int, int]) -> tuple[int, bool, str]:
+        """One interval: steps ``[c0, c1)``, dampings ``groups``, fitted to samples ``rows``."""
+        return self._gauss_newton(problem, c0, c1, groups, rows)
