@@ -54,8 +54,10 @@ profiles:                 # optimized k(t) and B per disturbance trial (thesis C
     atol: 3.0e-7          # ... or by less than this fraction of the constant-stiffness SSE
     min_damping: 1.0e-6
     damping_floor: 1.0e-3
+    reuse_tol: 0.05       # keep the Jacobian for the next step while the model predicted the last within 5 %
+    max_reuse: 8          # ... for at most this many steps in a row (0: a fresh Jacobian every step)
     interval: {max_iter: 100}
-    full: {atol: 1.0e-7, damping_floor: 0.1}
+    full: {atol: 3.0e-8, damping_floor: 0.03, max_iter: 60}  # one exact QP per step (exact_qp: true)
   recovery_min_abs_theta_rad: 0.05  # k(t) is compared with the truth only where |theta| >= this
 
 validation:               # laws on trials and subjects they were not fitted on (thesis Sections 5.4, 7.1)

@@ -14,7 +14,8 @@ from humanjoint.fit.profiles import (
     ProfileConstraints,
     make_optimizer,
 )
-from humanjoint.fit.profiles.qp import active_set_qp, kkt_residuals, stack_rows
+from humanjoint.fit.profiles.base import _Problem, _Window, causal_gram
+from humanjoint.fit.profiles.qp import QPError, active_set_qp, kkt_residuals, stack_rows
 from humanjoint.fit.trial import Trial
 from humanjoint.nmm import NMMParams, simulate
 from humanjoint.nmm.kernel import zoh_plant
@@ -102,6 +103,89 @@ def test_active_set_qp_meets_kkt(seed):
     assert res["stationarity"] < 1e-7 * np.abs(g).max()
     assert res["complementarity"] < 1e-7
     assert (lam > 0).sum() > 0  # the constraints bind: a real test
+
+
+def _random_qp(seed, n=60):
+    rng = np.random.default_rng(seed)
+    M = rng.normal(size=(80, n))
+    H = M.T @ M + 0.1 * np.eye(n)
+    g = rng.normal(size=n) * 20
+    D2 = sparse.diags([1.0, -2.0, 1.0], [0, 1, 2], shape=(n - 2, n))
+    A, b = stack_rows(n, -np.full(n, 1.0), np.full(n, 1.5), D2, -np.full(n - 2, 0.3), np.full(n - 2, 0.3))
+    return H, g, A, b
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_dual_method_meets_kkt_and_agrees_with_the_block_rounds(seed):
+    """max_rounds=0 leaves every row to the Goldfarb-Idnani dual method; the QP is
+    strictly convex, so both paths must reach the same unique minimizer."""
+    H, g, A, b = _random_qp(seed)
+    d_block, lam_block, _ = active_set_qp(H, g, A, b)
+    for start in (None, list(np.flatnonzero(lam_block > 0)), [0, 1, 2, 61, 62]):
+        d, lam, _ = active_set_qp(H, g, A, b, max_rounds=0, start=start)
+        res = kkt_residuals(H, g, A, b, d, lam)
+        assert res["primal"] < 1e-9 and res["dual"] < 1e-9
+        assert res["stationarity"] < 1e-7 * np.abs(g).max()
+        assert res["complementarity"] < 1e-7
+        np.testing.assert_allclose(d, d_block, atol=1e-8)
+
+
+def test_inexact_qp_reports_unsettled_rounds():
+    H, g, A, b = _random_qp(0)
+    with pytest.raises(QPError, match="no KKT point in 1 rounds"):
+        active_set_qp(H, g, A, b, max_rounds=1, exact=False)
+
+
+def test_qp_cache_is_reused_across_calls():
+    """The H^-1 a columns of one factor serve a second QP with new g and b."""
+    H, g, A, b = _random_qp(1)
+    cache: dict = {}
+    active_set_qp(H, g, A, b, cache=cache)
+    filled = dict(cache)
+    d, lam, _ = active_set_qp(H, -g, A, b + 0.1, cache=cache)
+    assert filled and all(cache[j] is filled[j] for j in filled)
+    res = kkt_residuals(H, -g, A, b + 0.1, d, lam)
+    assert res["primal"] < 1e-9 and res["stationarity"] < 1e-7 * np.abs(g).max()
+
+
+@pytest.mark.parametrize("window", ["full", "interval"])
+def test_causal_gram_is_the_lower_triangle_of_jtj(window):
+    """The Jacobian is causal (theta(i) feels only earlier k and B), so J'J formed
+    from each block's first nonzero row equals the dense product."""
+    trial, _ = known_trial(seconds=3.0)
+    c = ProfileConstraints()
+    problem = _Problem(P, trial, c, 0.001, 3)
+    problem.k[:] = 1.5 + 0.5 * np.sin(np.arange(trial.n) / 7.0)
+    problem.B[:] = [0.2, 0.3, 0.4]
+    if window == "full":
+        w = _Window(problem, 0, trial.n, (0, 3), (1, trial.n))
+    else:
+        w = _Window(problem, 50, 100, (1, 2), (51, 101))
+    _, _, J = w.evaluate(w.x_from_profile(), jacobian=True)
+    for j, first in enumerate(w.first_rows):
+        assert not np.any(J[:first, j]), f"column {j} is nonzero above its first row {first}"
+        assert first >= J.shape[0] or J[first, j] != 0 or j == w.n - 1
+    H = w.gram(J)
+    dense = J.T @ J
+    np.testing.assert_allclose(np.tril(H), np.tril(dense), rtol=1e-10, atol=1e-12 * np.abs(dense).max())
+    # a made-up causal matrix with blocks of different widths
+    rng = np.random.default_rng(0)
+    M = np.tril(rng.normal(size=(40, 30)), -5)
+    first = np.argmax(M != 0, axis=0)
+    np.testing.assert_allclose(np.tril(causal_gram(M, first, [0, 7, 19, 30])), np.tril(M.T @ M), atol=1e-12)
+
+
+@pytest.mark.parametrize("method", ["interval", "full"])
+def test_kept_jacobians_reach_the_same_fit(method):
+    """Chord steps (a kept Jacobian) change the path, not the answer: with and
+    without them the fit of the known trial is equally good."""
+    trial, _ = known_trial(seconds=3.0)
+    fresh = make_optimizer(method, ProfileConstraints(), {"max_reuse": 0}).fit(P, trial, k_start=1.2).result_
+    kept = make_optimizer(method, ProfileConstraints()).fit(P, trial, k_start=1.2).result_
+    start = np.sum((simulate(P, trial.D, stiffness=1.2, damping=0.25).theta - trial.theta) ** 2)
+    assert fresh.status == kept.status == "ok"
+    assert kept.sse < 1e-4 * start and fresh.sse < 1e-4 * start
+    assert abs(kept.sse - fresh.sse) <= 1e-6 * start
 
 
 def constraints_hold(k, c: ProfileConstraints, tol=1e-7):

@@ -16,6 +16,9 @@ $defs:
       atol: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
       min_damping: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
       damping_floor: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
+      reuse_tol: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
+      max_reuse: {type: integer, minimum: 0}
+      exact_qp: {type: boolean}
   band:
     type: array
     items: {type: number, minimum: 0}
@@ -273,6 +276,8 @@ properties:
           atol: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 3.0e-7}
           min_damping: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 1.0e-6}
           damping_floor: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 1.0e-3}
+          reuse_tol: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 0.05}
+          max_reuse: {type: integer, minimum: 0, default: 8}
           interval: {$ref: "#/$defs/solver_settings"}
           full: {$ref: "#/$defs/solver_settings"}
           interval_slsqp: {$ref: "#/$defs/solver_settings"}

@@ -13,11 +13,14 @@ Jacobians (:mod:`humanjoint.nmm.sensitivity`) on a window of steps; they differ
 in the windows (:class:`IntervalOptimizer`: the thesis's 1 s intervals one
 after another, :class:`FullTrialOptimizer`: all steps at once).
 
-The Gauss-Newton step is a QP in the variables ``z = (k_0, k_1 - k_0,
-second differences, B)``: in them the second-difference and damping bounds are
-boxes, handled exactly by projected Newton; the k bounds (and the first-
-difference bounds when they are not implied by the k bounds) are general rows,
-handled by an augmented Lagrangian that stays idle while they are slack.
+Each Gauss-Newton step is a dense QP in the step of ``x = (k, B)`` of the
+window under every bound and difference row
+(:func:`~humanjoint.fit.profiles.qp.active_set_qp`). Its Hessian J'J is
+formed on the causal structure of J (the angle at sample i depends only on the
+k and B of earlier steps), about a third of the products of a dense J'J. Where
+the linear model predicted the last step's decrease well, the next step keeps
+the model's Jacobian and factorization and only refreshes the residual (a
+chord step); convergence is only declared on a step from a fresh Jacobian.
 """
 
 from __future__ import annotations
@@ -28,13 +31,14 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from scipy import sparse
+from scipy.linalg import cho_factor
 
 from ... import status as st
 from ...nmm import NMMParams
 from ...nmm.kernel import STATUS_OK
 from ...nmm.sensitivity import simulate_jacobian
 from ..trial import Trial
-from .qp import QPError, active_set_qp, stack_rows
+from .qp import QPError, active_set_qp, stack_bounds, stack_rows
 
 
 @dataclass(frozen=True)
@@ -125,13 +129,15 @@ class ProfileOptimizer(ABC):
 
     def __init__(self, constraints: ProfileConstraints = ProfileConstraints(), *, max_iter: int = 40,
                  rtol: float = 1e-4, atol: float = 3e-7, min_damping: float = 1e-6, damping_floor: float = 1e-3,
-                 h: float = 0.001):
+                 h: float = 0.001, reuse_tol: float = 0.05, max_reuse: int = 8, exact_qp: bool = False):
         if not isinstance(constraints, ProfileConstraints):
             raise ValueError("constraints must be a ProfileConstraints")
         if int(max_iter) != max_iter or max_iter < 1:
             raise ValueError(f"max_iter must be a positive integer, got {max_iter!r}")
+        if int(max_reuse) != max_reuse or max_reuse < 0:
+            raise ValueError(f"max_reuse must be a non-negative integer, got {max_reuse!r}")
         for name, value in (("rtol", rtol), ("atol", atol), ("min_damping", min_damping),
-                            ("damping_floor", damping_floor)):
+                            ("damping_floor", damping_floor), ("reuse_tol", reuse_tol)):
             if not 0 < value < 1:
                 raise ValueError(f"{name} must lie in (0, 1), got {value!r}")
         self.constraints = constraints
@@ -146,6 +152,15 @@ class ProfileOptimizer(ABC):
         self.min_damping = float(min_damping)
         self.damping_floor = float(damping_floor)
         self.h = float(h)
+        #: keep the Jacobian for the next step while the linear model's
+        #: predicted decrease is within reuse_tol of the actual one, for at most
+        #: max_reuse steps in a row (0: a fresh Jacobian every step)
+        self.reuse_tol = float(reuse_tol)
+        self.max_reuse = int(max_reuse)
+        #: solve every step's QP to its KKT point (the dual method after the
+        #: block rounds); otherwise a QP whose block rounds do not settle counts
+        #: as a step too far and is retried with more damping
+        self.exact_qp = bool(exact_qp)
 
     def fit(self, params: NMMParams, trial: Trial, k_start: float | None = None,
             B_start: float | None = None) -> ProfileOptimizer:
@@ -205,7 +220,8 @@ class ProfileOptimizer(ABC):
         Stiffness outside the window is held; the objective is the SSE over the
         analysis samples ``[rows[0], rows[1])``. Each step solves the QP of the
         linearized problem under all constraints; a step that does not lower
-        the SSE is retried with more damping.
+        the SSE is retried with more damping (after a fresh Jacobian, if the
+        step came from a kept one).
         """
         window = _Window(problem, c0, c1, groups, rows)
         window.start_feasibly(problem.k_start)
@@ -214,54 +230,114 @@ class ProfileOptimizer(ABC):
         f, r, Jx = window.evaluate(x, jacobian=True)
         if not np.isfinite(f):
             return 0, False, f"the start profile diverges on steps {c0}-{c1}"
-        # Levenberg damping lam * mean(diag H) * I: directions the data cannot see
-        # (k while theta ~ 0) get short steps instead of wild ones
+        # Levenberg damping lam * (diag H + floor * mean diag H): directions the
+        # data cannot see (k while theta ~ 0) get short steps instead of wild ones
         lam = 1e-4
-        n = x.size
         active: list[int] = []
+        model: _LinearModel | None = None
+        kept = 0  # steps in a row from the current model without a fresh Jacobian
         for it in range(1, self.max_iter + 1):
-            g = Jx.T @ r
-            H = Jx.T @ Jx
-            diag = np.diag(H).copy()
-            # Marquardt scaling by each variable's own curvature, floored so that
-            # variables the data cannot see (k while theta ~ 0) still get damped
-            damping = diag + self.damping_floor * max(float(diag.mean()), 1e-300)
-            A, b = window.constraint_rows(x)
-            accepted = False
+            if Jx is not None:
+                model, Jx, kept = _LinearModel(Jx, window.gram(Jx), self.damping_floor, self.exact_qp), None, 0
+            g = model.J.T @ r
+            b = window.constraint_bounds(x)
+            step = None
             for _ in range(20):
-                Hm = H.copy()
-                Hm[np.diag_indices(n)] += lam * damping
                 try:
-                    d, mult, _ = active_set_qp(Hm, g, A, b, start=active)
+                    d, mult = model.step(lam, g, window.A, b, active)
                 except QPError:
-                    lam = max(lam * 8.0, 1e-8)
-                    continue
-                predicted = -(g @ d + 0.5 * d @ (H @ d))
-                x_new = x + d
-                f_new = window.evaluate(x_new, jacobian=False)[0]
-                if np.isfinite(f_new) and (f_new <= f or not feasible):
-                    ratio = (f - f_new) / max(predicted, 1e-300)
-                    accepted = True
-                    break
+                    d = None
+                if d is not None:
+                    f_new, r_new, _ = window.evaluate(x + d, jacobian=False)
+                    if np.isfinite(f_new) and (f_new <= f or not feasible):
+                        step = d
+                        break
+                if kept:
+                    break  # re-linearize at x before damping harder
                 lam = max(lam * 8.0, 1e-8)
-            if not accepted:
+            if step is None:
+                if kept:
+                    Jx = window.evaluate(x, jacobian=True)[2]
+                    continue
                 window.store(x)
                 return it, False, f"no decrease on steps {c0}-{c1} (damping {lam:.1e})"
+            Jd = model.J @ step
+            # the model's decrease of sum r^2: -(2 r'Jd + |Jd|^2)
+            predicted = -(2.0 * (r @ Jd) + Jd @ Jd)
+            ratio = (f - f_new) / max(predicted, 1e-300)
             feasible = True
             active = list(np.flatnonzero(mult > 0))
-            done = (f - f_new) <= max(self.rtol * f, self.atol * problem.f_ref)
-            x, f_prev = x_new, f
-            f, r, Jx = window.evaluate(x, jacobian=not done)
+            small = (f - f_new) <= max(self.rtol * f, self.atol * problem.f_ref)
+            x, f_prev, f, r = x + step, f, f_new, r_new
             problem.history.append((c0, it, f))
-            if ratio > 0.75:
-                lam = max(lam / 3.0, self.min_damping)
-            elif ratio < 0.25:
-                lam *= 4.0
-            if done:
+            if small and not kept:
                 window.store(x)
                 return it, True, f"converged: relative decrease {(f_prev - f) / max(f_prev, 1e-300):.1e}"
+            if not small and abs(ratio - 1.0) <= self.reuse_tol and kept < self.max_reuse:
+                kept += 1  # the model predicted this step well: keep it for the next
+            else:
+                Jx = window.evaluate(x, jacobian=True)[2]
+            # trust the model more above 3/8 of its predicted decrease, less below 1/8
+            if ratio > 0.375:
+                lam = max(lam / 3.0, self.min_damping)
+            elif ratio < 0.125:
+                lam *= 4.0
         window.store(x)
         return self.max_iter, False, f"stopped after {self.max_iter} iterations on steps {c0}-{c1}"
+
+
+class _LinearModel:
+    """One linearization of a window: J, the lower triangle of J'J, its damped factorizations.
+
+    The factorization of ``J'J + lam * damping`` is kept until ``lam`` changes,
+    together with the QP's ``H^-1 a`` columns (the rows A are the window's own).
+    """
+
+    def __init__(self, J: np.ndarray, H_lower: np.ndarray, damping_floor: float, exact: bool):
+        self.J = J
+        self.exact = exact
+        self.H = H_lower
+        diag = np.diag(H_lower).copy()
+        # Marquardt scaling by each variable's own curvature, floored so that
+        # variables the data cannot see (k while theta ~ 0) still get damped
+        self.damping = diag + damping_floor * max(float(diag.mean()), 1e-300)
+        self.lam: float | None = None
+        self.factor = None
+        self.cache: dict[int, np.ndarray] = {}
+
+    def step(self, lam: float, g: np.ndarray, A, b: np.ndarray, start: list[int]):
+        """The QP step ``(d, multipliers)`` with damping ``lam``; :class:`QPError` if none."""
+        if lam != self.lam:
+            self.lam = None
+            Hm = self.H.copy()
+            Hm[np.diag_indices_from(Hm)] += lam * self.damping
+            try:
+                self.factor = cho_factor(Hm, lower=True, check_finite=False)
+            except np.linalg.LinAlgError as exc:
+                raise QPError("QP Hessian is not positive definite") from exc
+            self.lam, self.cache = lam, {}
+        # exact: a few block rounds, then the dual method; otherwise up to 40
+        # rounds, then a QPError (a step too far: the caller damps harder)
+        d, mult, _ = active_set_qp(None, g, A, b, start=start, factor=self.factor, cache=self.cache,
+                                   exact=self.exact, max_rounds=8 if self.exact else 40)
+        return d, mult
+
+
+def causal_gram(J: np.ndarray, first_rows: np.ndarray, blocks: list[int]) -> np.ndarray:
+    """Lower triangle (and diagonal blocks) of J'J for a J whose column j is 0 above row ``first_rows[j]``.
+
+    ``blocks`` are the column block boundaries ``[0, ..., n]``. Block rows of
+    the result need only the rows of J from their block's first nonzero row:
+    for a causal Jacobian (lower triangular in time) that is about a third of
+    the products of a dense J'J. The strict upper triangle outside the diagonal
+    blocks is left 0 (``cho_factor(..., lower=True)`` reads only the lower one).
+    """
+    n = J.shape[1]
+    H = np.zeros((n, n))
+    for b0, b1 in zip(blocks[:-1], blocks[1:]):
+        r = int(first_rows[b0:b1].min())
+        H[b0:b1, :b1] = J[r:, b0:b1].T @ J[r:, :b1]
+    return H
 
 
 _WARM = False
@@ -327,34 +403,35 @@ class _Window:
         c = problem.c
         self.lo = np.concatenate([np.full(self.n, c.k_min), np.full(self.nb, c.B_min)])
         self.hi = np.concatenate([np.full(self.n, c.k_max), np.full(self.nb, c.B_max)])
+        # the difference stencils: second differences centred at i (i-1 >= 0,
+        # i+1 < c1, i+1 >= c0) and, unless implied, first differences ending at i
+        self._stencils = [(np.arange(max(c0 - 1, 1), c1 - 1), (-1, 0, 1), (1.0, -2.0, 1.0), c.ddk_max)]
+        if not c.dk_implied:
+            self._stencils.append((np.arange(max(c0, 1), c1), (-1, 0), (-1.0, 1.0), c.dk_max))
         self._rows = self._difference_rows()
+        # rows A d <= b of every constraint on the step d: the same matrix at every x
+        C, bound = self._rows
+        self.A, _ = stack_rows(self.n + self.nb, self.lo, self.hi, C, -bound, bound)
+        # first analysis sample each variable moves: k(i) acts from step i on and
+        # B_g from its interval's first step, so theta(i + 1) is the first to feel them
+        first_sample = np.concatenate([np.arange(c0, c1), np.arange(self.g0, self.g1) * c.interval_steps]) + 1
+        self.first_rows = np.maximum(first_sample - self.r0, 0)
+        self.blocks = sorted(set(range(0, self.n, 64)) | {self.n, self.n + self.nb})
 
     def _difference_rows(self):
         """Sparse rows of the difference constraints over the window and their bounds."""
-        c = self.p.c
-        c0, c1, n = self.c0, self.c1, self.n
         rows, cols, vals, bound = [], [], [], []
         r = 0
-        # second differences centred at i, needing i-1 >= 0 and i+1 < c1, with i+1 >= c0
-        for i in range(max(c0 - 1, 1), c1 - 1):
-            for j, w in ((i - 1, 1.0), (i, -2.0), (i + 1, 1.0)):
-                if j >= c0:
-                    rows.append(r)
-                    cols.append(j - c0)
-                    vals.append(w)
-            bound.append(c.ddk_max)
-            r += 1
-        self._dd_centres = np.arange(max(c0 - 1, 1), c1 - 1)
-        if not c.dk_implied:
-            for i in range(max(c0, 1), c1):
-                for j, w in ((i - 1, -1.0), (i, 1.0)):
-                    if j >= c0:
+        for centres, offsets, weights, limit in self._stencils:
+            for i in centres:
+                for o, w in zip(offsets, weights):
+                    if i + o >= self.c0:
                         rows.append(r)
-                        cols.append(j - c0)
+                        cols.append(i + o - self.c0)
                         vals.append(w)
-                bound.append(c.dk_max)
+                bound.append(limit)
                 r += 1
-        C = sparse.csr_matrix((vals, (rows, cols)), shape=(r, n + self.nb))
+        C = sparse.csr_matrix((vals, (rows, cols)), shape=(r, self.n + self.nb))
         return C, np.array(bound)
 
     def x_from_profile(self) -> np.ndarray:
@@ -365,16 +442,11 @@ class _Window:
 
     def general_rows(self, x: np.ndarray):
         """Rows ``cl <= C d <= cu`` for the step d, given the current x."""
-        c = self.p.c
         C, bound = self._rows
         k = self.p.k.copy()
         k[self.c0:self.c1] = x[: self.n]
-        i = self._dd_centres
-        values = [k[i - 1] - 2 * k[i] + k[i + 1]]
-        if not c.dk_implied:
-            j = np.arange(max(self.c0, 1), self.c1)
-            values.append(k[j] - k[j - 1])
-        value = np.concatenate(values)
+        value = np.concatenate([sum(w * k[centres + o] for o, w in zip(offsets, weights))
+                                for centres, offsets, weights, _ in self._stencils])
         return C, -bound - value, bound - value
 
     def evaluate(self, x: np.ndarray, *, jacobian: bool):
@@ -397,15 +469,22 @@ class _Window:
             return f, r, None
         return f, r, jac[self.r0:r1]
 
+    def constraint_bounds(self, x: np.ndarray) -> np.ndarray:
+        """Right-hand sides b of the rows ``self.A d <= b`` on the step d, given the current x."""
+        lo, hi = self.box(x)
+        _, cl, cu = self.general_rows(x)
+        return stack_bounds(lo, hi, cl, cu)
+
     def constraint_rows(self, x: np.ndarray):
         """All constraints on the step d as one-sided rows ``A d <= b``."""
-        lo, hi = self.box(x)
-        C, cl, cu = self.general_rows(x)
-        return stack_rows(x.size, lo, hi, C, cl, cu)
+        return self.A, self.constraint_bounds(x)
 
     def is_feasible(self, x: np.ndarray, tol: float = 1e-9) -> bool:
-        A, b = self.constraint_rows(x)
-        return bool(np.all(A @ np.zeros(x.size) <= b + tol))
+        return bool(np.all(self.constraint_bounds(x) >= -tol))
+
+    def gram(self, J: np.ndarray) -> np.ndarray:
+        """Lower triangle of J'J for this window's causal Jacobian (:func:`causal_gram`)."""
+        return causal_gram(J, self.first_rows, self.blocks)
 
     def start_feasibly(self, level_goal: float) -> None:
         """Start the window from where the held stiffness before it leaves off.

@@ -25,65 +25,165 @@ class QPError(RuntimeError):
 
 def stack_rows(n: int, lo=None, hi=None, C=None, cl=None, cu=None):
     """One-sided form ``A d <= b`` of ``lo <= d <= hi`` and ``cl <= C d <= cu``."""
-    blocks, bounds = [], []
+    blocks = []
     eye = sparse.identity(n, format="csr")
     if hi is not None:
-        finite = np.isfinite(hi)
-        blocks.append(eye[finite])
-        bounds.append(hi[finite])
+        blocks.append(eye[np.isfinite(hi)])
     if lo is not None:
-        finite = np.isfinite(lo)
-        blocks.append(-eye[finite])
-        bounds.append(-lo[finite])
+        blocks.append(-eye[np.isfinite(lo)])
     if C is not None and C.shape[0]:
         C = sparse.csr_matrix(C)
         blocks += [C, -C]
-        bounds += [cu, -cl]
     if not blocks:
         return sparse.csr_matrix((0, n)), np.zeros(0)
-    return sparse.vstack(blocks, format="csr"), np.concatenate(bounds)
+    return sparse.vstack(blocks, format="csr"), stack_bounds(lo, hi, cl, cu)
 
 
-def active_set_qp(H: np.ndarray, g: np.ndarray, A, b: np.ndarray, *, tol: float = 1e-10,
-                  max_rounds: int = 40, max_add: int = 32, max_work: int = 400, factor=None, start=None):
+def stack_bounds(lo=None, hi=None, cl=None, cu=None) -> np.ndarray:
+    """The b of :func:`stack_rows` alone (its rows in the same order), for a fixed A and new bounds."""
+    bounds = []
+    if hi is not None:
+        bounds.append(hi[np.isfinite(hi)])
+    if lo is not None:
+        bounds.append(-lo[np.isfinite(lo)])
+    if cu is not None and len(cu):
+        bounds += [cu, -cl]
+    return np.concatenate(bounds) if bounds else np.zeros(0)
+
+
+def active_set_qp(H: np.ndarray | None, g: np.ndarray, A, b: np.ndarray, *, tol: float = 1e-10,
+                  max_rounds: int = 40, max_add: int = 32, max_work: int = 400, factor=None, start=None,
+                  cache: dict | None = None, exact: bool = True):
     """Solve ``min 1/2 d'Hd + g'd s.t. A d <= b`` (A sparse, H positive definite).
 
-    Primal-dual active-set rounds: solve the equality-constrained QP on the
-    working set W, then drop every row of W with a negative multiplier and
-    add every violated row, until W no longer changes (the KKT conditions
-    then hold). ``start`` (row indices, e.g. the previous Gauss-Newton step's
-    active rows) warm-starts W. If the rounds cycle, rows are changed one at a
-    time, which terminates.
+    First, block rounds: solve the equality-constrained QP on the working set
+    W, then drop every row of W with a negative multiplier and add the most
+    violated rows, until W no longer changes (the KKT conditions then hold).
+    ``start`` (row indices, e.g. the previous Gauss-Newton step's active rows)
+    warm-starts W. These rounds usually end in 2-4; when they have not ended
+    in ``max_rounds`` (they can wander when many rows are nearly dependent;
+    cycling rounds change one row at a time), the dual method of Goldfarb
+    and Idnani (1983) takes over from ``start``:
+    one row at a time, every step keeping the multipliers >= 0, which ends in
+    finitely many steps. With ``exact=False`` it raises :class:`QPError`
+    instead: a caller that would rather shorten a step this far outside the
+    rows (by more damping) than take it.
 
-    Returns ``(d, lam, rounds)`` with the multipliers ``lam >= 0`` of all rows.
-    Raises :class:`QPError` when H is not positive definite or no KKT point is
-    reached.
+    ``factor`` is H's lower Cholesky factor (``cho_factor(H, lower=True)``);
+    given, H is not read. ``cache`` maps a row of A to ``H^-1 a_row``; a
+    caller that solves several QPs with the same H and A (only g and b
+    changing) passes the same dict to each, so that no row is solved twice.
+
+    Returns ``(d, lam, rounds)`` with the multipliers ``lam >= 0`` of all rows
+    and the number of working-set solves. Raises :class:`QPError` when H is
+    not positive definite or the rows cannot all be met.
     """
     if factor is None:
         try:
             factor = cho_factor(H, lower=True, check_finite=False)
         except np.linalg.LinAlgError as exc:
             raise QPError("QP Hessian is not positive definite") from exc
-    A = sparse.csr_matrix(A)
-    m = A.shape[0]
-    d_u = -cho_solve(factor, g, check_finite=False)
-    if m == 0:
-        return d_u, np.zeros(0), 0
+    qp = _RangeSpace(factor, g, A, b, {} if cache is None else cache)
+    if qp.m == 0:
+        return qp.d_u, np.zeros(0), 0
     scale = max(1.0, float(np.max(np.abs(b))))
-    cache: dict[int, np.ndarray] = {}  # row -> H^-1 a_row
+    start = sorted(set(int(j) for j in (start if start is not None else [])))
+    work = start
+    seen: set[tuple[int, ...]] = set()
+    one_at_a_time = False
+    for rounds in range(1, max_rounds + 1):
+        d, lam_w = qp.solve_on(work)
+        viol = qp.dot(d) - b
+        lam_tol = tol * max(1.0, float(np.max(np.abs(lam_w), initial=0.0)))
+        negative = {j for j, lw in zip(work, lam_w) if lw < -lam_tol}
+        in_w = set(work)
+        violated = [int(j) for j in np.flatnonzero(viol > tol * scale) if j not in in_w]
+        if not negative and not violated:
+            if np.max(viol) > 1e3 * tol * scale:
+                # dependent working rows with no common solution (e.g. three
+                # box rows and the difference row over the same steps)
+                break
+            return d, qp.multipliers(work, lam_w), rounds
+        key = tuple(work)
+        if key in seen:
+            one_at_a_time = True
+        seen.add(key)
+        if one_at_a_time:
+            # the rounds cycle: change one row at a time
+            if negative:
+                worst = work[int(np.argmin(lam_w))]
+                work = [j for j in work if j != worst]
+            else:
+                work = sorted(work + [int(np.argmax(viol))])
+        else:
+            # the most violated rows first, a bounded number per round: a step
+            # far outside the rows is better shortened by the caller than solved
+            violated.sort(key=lambda j: -viol[j])
+            work = sorted([j for j in work if j not in negative] + violated[:max_add])
+        if len(work) > max_work:
+            raise QPError(f"active-set QP working set exceeds {max_work} rows; shorten the step")
+    if not exact:
+        raise QPError(f"active-set QP reached no KKT point in {max_rounds} rounds")
+    d, lam, steps = _dual_active_set(qp, start, tol * scale, max_work)
+    return d, lam, max_rounds + steps
 
-    def solve_on(work: list[int]):
-        if not work:
-            return d_u, np.zeros(0)
-        missing = [j for j in work if j not in cache]
+
+class _RangeSpace:
+    """Equality-constrained solves ``min 1/2 d'Hd + g'd s.t. A_W d = b_W`` from H's Cholesky factor.
+
+    The rows of A are kept as padded (column, value) arrays: the profile rows
+    have 1-3 nonzeros, and gathering them is much cheaper than indexing a
+    sparse matrix by rows.
+    """
+
+    def __init__(self, factor, g, A, b, cache: dict):
+        self.factor, self.b, self.cache = factor, b, cache
+        self.m, self.n = A.shape
+        A = sparse.csr_matrix(A)
+        A.sum_duplicates()
+        counts = np.diff(A.indptr)
+        width = max(int(counts.max(initial=0)), 1)
+        rows = np.repeat(np.arange(self.m), counts)
+        slot = np.arange(A.nnz) - A.indptr[rows]
+        self.cols = np.zeros((self.m, width), dtype=np.int64)
+        self.vals = np.zeros((self.m, width))
+        self.cols[rows, slot] = A.indices
+        self.vals[rows, slot] = A.data
+        self.d_u = -cho_solve(factor, g, check_finite=False)
+
+    def dot(self, d: np.ndarray) -> np.ndarray:
+        """``A d`` for all rows."""
+        return np.einsum("ij,ij->i", self.vals, d[self.cols])
+
+    def rows_dot(self, work: list[int], M: np.ndarray) -> np.ndarray:
+        """``A_W M`` for a vector or a matrix M with n rows."""
+        vals, cols = self.vals[work], self.cols[work]
+        if M.ndim == 1:
+            return np.einsum("ij,ij->i", vals, M[cols])
+        return np.einsum("ij,ijk->ik", vals, M[cols])
+
+    def column(self, j: int) -> np.ndarray:
+        """``H^-1 a_j``, solved once per factor."""
+        return self.columns([j])[:, 0]
+
+    def columns(self, work: list[int]) -> np.ndarray:
+        """``H^-1 A_W'`` (n x |W|), each column solved once per factor."""
+        missing = [j for j in work if j not in self.cache]
         if missing:
-            cols = cho_solve(factor, A[missing].toarray().T, check_finite=False)
+            rhs = np.zeros((self.n, len(missing)))
+            for i, j in enumerate(missing):
+                np.add.at(rhs[:, i], self.cols[j], self.vals[j])
+            cols = cho_solve(self.factor, rhs, check_finite=False)
             for j, col in zip(missing, cols.T):
-                cache[j] = col
-        Z = np.column_stack([cache[j] for j in work])
-        Aw = A[work]
-        S = np.asarray(Aw @ Z)
-        rhs = Aw @ d_u - b[work]
+                self.cache[j] = col
+        return np.column_stack([self.cache[j] for j in work]) if work else np.zeros((self.n, 0))
+
+    def solve_on(self, work: list[int]):
+        if not work:
+            return self.d_u, np.zeros(0)
+        Z = self.columns(work)
+        S = self.rows_dot(work, Z)
+        rhs = self.rows_dot(work, self.d_u) - self.b[work]
         # S is positive semi-definite; dependent rows in W (a bound and a
         # difference row over the same steps) make it singular, then take the
         # minimum-norm multipliers
@@ -96,46 +196,121 @@ def active_set_qp(H: np.ndarray, g: np.ndarray, A, b: np.ndarray, *, tol: float 
             lam_w = cho_solve(chol, rhs, check_finite=False)
         except np.linalg.LinAlgError:
             lam_w = np.linalg.lstsq(S, rhs, rcond=1e-12)[0]
-        return d_u - Z @ lam_w, lam_w
+        return self.d_u - Z @ lam_w, lam_w
 
-    work = sorted(set(int(j) for j in (start if start is not None else [])))
-    one_at_a_time = False
-    seen: set[tuple[int, ...]] = set()
-    for rounds in range(1, max_rounds + 1):
-        d, lam_w = solve_on(work)
-        viol = A @ d - b
-        lam_tol = tol * max(1.0, float(np.max(np.abs(lam_w), initial=0.0)))
-        negative = [j for j, lw in zip(work, lam_w) if lw < -lam_tol]
-        in_w = set(work)
-        violated = [int(j) for j in np.flatnonzero(viol > tol * scale) if j not in in_w]
-        if not negative and not violated:
-            if np.max(viol) > 1e3 * tol * scale:
-                # dependent working rows with no common solution (e.g. three
-                # box rows and the difference row over the same steps)
-                raise QPError("active-set QP: the working set cannot be met together")
-            lam = np.zeros(m)
-            lam[work] = np.maximum(lam_w, 0.0)
-            return d, lam, rounds
-        key = tuple(work)
-        if key in seen:
-            one_at_a_time = True
-        seen.add(key)
-        if one_at_a_time:
-            if negative:
-                worst = work[int(np.argmin(lam_w))]
-                work = [j for j in work if j != worst]
-            else:
-                worst = int(np.argmax(viol))
-                work = sorted(work + [worst])
-        else:
-            # the most violated rows first, a bounded number per round: a step
-            # far outside the rows is better shortened by the caller than solved
-            violated.sort(key=lambda j: -viol[j])
-            drop = set(negative)
-            work = sorted([j for j in work if j not in drop] + violated[:max_add])
-        if len(work) > max_work:
-            raise QPError(f"active-set QP working set exceeds {max_work} rows; shorten the step")
-    raise QPError(f"active-set QP reached no KKT point in {max_rounds} rounds")
+    def multipliers(self, work: list[int], lam_w: np.ndarray) -> np.ndarray:
+        lam = np.zeros(self.m)
+        lam[work] = np.maximum(lam_w, 0.0)
+        return lam
+
+
+class _WorkingSet:
+    """W with its ``Z = H^-1 A_W'`` and ``S = A_W Z`` kept in place as rows enter and leave."""
+
+    def __init__(self, qp: _RangeSpace, capacity: int):
+        self.qp = qp
+        self.rows: list[int] = []
+        self.Z = np.empty((qp.n, capacity), order="F")
+        self.S = np.empty((capacity, capacity))
+
+    def __len__(self) -> int:
+        return len(self.rows)
+
+    def add(self, j: int, zj: np.ndarray, u: np.ndarray) -> None:
+        """Add row j with ``zj = H^-1 a_j`` and ``u = A_W zj`` (W before j)."""
+        q = len(self.rows)
+        self.Z[:, q] = zj
+        self.S[:q, q] = self.S[q, :q] = u
+        self.S[q, q] = float(self.qp.rows_dot([j], zj)[0])
+        self.rows.append(j)
+
+    def drop(self, i: int) -> None:
+        """Remove the i-th row of W."""
+        q = len(self.rows)
+        self.Z[:, i:q - 1] = self.Z[:, i + 1:q]
+        self.S[i:q - 1, :q] = self.S[i + 1:q, :q]
+        self.S[:q - 1, i:q - 1] = self.S[:q - 1, i + 1:q]
+        self.rows.pop(i)
+
+
+def _dual_active_set(qp: _RangeSpace, start: list[int], viol_tol: float, max_work: int):
+    """Goldfarb-Idnani dual active-set method on ``qp``, warm-started from the rows ``start``.
+
+    Keeps ``H d + g + A_W' lam_W + lam_p a_p = 0`` with ``lam >= 0`` and
+    ``A_W d = b_W`` while the multiplier of the most violated row p grows;
+    a row of W whose multiplier reaches 0 first leaves W. Rows enter W only
+    when independent of it, so every S stays nonsingular.
+    """
+    W = _WorkingSet(qp, max_work + 1)
+    for j in _dual_feasible_start(qp, start):
+        zj = qp.column(j)
+        W.add(j, zj, qp.rows_dot(W.rows, zj))
+    d, lam_w = qp.solve_on(W.rows)
+    lam = list(np.maximum(lam_w, 0.0))
+    steps = 1
+    for _ in range(20 * max_work):
+        viol = qp.dot(d) - qp.b
+        p = int(np.argmax(viol))
+        if viol[p] <= viol_tol:
+            return d, qp.multipliers(W.rows, np.array(lam)), steps
+        if p not in qp.cache:
+            # solve the columns of the most violated rows together: one pass
+            # over the factor serves them all, and they are the likely next p
+            worst = np.argsort(-viol)[:16]
+            qp.columns([int(j) for j in worst if viol[j] > viol_tol])
+        zp = qp.column(p)
+        lam_p = 0.0
+        while True:  # raise lam_p until row p holds or a multiplier of W reaches 0
+            steps += 1
+            q = len(W)
+            u = qp.rows_dot(W.rows, zp) if q else np.zeros(0)
+            r = np.linalg.solve(W.S[:q, :q], u) if q else u
+            z = zp - W.Z[:, :q] @ r if q else zp
+            curv = float(qp.rows_dot([p], z)[0])
+            slack = float(qp.rows_dot([p], d)[0]) - qp.b[p]
+            full = slack / curv if curv > 1e-12 * max(float(qp.rows_dot([p], zp)[0]), 1e-300) else np.inf
+            positive = np.flatnonzero(r > 1e-12 * max(1.0, float(np.abs(r).max(initial=0.0))))
+            partial, drop = np.inf, -1
+            if positive.size:
+                ratios = np.array(lam)[positive] / r[positive]
+                drop = int(positive[np.argmin(ratios)])
+                partial = float(ratios.min())
+            t = min(full, partial)
+            if not np.isfinite(t):
+                raise QPError(f"active-set QP: row {p} cannot be met together with the working set")
+            d = d - t * z
+            lam = [max(lj - t * rj, 0.0) for lj, rj in zip(lam, r)]
+            lam_p += t
+            if full <= partial:
+                if q + 1 > max_work:
+                    raise QPError(f"active-set QP working set exceeds {max_work} rows; shorten the step")
+                W.add(p, zp, u)
+                lam.append(lam_p)
+                break
+            W.drop(drop)
+            lam.pop(drop)
+    raise QPError("active-set QP (dual method) did not finish")
+
+
+def _dual_feasible_start(qp: _RangeSpace, start: list[int]) -> list[int]:
+    """Independent rows of ``start`` whose equality-constrained multipliers are all >= 0."""
+    work = list(start)
+    for _ in range(len(start) + 1):
+        if not work:
+            return work
+        S = qp.rows_dot(work, qp.columns(work))
+        try:
+            chol = cho_factor(S, lower=True, check_finite=False)
+        except np.linalg.LinAlgError:
+            return []
+        pivots = np.abs(np.diag(chol[0]))
+        if pivots.min() <= 1e-6 * pivots.max():
+            return []  # dependent rows: start the dual method from no rows
+        lam_w = cho_solve(chol, qp.rows_dot(work, qp.d_u) - qp.b[work], check_finite=False)
+        if lam_w.min() >= 0.0:
+            return work
+        work.pop(int(np.argmin(lam_w)))
+    return []
 
 
 def kkt_residuals(H, g, A, b, d, lam) -> dict[str, float]:
