@@ -158,6 +158,9 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument("--baseline-trial", metavar="PARQUET",
                        help="profiles: also time the SLSQP finite-difference baseline on this trial "
                             "(default: the thesis's S2 trial 2; 'none' to skip)")
+    bench.add_argument("--configfile", metavar="YAML", default="config/config.yaml",
+                       help="profiles: the workflow config whose profiles.solver settings are timed "
+                            "(default config/config.yaml, as the build runs them)")
     bench.add_argument("--repeats", type=int, default=200, help="simulator: timed calls per case")
     bench.add_argument("--sizes", type=int, nargs="+", default=[1, 2, 4, 8],
                        help="cohort: numbers of disturbance subjects (default 1 2 4 8)")
@@ -196,7 +199,8 @@ def run_benchmark(args: argparse.Namespace) -> int:
             return EXIT_BAD_INPUT
         baseline = args.baseline_trial or "results/trials/S2/disturbance/trial02.parquet"
         baseline = None if baseline == "none" else baseline
-        table, summary = perf.bench_profiles(trials, baseline_trial=baseline, log=lambda m: print(m, flush=True))
+        table, summary = perf.bench_profiles(trials, baseline_trial=baseline, solver=perf.workflow_solver(args.configfile),
+                                             log=lambda m: print(m, flush=True))
         out = Path(args.out if args.out != "results/benchmarks/cohort_growth.csv" else "results/benchmarks/profiles.csv")
         out.parent.mkdir(parents=True, exist_ok=True)
         table.to_csv(out, index=False)

@@ -222,6 +222,18 @@ def bench_cohort(sizes=(1, 2, 4, 8), cores: int = 2, workdir=None, snakefile=Non
     return pd.DataFrame(rows)
 
 
+def workflow_solver(configfile) -> dict:
+    """``profiles.solver`` of a workflow config, schema defaults filled in: the settings the build uses."""
+    import yaml
+    from snakemake.utils import validate
+
+    with open(configfile) as fh:
+        config = yaml.safe_load(fh) or {}
+    validate(config, str(Path(__file__).resolve().parent.parent / "workflow" / "schemas" / "config.schema.yaml"),
+             set_default=True)
+    return config["profiles"]["solver"]
+
+
 def bench_profiles(trial_paths, methods=("interval", "full"), baseline_trial=None, solver=None,
                    log=print) -> tuple[pd.DataFrame, dict]:
     """Time the profile methods on built trials, and the SLSQP baseline on one (thesis Ch. 4).
