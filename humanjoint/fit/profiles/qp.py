@@ -6,10 +6,10 @@ sparse (the difference rows of thesis Eqs. 4.4-4.9 and the bounds of Eq. 4.3).
 :func:`active_set_qp` is a range-space active-set method: H is factorized once
 (Cholesky); constraints enter and leave a working set W, and each working-set
 solve needs only triangular solves for the rows new to W and a |W| x |W| dense
-system. It suits the profile problem, where few rows are active compared
-with the ~2000 rows there are. Its answer is checked against the KKT
-conditions; if they do not hold it raises :class:`QPError` and the caller
-shortens the step instead.
+system. It suits the profile problem, where ~100 rows are active of the ~4000
+there are. Block rounds (many rows in and out at once) usually settle in 2-4;
+when they do not, either the Goldfarb-Idnani dual method finishes the QP
+(``exact=True``) or :class:`QPError` tells the caller to shorten the step.
 """
 
 from __future__ import annotations
