@@ -227,10 +227,14 @@ def workflow_solver(configfile) -> dict:
     import yaml
     from snakemake.utils import validate
 
+    from .config import validate_schema
+
     with open(configfile) as fh:
         config = yaml.safe_load(fh) or {}
-    validate(config, str(Path(__file__).resolve().parent.parent / "workflow" / "schemas" / "config.schema.yaml"),
-             set_default=True)
+    # the workflow's two passes (common.smk): short messages, then the defaults
+    schema = str(Path(__file__).resolve().parent.parent / "workflow" / "schemas" / "config.schema.yaml")
+    validate_schema(config, schema)
+    validate(config, schema, set_default=True)
     return config["profiles"]["solver"]
 
 

@@ -178,23 +178,33 @@ class _RangeSpace:
                 self.cache[j] = col
         return np.column_stack([self.cache[j] for j in work]) if work else np.zeros((self.n, 0))
 
-    def solve_on(self, work: list[int]):
-        if not work:
-            return self.d_u, np.zeros(0)
+    def equality_multipliers(self, work: list[int]):
+        """``(Z, S, rhs, lam_W)`` of the QP with the rows W held as equalities.
+
+        ``lam_W`` solves ``S lam = rhs`` by Cholesky; it is None when S is
+        (nearly) singular, i.e. rows of W are (nearly) dependent.
+        """
         Z = self.columns(work)
         S = self.rows_dot(work, Z)
         rhs = self.rows_dot(work, self.d_u) - self.b[work]
-        # S is positive semi-definite; dependent rows in W (a bound and a
-        # difference row over the same steps) make it singular, then take the
-        # minimum-norm multipliers
         try:
             chol = cho_factor(S, lower=True, check_finite=False)
-            pivots = np.abs(np.diag(chol[0]))
-            # (max/min Cholesky pivot)^2 estimates the condition number of S
-            if pivots.min() <= 1e-6 * pivots.max():
-                raise np.linalg.LinAlgError
-            lam_w = cho_solve(chol, rhs, check_finite=False)
         except np.linalg.LinAlgError:
+            return Z, S, rhs, None
+        pivots = np.abs(np.diag(chol[0]))
+        # (max/min Cholesky pivot)^2 estimates the condition number of S
+        if pivots.min() <= 1e-6 * pivots.max():
+            return Z, S, rhs, None
+        return Z, S, rhs, cho_solve(chol, rhs, check_finite=False)
+
+    def solve_on(self, work: list[int]):
+        if not work:
+            return self.d_u, np.zeros(0)
+        Z, S, rhs, lam_w = self.equality_multipliers(work)
+        if lam_w is None:
+            # S is positive semi-definite; dependent rows in W (a bound and a
+            # difference row over the same steps) make it singular, then take
+            # the minimum-norm multipliers
             lam_w = np.linalg.lstsq(S, rhs, rcond=1e-12)[0]
         return self.d_u - Z @ lam_w, lam_w
 
@@ -242,10 +252,10 @@ def _dual_active_set(qp: _RangeSpace, start: list[int], viol_tol: float, max_wor
     when independent of it, so every S stays nonsingular.
     """
     W = _WorkingSet(qp, max_work + 1)
-    for j in _dual_feasible_start(qp, start):
+    rows, d, lam_w = _dual_feasible_start(qp, start)
+    for j in rows:
         zj = qp.column(j)
         W.add(j, zj, qp.rows_dot(W.rows, zj))
-    d, lam_w = qp.solve_on(W.rows)
     lam = list(np.maximum(lam_w, 0.0))
     steps = 1
     for _ in range(20 * max_work):
@@ -259,6 +269,7 @@ def _dual_active_set(qp: _RangeSpace, start: list[int], viol_tol: float, max_wor
             worst = np.argsort(-viol)[:16]
             qp.columns([int(j) for j in worst if viol[j] > viol_tol])
         zp = qp.column(p)
+        curv_unprojected = float(qp.rows_dot([p], zp)[0])  # a_p' H^-1 a_p
         lam_p = 0.0
         while True:  # raise lam_p until row p holds or a multiplier of W reaches 0
             steps += 1
@@ -268,7 +279,7 @@ def _dual_active_set(qp: _RangeSpace, start: list[int], viol_tol: float, max_wor
             z = zp - W.Z[:, :q] @ r if q else zp
             curv = float(qp.rows_dot([p], z)[0])
             slack = float(qp.rows_dot([p], d)[0]) - qp.b[p]
-            full = slack / curv if curv > 1e-12 * max(float(qp.rows_dot([p], zp)[0]), 1e-300) else np.inf
+            full = slack / curv if curv > 1e-12 * max(curv_unprojected, 1e-300) else np.inf
             positive = np.flatnonzero(r > 1e-12 * max(1.0, float(np.abs(r).max(initial=0.0))))
             partial, drop = np.inf, -1
             if positive.size:
@@ -292,25 +303,22 @@ def _dual_active_set(qp: _RangeSpace, start: list[int], viol_tol: float, max_wor
     raise QPError("active-set QP (dual method) did not finish")
 
 
-def _dual_feasible_start(qp: _RangeSpace, start: list[int]) -> list[int]:
-    """Independent rows of ``start`` whose equality-constrained multipliers are all >= 0."""
+def _dual_feasible_start(qp: _RangeSpace, start: list[int]) -> tuple[list[int], np.ndarray, np.ndarray]:
+    """Independent rows of ``start`` whose equality-constrained multipliers are all >= 0.
+
+    Returns the rows, the minimizer d with them held as equalities, and their
+    multipliers; no rows (the unconstrained minimizer) when ``start`` holds
+    dependent rows.
+    """
     work = list(start)
-    for _ in range(len(start) + 1):
-        if not work:
-            return work
-        S = qp.rows_dot(work, qp.columns(work))
-        try:
-            chol = cho_factor(S, lower=True, check_finite=False)
-        except np.linalg.LinAlgError:
-            return []
-        pivots = np.abs(np.diag(chol[0]))
-        if pivots.min() <= 1e-6 * pivots.max():
-            return []  # dependent rows: start the dual method from no rows
-        lam_w = cho_solve(chol, qp.rows_dot(work, qp.d_u) - qp.b[work], check_finite=False)
+    while work:
+        Z, _, _, lam_w = qp.equality_multipliers(work)
+        if lam_w is None:
+            break  # dependent rows: start the dual method from no rows
         if lam_w.min() >= 0.0:
-            return work
+            return work, qp.d_u - Z @ lam_w, lam_w
         work.pop(int(np.argmin(lam_w)))
-    return []
+    return [], qp.d_u, np.zeros(0)
 
 
 def kkt_residuals(H, g, A, b, d, lam) -> dict[str, float]:
