@@ -84,8 +84,8 @@ def read_inputs(path: Path):
 def run_simulate(args: argparse.Namespace) -> int:
     import pandas as pd
 
-    from .atomic import write_csv
     from .nmm import K_MAX, K_MIN, StiffnessLaw, simulate
+    from .workflow.atomic import write_csv
 
     params = read_subject(Path(args.subject))
     period, torque, target = read_inputs(Path(args.inputs))

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from humanjoint.fit.trial import Trial
+from humanjoint.io.trial import Trial
 from humanjoint.nmm import NMMParams, StiffnessLaw, simulate
 
 #: A stable law of three MODEL.md terms (SI units), in the range of the synthetic S2's.

@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from humanjoint.fit.trial import Trial
 from humanjoint.io import TRIAL_COLUMNS, write_trial
+from humanjoint.io.trial import Trial
 from humanjoint.nmm import NMMParams, simulate
 
 #: Body of the synthetic S2 (config/config.yaml); the fits start from MODEL.md defaults at this size.

@@ -9,11 +9,11 @@ import time
 
 import pandas as pd
 
-from humanjoint.atomic import remove_stale_temporaries, write_csv
+from humanjoint.workflow.atomic import remove_stale_temporaries, write_csv
 
 SCRIPT = """
 import sys, time
-from humanjoint.atomic import replacing
+from humanjoint.workflow.atomic import replacing
 
 with replacing(sys.argv[1]) as tmp:
     tmp.write_text("half of a result")

@@ -7,7 +7,7 @@ import json
 import numpy as np
 import pandas as pd
 
-from humanjoint.compare import compare_results, main, result_files
+from humanjoint.workflow.compare import compare_results, main, result_files
 
 
 def tree(root, sse=0.5, seconds=1.0, k=2.0):

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from humanjoint import provenance
+from humanjoint.workflow import provenance
 
 REPO = Path(__file__).resolve().parents[1]
 SCRIPTS = REPO / "workflow" / "scripts"
@@ -20,8 +20,8 @@ def modules(script):
 
 def test_a_script_depends_on_what_it_imports_and_no_more():
     ingest = modules("ingest_trial.py")
-    assert {"humanjoint.io.raw", "humanjoint.io.trials", "humanjoint.signals", "humanjoint.runner",
-            "humanjoint.atomic", "humanjoint.nmm.params"} <= ingest
+    assert {"humanjoint.io.raw", "humanjoint.io.trials", "humanjoint.signals", "humanjoint.workflow.runner",
+            "humanjoint.workflow.atomic", "humanjoint.nmm.params"} <= ingest
     assert not {m for m in ingest if m.startswith(("humanjoint.fit", "humanjoint.figures", "humanjoint.synth"))}
     assert "humanjoint.nmm.simulator" not in ingest  # io imports nmm.params only, and nmm loads lazily
     # `from ..nmm import simulate` reaches the simulator through humanjoint.nmm's lazy table

@@ -9,8 +9,8 @@ import time
 
 SCRIPT = """
 import sys, time
-from humanjoint.atomic import replacing
-from humanjoint.runner import logged
+from humanjoint.workflow.atomic import replacing
+from humanjoint.workflow.runner import logged
 
 with logged(sys.argv[1]):
     with replacing(sys.argv[2]) as tmp:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import matplotlib
 
-from ..atomic import replacing
+from ..workflow.atomic import replacing
 
 matplotlib.use("Agg")  # figures are files; no display on the build machines
 

@@ -8,7 +8,8 @@ import numpy as np
 import pandas as pd
 
 from .. import status as st
-from ..fit.trial import Trial, simulate_trial, sse
+from ..fit.simulate import simulate_trial, sse
+from ..io.trial import Trial
 from ..nmm import NMMParams
 from .base import COLORS, data_label, mark_synthetic, new_figure, save
 

@@ -9,7 +9,7 @@ import pandas as pd
 
 from .. import status as st
 from ..nmm import NMMParams
-from ..sensitivity import PARAMETERS, UNITS
+from ..sweeps import PARAMETERS, UNITS
 from .base import COLORS, mark_synthetic, new_figure, save
 
 #: Figure number -> swept parameter (thesis Sections 3.2.1-3.2.3).
@@ -30,7 +30,7 @@ def sweep_figure(table: pd.DataFrame, parameter: str, params: NMMParams, path, *
     Parameters
     ----------
     table : DataFrame
-        A sweep table (:func:`humanjoint.sensitivity.sweep`).
+        A sweep table (:func:`humanjoint.sweeps.sweep`).
     parameter : str
         ``gain``, ``damping`` or ``stiffness``.
     params : NMMParams
@@ -81,7 +81,7 @@ def sweep_figures(table: pd.DataFrame, params: NMMParams, paths: Mapping[str, ob
 
 def sweep_figures_from_files(sweep_csv, trial_path, nmm_json, paths: Mapping[str, object]) -> None:
     """Figs 3.1-3.3 from a sweep table, its trial (for the synthetic flag) and the subject's constants."""
-    from ..fit.trial import Trial
+    from ..io.trial import Trial
 
     trial = Trial.load(trial_path)
     sweep_figures(pd.read_csv(sweep_csv), NMMParams.load(nmm_json), paths, synthetic=trial.synthetic,

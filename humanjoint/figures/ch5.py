@@ -15,7 +15,8 @@ import numpy as np
 from matplotlib.lines import Line2D
 
 from .. import status as st
-from ..fit.trial import Trial, simulate_trial
+from ..fit.simulate import simulate_trial
+from ..io.trial import Trial
 from ..laws.stage import constant_params, constant_row, evaluate_law
 from ..nmm import NMMParams, StiffnessLaw
 from ..nmm.params import K_MAX, K_MIN

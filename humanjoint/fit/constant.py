@@ -41,11 +41,12 @@ import pandas as pd
 from scipy.optimize import least_squares
 
 from .. import status as st
-from ..atomic import write_csv
+from ..io.trial import Trial
 from ..nmm import NMMParams
 from ..nmm.params import K_MAX, K_MIN
 from ..nmm.simulator import THETA_LIMIT, SimulationError
-from .trial import Trial, simulate_trial
+from ..workflow.atomic import write_csv
+from .simulate import simulate_trial
 
 #: Default search ranges of the constants a fit may free (NMMParams names, SI units).
 #: K0: the stiffness bounds of thesis Eq. 4.3; G: the range Section 3.2.1 found
@@ -203,7 +204,7 @@ def fit_trials(params: NMMParams, trials: Sequence[Trial], *, free: Sequence[str
         Start and fixed values of all constants.
     trials : sequence of Trial
         50 Hz trials, each simulated from rest at its first angle
-        (:func:`humanjoint.fit.trial.simulate_trial`).
+        (:func:`humanjoint.fit.simulate.simulate_trial`).
     free : sequence of str
         NMMParams names to fit (see :data:`FITTABLE`).
     bounds : mapping, optional

@@ -29,9 +29,9 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 
 from .. import __version__
-from ..atomic import replacing
 from ..nmm.params import ANALYSIS_DT
 from ..signals import FilterSpec, derivatives, resample_hold, resample_linear
+from ..workflow.atomic import replacing
 from .errors import RawDataError
 from .raw import RawTrial, ValidationLimits, read_raw_trial
 

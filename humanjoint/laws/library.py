@@ -22,7 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..fit.trial import Trial
+from ..io.trial import Trial
 from ..nmm.law import SIGNALS, design_matrix, parse_term, term_name
 
 #: Defaults of MODEL.md: up to 4 factors, each power <= 3, total degree <= 4.

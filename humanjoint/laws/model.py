@@ -33,7 +33,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .. import status as st
-from ..fit.trial import Trial
+from ..io.trial import Trial
 from ..nmm import NMMParams
 from ..nmm.params import K_MAX, K_MIN
 from .base import Screen

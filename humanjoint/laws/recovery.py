@@ -32,9 +32,9 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from ..atomic import write_csv
-from ..fit.trial import Trial
+from ..io.trial import Trial
 from ..nmm import NMMParams, StiffnessLaw
+from ..workflow.atomic import write_csv
 from .stage import constant_row, evaluate_law
 
 COLUMNS = ("model", "subject", "term", "role", "coefficient_true", "coefficient_fitted", "error", "relative_error",

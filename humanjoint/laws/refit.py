@@ -29,7 +29,7 @@ from scipy.optimize import least_squares
 
 from .. import signals as _signals
 from .. import status as st
-from ..fit.trial import Trial
+from ..io.trial import Trial
 from ..nmm import NMMParams, StiffnessLaw
 from ..nmm.kernel import STATUS_DIVERGED, simulate_kernel
 from ..nmm.params import K_MAX, K_MIN, SIMULATION_DT
@@ -43,7 +43,7 @@ NFEV_PER_COEFFICIENT = 40
 class ClosedLoop:
     """One trial prepared for many closed-loop runs of different laws.
 
-    Exactly :func:`humanjoint.fit.trial.simulate_trial` with a law (the
+    Exactly :func:`humanjoint.fit.simulate.simulate_trial` with a law (the
     shared convention: from rest at the first measured angle, the law reading
     the measured D, D', D'' one analysis step old, the subject's damping), with
     the inputs resampled to the simulation step once instead of on every run:

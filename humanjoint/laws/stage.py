@@ -27,12 +27,13 @@ import numpy as np
 import pandas as pd
 
 from .. import status as st
-from ..atomic import write_csv, write_json
-from ..fit.trial import Trial, simulate_trial
+from ..fit.simulate import simulate_trial
+from ..io.trial import Trial
 from ..io.trials import read_table
 from ..nmm import NMMParams, StiffnessLaw
 from ..nmm.law import parse_term, term_unit
 from ..nmm.params import K_MAX, K_MIN
+from ..workflow.atomic import write_csv, write_json
 from .library import Library
 from .model import LawFit, ScreenSettings, TrainingTrial, fit_law
 from .refit import law_status

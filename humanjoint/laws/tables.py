@@ -19,8 +19,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from ..atomic import replacing, write_csv
 from ..nmm.law import canonical, parse_term, term_unit
+from ..workflow.atomic import replacing, write_csv
 from . import thesis
 
 

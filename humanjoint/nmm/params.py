@@ -124,7 +124,7 @@ class NMMParams:
 
     def save(self, path) -> None:
         """Write the constants as JSON (the subject-constants file of the workflow)."""
-        from ..atomic import write_json
+        from ..workflow.atomic import write_json
 
         write_json(self.to_dict(), path)
 

@@ -21,8 +21,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from ..atomic import write_csv, write_json, write_parquet
 from ..nmm import NMMParams, StiffnessLaw, simulate
+from ..workflow.atomic import write_csv, write_json, write_parquet
 from . import signals as sig
 
 TASKS = ("step", "disturbance")

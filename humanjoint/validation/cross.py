@@ -36,7 +36,8 @@ import pandas as pd
 
 from .. import status as st
 from ..fit.constant import fit_trials
-from ..fit.trial import Trial, simulate_trial
+from ..fit.simulate import simulate_trial
+from ..io.trial import Trial
 from ..nmm import NMMParams, StiffnessLaw
 
 STRATEGIES = ("as_is", "refit_constants", "refit_law", "constants_only")
@@ -133,8 +134,8 @@ def run_validation(model: str, law_path, train: Sequence[Mapping], subject: str,
                    constant_csv, out_csv, *, strategies: Sequence[str] = STRATEGIES, max_train: int = 3,
                    constants_free: Sequence[str] = ("G", "B0"), log=None) -> pd.DataFrame:
     """Rule ``validate_subject``: one model on one subject's disturbance trials, every strategy."""
-    from ..atomic import write_csv
     from ..laws.stage import constant_row
+    from ..workflow.atomic import write_csv
 
     law = StiffnessLaw.load(law_path)
     params = NMMParams.load(nmm_json)
@@ -152,7 +153,7 @@ def run_validation(model: str, law_path, train: Sequence[Mapping], subject: str,
 
 def write_cross_subject(row_files, out_csv) -> pd.DataFrame:
     """Rule ``cross_subject``: every (model, subject, trial, strategy) row in one table."""
-    from ..atomic import write_csv
+    from ..workflow.atomic import write_csv
 
     frames = [pd.read_csv(p) for p in row_files]
     frames = [f for f in frames if len(f)]

@@ -26,7 +26,7 @@ from collections.abc import Sequence
 import numpy as np
 import pandas as pd
 
-from ..fit.trial import Trial
+from ..io.trial import Trial
 from ..io.trials import read_table
 from ..nmm.law import SIGNALS, design_matrix, parse_term
 
@@ -152,7 +152,7 @@ def run_mixed(trial_paths, profile_paths, coefficients_csv, out_csv, *, min_abs_
     import json
     from pathlib import Path
 
-    from ..atomic import write_csv
+    from ..workflow.atomic import write_csv
 
     terms = list(pd.read_csv(coefficients_csv).term)
     data = stack_samples(load_pairs(trial_paths, profile_paths), terms, min_abs_theta=min_abs_theta, t_min=skip_s,

@@ -8,7 +8,7 @@ from known_trials import BODY, model_trial, step_target
 
 from humanjoint.figures import ch2, ch3
 from humanjoint.nmm import NMMParams
-from humanjoint.sensitivity import sweep
+from humanjoint.sweeps import sweep
 
 PNG = b"\x89PNG\r\n\x1a\n"
 

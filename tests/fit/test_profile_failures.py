@@ -18,7 +18,7 @@ from humanjoint.figures import ch4
 from humanjoint.fit.profiles import FullTrialOptimizer, ProfileConstraints
 from humanjoint.fit.profiles import stage as stage_module
 from humanjoint.fit.profiles.stage import SUMMARY_COLUMNS, run_profile, write_summary
-from humanjoint.fit.trial import Trial
+from humanjoint.io.trial import Trial
 from humanjoint.nmm import NMMParams, simulate
 
 P = NMMParams(height_m=1.7, mass_kg=68)

@@ -16,10 +16,10 @@ from humanjoint.fit.profiles import (
 )
 from humanjoint.fit.profiles.base import _Problem, _Window, causal_gram
 from humanjoint.fit.profiles.qp import QPError, active_set_qp, kkt_residuals, stack_rows
-from humanjoint.fit.trial import Trial
+from humanjoint.io.trial import Trial
 from humanjoint.nmm import NMMParams, simulate
+from humanjoint.nmm.jacobian import simulate_jacobian, zoh_plant_d
 from humanjoint.nmm.kernel import zoh_plant
-from humanjoint.nmm.sensitivity import simulate_jacobian, zoh_plant_d
 
 P = NMMParams(height_m=1.7, mass_kg=68)
 

@@ -18,7 +18,7 @@ import pandas as pd
 import pytest
 import yaml
 
-from humanjoint.fit.trial import Trial
+from humanjoint.io.trial import Trial
 from humanjoint.laws.library import design, trial_signals
 from humanjoint.nmm import StiffnessLaw
 

@@ -96,7 +96,7 @@ def test_a_law_clipped_to_a_bound_is_pinned_not_ok(known_trial, params):
 
 
 def test_closed_loop_runs_are_exactly_simulate_trial(known_trial, params):
-    from humanjoint.fit.trial import simulate_trial
+    from humanjoint.fit.simulate import simulate_trial
     from humanjoint.laws.refit import ClosedLoop
 
     trial, _ = known_trial

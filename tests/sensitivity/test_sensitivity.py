@@ -9,14 +9,14 @@ from known_trials import BODY, model_trial, save_trial
 
 from humanjoint import status as st
 from humanjoint.nmm import NMMParams, simulate
-from humanjoint.sensitivity import (
+from humanjoint.sweeps import (
     COLUMNS,
     closed_loop_stable,
     sse_range,
     sweep,
     sweep_values,
-    write_sweep,
 )
+from humanjoint.sweeps.sweep import write_sweep
 
 
 @pytest.fixture

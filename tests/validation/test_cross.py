@@ -12,7 +12,7 @@ from known_laws import KNOWN_LAW, law_trial
 from known_trials import BODY
 
 from humanjoint import status as st
-from humanjoint.fit.trial import simulate_trial
+from humanjoint.fit.simulate import simulate_trial
 from humanjoint.nmm import NMMParams, StiffnessLaw
 from humanjoint.validation.cross import law_refitter, leave_one_out, validate_model, write_cross_subject
 

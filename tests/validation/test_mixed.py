@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from humanjoint.fit.trial import Trial
+from humanjoint.io.trial import Trial
 from humanjoint.nmm import NMMParams, StiffnessLaw, simulate
 from humanjoint.validation.mixed import compare_with_truth, mixed_effects, stack_samples
 

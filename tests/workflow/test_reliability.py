@@ -31,8 +31,8 @@ import pytest
 import yaml
 
 from humanjoint import status as st
-from humanjoint.compare import compare_results, result_files
 from humanjoint.synth import SyntheticSubject, SynthSettings, generate_trial
+from humanjoint.workflow.compare import compare_results, result_files
 
 pytestmark = pytest.mark.slow
 
@@ -64,7 +64,7 @@ DOWNSTREAM_OF_BROKEN = {"constant/P2.csv", "constant/P2_nmm.json"}
 
 
 def _temporaries(workdir: Path) -> list[Path]:
-    """Files humanjoint.atomic writes before renaming them into place: .{name}.{pid}.{hex}{suffix}."""
+    """Files humanjoint.workflow.atomic writes before renaming them into place: .{name}.{pid}.{hex}{suffix}."""
     pattern = re.compile(r"^\..+\.\d+\.[0-9a-f]{8}\.\w+$")
     return [p for p in (workdir / "results").rglob(".*") if pattern.match(p.name)]
 
@@ -193,7 +193,7 @@ FAULT = """
 import os
 target = os.environ.get("HJ_FAIL_WRITING")
 if target:  # a writer that is not atomic and dies half-way through the job's second output
-    import humanjoint.atomic as atomic
+    import humanjoint.workflow.atomic as atomic
     original = atomic.write_json
 
     def write_json(obj, path):

@@ -4,7 +4,7 @@ from pathlib import Path
 from snakemake.utils import validate
 
 from humanjoint import config as hj
-from humanjoint import provenance
+from humanjoint.workflow import provenance
 
 
 hj.validate_schema(config, workflow.source_path("../schemas/config.schema.yaml"))

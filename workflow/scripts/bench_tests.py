@@ -1,9 +1,9 @@
 """Rule bench_tests: the Chapter 6 step and rotation tests on the simulated bench."""
 
-from humanjoint.atomic import write_csv
 from humanjoint.bench import MotorBench, run_bench
 from humanjoint.nmm import StiffnessLaw
-from humanjoint.runner import logged
+from humanjoint.workflow.atomic import write_csv
+from humanjoint.workflow.runner import logged
 
 with logged(snakemake.log[0]) as log:
     cfg = snakemake.params.bench

@@ -1,7 +1,7 @@
 """Rule benchmark_summary: per-stage times and memory from the benchmark TSVs."""
 
 from humanjoint.perf import read_benchmarks, summarize_benchmarks
-from humanjoint.runner import logged
+from humanjoint.workflow.runner import logged
 
 with logged(snakemake.log[0]) as log:
     jobs = read_benchmarks(snakemake.params.root)

@@ -2,7 +2,7 @@
 
 from humanjoint.fit.constant import write_subject_constants
 from humanjoint.nmm import NMMParams
-from humanjoint.runner import logged
+from humanjoint.workflow.runner import logged
 
 with logged(snakemake.log[0]) as log:
     write_subject_constants(snakemake.input, NMMParams(**snakemake.params.start), snakemake.output[0],

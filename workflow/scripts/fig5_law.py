@@ -1,7 +1,7 @@
 """Rules fig5_2 ... fig5_6: data vs constant-stiffness NMM vs NMM with a model's law (thesis Figs 5.2-5.6)."""
 
 from humanjoint.figures.ch5 import law_response_figure
-from humanjoint.runner import logged
+from humanjoint.workflow.runner import logged
 
 with logged(snakemake.log[0]) as log:
     p = snakemake.params

@@ -1,7 +1,7 @@
 """Rules fig_cross_subject and fig_mixed_effects: the validation figures."""
 
 from humanjoint.figures.validation import fig_cross_subject, fig_mixed_effects
-from humanjoint.runner import logged
+from humanjoint.workflow.runner import logged
 
 with logged(snakemake.log[0]):
     draw = fig_cross_subject if snakemake.params.kind == "cross" else fig_mixed_effects

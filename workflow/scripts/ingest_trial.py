@@ -1,8 +1,8 @@
 """Rule ingest_trial: validate one raw trial and write its 50 Hz Parquet."""
 
 from humanjoint.io import ValidationLimits, ingest_trial
-from humanjoint.runner import logged
 from humanjoint.signals import FilterSpec
+from humanjoint.workflow.runner import logged
 
 with logged(snakemake.log[0]) as log:
     analysis = snakemake.params.analysis

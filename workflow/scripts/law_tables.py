@@ -3,7 +3,7 @@
 from pathlib import Path
 
 from humanjoint.laws.tables import write_tables
-from humanjoint.runner import logged
+from humanjoint.workflow.runner import logged
 
 with logged(snakemake.log[0]) as log:
     models = snakemake.params.models

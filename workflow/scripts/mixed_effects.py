@@ -2,8 +2,8 @@
 
 from pathlib import Path
 
-from humanjoint.runner import logged
 from humanjoint.validation.mixed import run_mixed
+from humanjoint.workflow.runner import logged
 
 with logged(snakemake.log[0]) as log:
     truth = {Path(p).name: p for p in snakemake.input.get("truth", [])} if "truth" in snakemake.input.keys() else None

@@ -3,7 +3,7 @@
 from pathlib import Path
 
 from humanjoint.fit.profiles.stage import write_recovery
-from humanjoint.runner import logged
+from humanjoint.workflow.runner import logged
 
 with logged(snakemake.log[0]) as log:
     truth_dirs = {Path(p).name: p for p in snakemake.input.truth}

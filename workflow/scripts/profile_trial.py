@@ -2,7 +2,7 @@
 
 from humanjoint.fit.profiles import ProfileConstraints
 from humanjoint.fit.profiles.stage import run_profile
-from humanjoint.runner import logged
+from humanjoint.workflow.runner import logged
 
 with logged(snakemake.log[0]) as log:
     run_profile(

@@ -1,7 +1,7 @@
 """Rule synth_subject: write one synthetic subject's raw trials and ground truth."""
 
-from humanjoint.runner import logged
 from humanjoint.synth import SyntheticSubject, SynthSettings, write_subject
+from humanjoint.workflow.runner import logged
 
 with logged(snakemake.log[0]) as log:
     subject = SyntheticSubject.from_config(snakemake.wildcards.subject, snakemake.params.entry)

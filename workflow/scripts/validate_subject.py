@@ -1,7 +1,7 @@
 """Rule validate_subject: one model's law on one subject's unseen trials, every strategy."""
 
-from humanjoint.runner import logged
 from humanjoint.validation.cross import run_validation
+from humanjoint.workflow.runner import logged
 
 with logged(snakemake.log[0]) as log:
     run_validation(

@@ -9,7 +9,7 @@ Problem (Eq. 4.14 with the damping of Eq. 4.15)::
          B_min <= B_j <= B_max, B piecewise constant over intervals (Eq. 4.15)
 
 Every optimizer solves it by the same Gauss-Newton iteration with exact
-Jacobians (:mod:`humanjoint.nmm.sensitivity`) on a window of steps; they differ
+Jacobians (:mod:`humanjoint.nmm.jacobian`) on a window of steps; they differ
 in the windows (:class:`IntervalOptimizer`: the thesis's 1 s intervals one
 after another, :class:`FullTrialOptimizer`: all steps at once).
 
@@ -34,10 +34,10 @@ from scipy import sparse
 from scipy.linalg import cho_factor
 
 from ... import status as st
+from ...io.trial import Trial
 from ...nmm import NMMParams
+from ...nmm.jacobian import simulate_jacobian
 from ...nmm.kernel import STATUS_OK
-from ...nmm.sensitivity import simulate_jacobian
-from ..trial import Trial
 from .qp import QPError, active_set_qp, stack_bounds, stack_rows
 
 

@@ -14,10 +14,10 @@ import numpy as np
 import pandas as pd
 
 from ... import status as st
-from ...atomic import write_csv, write_json
+from ...io.trial import Trial
 from ...io.trials import read_table, write_table
 from ...nmm import NMMParams
-from ..trial import Trial
+from ...workflow.atomic import write_csv, write_json
 from .base import ProfileConstraints, ProfileResult
 from .baseline import SLSQPIntervalOptimizer
 from .full import FullTrialOptimizer

@@ -24,7 +24,7 @@ from pathlib import Path
 
 PACKAGE = "humanjoint"
 #: The package's folder (the editable install's checkout).
-ROOT = Path(__file__).resolve().parent
+ROOT = Path(__file__).resolve().parent.parent
 
 
 def _module_file(name: str, root: Path) -> Path | None:

@@ -22,7 +22,7 @@ def logged(log_path, name: str = "humanjoint"):
 
     SIGTERM (``scancel``, a killed Snakemake job) ends the script by an
     exception, like Ctrl-C does, so that writers still remove their temporary
-    files (:mod:`humanjoint.atomic`) and the log says why the job stopped.
+    files (:mod:`humanjoint.workflow.atomic`) and the log says why the job stopped.
     """
     log_path = Path(log_path)
     log_path.parent.mkdir(parents=True, exist_ok=True)

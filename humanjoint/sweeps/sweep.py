@@ -30,10 +30,11 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 import pandas as pd
 
-from . import status as st
-from .atomic import write_csv
-from .fit.trial import Trial, simulate_trial, sse
-from .nmm import NMMParams
+from .. import status as st
+from ..fit.simulate import simulate_trial, sse
+from ..io.trial import Trial
+from ..nmm import NMMParams
+from ..workflow.atomic import write_csv
 
 #: Swept parameter (CONTRACT §4 ``parameter`` column) -> NMMParams constant.
 PARAMETERS: dict[str, str] = {"gain": "G", "damping": "B0", "stiffness": "K0"}

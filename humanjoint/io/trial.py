@@ -1,4 +1,4 @@
-"""A 50 Hz trial as the fitting stages use it, and simulating the NMM on it."""
+"""A trial on the analysis grid as the fitting stages use it (the analysis trial of docs/data-formats.md)."""
 
 from __future__ import annotations
 
@@ -7,8 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from ..nmm import NMMParams, SimResult, StiffnessLaw, simulate
-from ..nmm.params import ANALYSIS_DT, SIMULATION_DT
+from ..nmm.params import ANALYSIS_DT
 
 
 @dataclass(frozen=True)
@@ -45,7 +44,7 @@ class Trial:
 
     @classmethod
     def load(cls, path) -> Trial:
-        from ..io import read_trial
+        from .trials import read_trial
 
         frame, meta = read_trial(path)
         return cls.from_frame(frame, meta)
@@ -68,20 +67,3 @@ class Trial:
         fields = {k: getattr(self, k)[:n] for k in ("t", "theta", "omega", "alpha", "D", "dD", "ddD", "target")}
         return Trial(**fields, subject=self.subject, task=self.task, number=self.number, synthetic=self.synthetic)
 
-
-def simulate_trial(params: NMMParams, trial: Trial, *, stiffness=None, damping=None,
-                   law: StiffnessLaw | None = None, h: float = SIMULATION_DT, **kwargs) -> SimResult:
-    """The NMM driven by a trial's measured torque and target.
-
-    The convention every stage shares: the arm starts at rest at the trial's
-    first measured angle (``theta0 = theta[0]``, ``omega0 = 0``), the law reads
-    the trial's measured D, D', D''.
-    """
-    return simulate(params, trial.D, trial.target, dt=trial.dt, h=h, stiffness=stiffness, damping=damping,
-                    law=law, law_signals=trial.law_signals if law is not None else None,
-                    theta0=float(trial.theta[0]), **kwargs)
-
-
-def sse(result: SimResult, trial: Trial) -> float:
-    """Eq. 2.1 on the analysis grid [rad^2]; ``inf`` when the simulation diverged."""
-    return result.sse(trial.theta)
