@@ -178,7 +178,9 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def run_benchmark(args: argparse.Namespace) -> int:
-    from . import perf
+    from importlib import import_module
+
+    perf = import_module(f".benchmark.{args.what}", __package__)
 
     if args.what == "simulator":
         times = perf.bench_simulator(args.repeats)

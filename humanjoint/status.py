@@ -1,7 +1,8 @@
 """Outcome labels carried through every table (never a silent number).
 
 A row whose ``status`` is not :data:`OK` holds no score that may be used:
-tables keep the row, figures draw it as failed.
+tables keep the row, figures draw it as failed. Which result tables carry a
+status, and the check a build passes, are in :mod:`humanjoint.workflow.status_tables`.
 """
 
 OK = "ok"
@@ -20,77 +21,3 @@ FAILED = "failed"
 
 ALL = (OK, DIVERGED, UNSTABLE, NOT_CONVERGED, PINNED, FAILED)
 
-
-# ---- the tables that carry a status, and the check every build's results pass --------
-
-#: Every result table (a glob under ``results/``) that has a ``status`` column, with
-#: its score columns: a row whose status is not :data:`OK` must hold no score there
-#: (NaN), so that no failed fit, diverged simulation or pinned law is read as a
-#: number. A stage that writes such a table adds it here; :func:`check_results`
-#: refuses a table with a ``status`` column that is not listed.
-STATUS_TABLES = {
-    "constant/*.csv": ("sse", "K_stderr", "B_stderr"),
-    "sensitivity/*.csv": ("sse",),
-    "profiles/summary.csv": ("sse_profile", "ratio"),
-    "profiles/recovery.csv": ("corr", "rmse", "rmse_rel", "bias"),
-    "bench/summary.csv": ("final_theta", "max_abs_deviation", "rms_deviation"),
-    # a law's status on a trial: pinned and diverged rows keep their diagnostics but no score
-    "models/*/performance.csv": ("improvement",),
-    "models/*/step.csv": ("ratio", "ratio_nmm"),
-    # the model's own status (its fit), shown beside its coefficients; the prune history's
-    # status is that of each reduced law weighed (a diverging one costs inf: never dropped)
-    "models/*/coefficients.csv": (),
-    "models/*/prune.csv": (),
-    "tables/table5_1.csv": (),
-    "validation/cross_subject.csv": ("improvement",),
-    "validation/rows/*.csv": ("improvement",),
-}
-
-
-def check_table(frame, scores=(), name: str = "table") -> list[str]:
-    """Problems of one table: status labels outside :data:`ALL`, scores on rows that are not ok."""
-    import pandas as pd
-
-    problems = []
-    labels = frame["status"]
-    unknown = sorted({str(v) for v in labels[~labels.isin(ALL)]})
-    if unknown:
-        problems.append(f"{name}: status {', '.join(unknown)} not among {', '.join(ALL)}")
-    for column in scores:
-        if column in frame.columns:
-            scored = (labels != OK) & pd.to_numeric(frame[column], errors="coerce").notna()
-            if scored.any():
-                problems.append(f"{name}: {int(scored.sum())} row(s) not ok carry a {column}")
-    return problems
-
-
-def check_results(root, tables=None) -> list[str]:
-    """Check every CSV and Parquet table under ``root`` (a ``results/`` folder) that has a status column.
-
-    Returns one line per problem (empty when all is well): a table missing from
-    ``tables`` (default :data:`STATUS_TABLES`), an unknown status, a score on a
-    row that is not ok (:func:`check_table`).
-    """
-    from fnmatch import fnmatch
-    from pathlib import Path
-
-    import pandas as pd
-    import pyarrow.parquet as pq
-
-    root = Path(root)
-    tables = STATUS_TABLES if tables is None else tables
-    problems = []
-    for path in sorted([*root.rglob("*.csv"), *root.rglob("*.parquet")]):
-        rel = path.relative_to(root).as_posix()
-        if rel.startswith(("benchmarks/", "logs/")) or path.name.startswith("."):
-            continue
-        columns = pq.read_schema(path).names if path.suffix == ".parquet" else pd.read_csv(path, nrows=0).columns
-        if "status" not in columns:
-            continue
-        scores = next((s for pattern, s in tables.items() if fnmatch(rel, pattern)), None)
-        if scores is None:
-            problems.append(f"{rel}: has a status column but is not in humanjoint.status.STATUS_TABLES")
-            continue
-        frame = pd.read_parquet(path) if path.suffix == ".parquet" else pd.read_csv(path)
-        problems += check_table(frame, scores, rel)
-    return problems

@@ -5,9 +5,10 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from humanjoint.io import TRIAL_COLUMNS, write_trial
+from humanjoint.io import TRIAL_COLUMNS
 from humanjoint.io.trial import Trial
 from humanjoint.nmm import NMMParams, simulate
+from humanjoint.workflow.atomic import write_trial
 
 #: Body of the synthetic S2 (config/config.yaml); the fits start from MODEL.md defaults at this size.
 BODY = {"height_m": 1.76, "mass_kg": 72.0}

@@ -1,4 +1,4 @@
-"""`humanjoint benchmark ingest`: one long raw trial through ingest in a fresh process (issue 7, item 7).
+"""`humanjoint benchmark ingest`: one long raw trial through ingest in a fresh process .
 
 The 10-minute, 1 kHz measurement itself is a benchmark (README), not a timed
 test; this checks the measurement on a short trial.
@@ -8,9 +8,9 @@ from __future__ import annotations
 
 import pandas as pd
 
+from humanjoint.benchmark.ingest import bench_ingest, write_long_trial
 from humanjoint.cli import main
 from humanjoint.io import read_raw_trial
-from humanjoint.perf import bench_ingest, write_long_trial
 
 
 def test_the_long_trial_is_a_valid_raw_trial(tmp_path):

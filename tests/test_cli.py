@@ -12,6 +12,7 @@ import pytest
 
 from humanjoint import NMMParams, StiffnessLaw, simulate
 from humanjoint.cli import main
+from humanjoint.workflow.atomic import write_json
 
 
 @pytest.fixture
@@ -42,7 +43,7 @@ def test_simulate_matches_the_library(tmp_path, inputs, subject, multisine_20s):
 
 def test_simulate_with_law_and_dt(tmp_path, inputs, subject):
     law = tmp_path / "law.json"
-    StiffnessLaw.from_dict({"1": 1.0, "D": 0.5}).save(law)
+    write_json(StiffnessLaw.from_dict({"1": 1.0, "D": 0.5}).to_dict(), law)
     out = tmp_path / "out.csv"
     code = main(["simulate", "--subject", str(subject), "--inputs", str(inputs), "--out", str(out),
                  "--law", str(law), "--dt", "0.04"])

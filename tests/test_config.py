@@ -7,8 +7,8 @@ from pathlib import Path
 import pytest
 import yaml
 
-from humanjoint import config as hj
 from humanjoint.errors import ConfigError
+from humanjoint.workflow import config as hj
 
 REPO = Path(__file__).resolve().parents[1]
 SCHEMA = REPO / "workflow" / "schemas" / "config.schema.yaml"

@@ -6,8 +6,9 @@ from pathlib import Path
 
 import pytest
 
-from humanjoint import config as hj
-from humanjoint.perf import cohort_config, read_benchmarks, summarize_benchmarks
+from humanjoint.benchmark.cohort import cohort_config
+from humanjoint.workflow import config as hj
+from humanjoint.workflow.benchmarks import read_benchmarks, summarize_benchmarks
 
 REPO = Path(__file__).resolve().parents[1]
 HEADER = "s\th:m:s\tmax_rss\tmax_vms\tmax_uss\tmax_pss\tio_in\tio_out\tmean_load\tcpu_time\n"

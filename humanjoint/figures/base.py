@@ -1,10 +1,12 @@
-"""Shared look of the figures and the synthetic-data label."""
+"""Shared look of the figures and the synthetic-data label.
+
+Every figure function returns its :class:`matplotlib.figure.Figure`; the
+workflow writes it (:func:`humanjoint.workflow.atomic.write_figure`).
+"""
 
 from __future__ import annotations
 
 import matplotlib
-
-from ..workflow.atomic import replacing
 
 matplotlib.use("Agg")  # figures are files; no display on the build machines
 
@@ -34,11 +36,3 @@ def mark_synthetic(fig, synthetic: bool) -> None:
         fig.text(0.995, 0.005, "SYNTHETIC DATA (generated from a written ground truth)",
                  ha="right", va="bottom", fontsize=7, color="0.4")
 
-
-def save(fig, path) -> None:
-    """Write a PNG under a temporary name, then rename it into place."""
-    try:
-        with replacing(path, suffix=".png") as tmp:
-            fig.savefig(tmp, dpi=DPI)
-    finally:
-        plt.close(fig)

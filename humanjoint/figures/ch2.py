@@ -11,7 +11,7 @@ from .. import status as st
 from ..fit.simulate import simulate_trial, sse
 from ..io.trial import Trial
 from ..nmm import NMMParams
-from .base import COLORS, data_label, mark_synthetic, new_figure, save
+from .base import COLORS, data_label, mark_synthetic, new_figure
 
 #: Time shown before and after the step in Fig. 2.5 [s].
 STEP_WINDOW_S = (-0.5, 2.5)
@@ -49,7 +49,7 @@ def normalized_step_responses(trials: Sequence[Trial], params: NMMParams) -> pd.
     return pd.concat(frames, ignore_index=True)
 
 
-def fig2_5(trials: Sequence[Trial], params: NMMParams, path) -> None:
+def fig2_5(trials: Sequence[Trial], params: NMMParams):
     """Fig. 2.5: normalized step response of one subject, data vs NMM with its fitted constants.
 
     Every step trial is drawn thin; the mean over trials (on the common time
@@ -77,10 +77,10 @@ def fig2_5(trials: Sequence[Trial], params: NMMParams, path) -> None:
     ax.set_title(f"Step response, subject {subject}: {data_label(synthetic)} and NMM")
     ax.legend(loc="lower right", fontsize=8)
     mark_synthetic(fig, synthetic)
-    save(fig, path)
+    return fig
 
 
-def fig2_6(trial: Trial, params: NMMParams, fit: pd.Series | dict, path) -> None:
+def fig2_6(trial: Trial, params: NMMParams, fit: pd.Series | dict):
     """Fig. 2.6: disturbance rejection, data vs the NMM with the trial's constant stiffness.
 
     Parameters
@@ -110,10 +110,10 @@ def fig2_6(trial: Trial, params: NMMParams, fit: pd.Series | dict, path) -> None
     ax.set_title(f"Disturbance rejection, subject {trial.subject}, trial {trial.number}")
     ax.legend(loc="upper right", fontsize=8)
     mark_synthetic(fig, synthetic)
-    save(fig, path)
+    return fig
 
 
-def fig2_7(trial: Trial, path) -> None:
+def fig2_7(trial: Trial):
     """Fig. 2.7: the continuous torque disturbance D_ext of one trial."""
     fig, ax = new_figure(7.0, 3.2)
     ax.plot(trial.t, trial.D, color=COLORS["other"], lw=1.0)
@@ -122,28 +122,5 @@ def fig2_7(trial: Trial, path) -> None:
     ax.set_ylabel(r"disturbance $D_{ext}$ [N m]")
     ax.set_title(f"Continuous torque disturbance, subject {trial.subject}, trial {trial.number}")
     mark_synthetic(fig, trial.synthetic)
-    save(fig, path)
+    return fig
 
-
-# ---- from the workflow's files ------------------------------------------------
-
-
-def fig2_5_from_files(trial_paths: Sequence, nmm_json, path) -> None:
-    """Fig. 2.5 from a subject's step-trial Parquet files and ``{subject}_nmm.json``."""
-    trials = [Trial.load(p) for p in trial_paths]
-    fig2_5([t for t in trials if t.task == "step"], NMMParams.load(nmm_json), path)
-
-
-def fig2_6_from_files(trial_path, nmm_json, fits_csv, path) -> None:
-    """Fig. 2.6 from a disturbance trial, its subject's constants and ``{subject}.csv``."""
-    trial = Trial.load(trial_path)
-    fits = pd.read_csv(fits_csv)
-    row = fits[(fits.task == trial.task) & (fits.trial == trial.number)]
-    if len(row) != 1:
-        raise ValueError(f"{fits_csv}: expected one row for {trial.task} trial {trial.number:02d}, found {len(row)}")
-    fig2_6(trial, NMMParams.load(nmm_json), row.iloc[0], path)
-
-
-def fig2_7_from_files(trial_path, path) -> None:
-    """Fig. 2.7 from a disturbance trial."""
-    fig2_7(Trial.load(trial_path), path)

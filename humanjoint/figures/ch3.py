@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Sequence
 
 import numpy as np
 import pandas as pd
@@ -10,7 +10,7 @@ import pandas as pd
 from .. import status as st
 from ..nmm import NMMParams
 from ..sweeps import PARAMETERS, UNITS
-from .base import COLORS, mark_synthetic, new_figure, save
+from .base import COLORS, mark_synthetic, new_figure
 
 #: Figure number -> swept parameter (thesis Sections 3.2.1-3.2.3).
 FIGURES = {"fig3_1": "gain", "fig3_2": "damping", "fig3_3": "stiffness"}
@@ -19,8 +19,8 @@ AXES = {"gain": "control gain G [-]", "damping": "damping B [N m s/rad]", "stiff
 LOG_X = {"gain": True, "damping": True, "stiffness": False}
 
 
-def sweep_figure(table: pd.DataFrame, parameter: str, params: NMMParams, path, *, synthetic: bool,
-                 subject: str = "", trial: int = 0, ylim: tuple[float, float] | None = None) -> None:
+def sweep_figure(table: pd.DataFrame, parameter: str, params: NMMParams, *, synthetic: bool,
+                 subject: str = "", trial: int = 0, ylim: tuple[float, float] | None = None):
     """SSE of one trial against one swept constant (Figs 3.1-3.3).
 
     Stable values are a line; values whose loop is unstable or diverged are
@@ -60,29 +60,25 @@ def sweep_figure(table: pd.DataFrame, parameter: str, params: NMMParams, path, *
     ax.set_title(f"Model error for different {TITLES[parameter]}{where}")
     ax.legend(loc="best", fontsize=8)
     mark_synthetic(fig, synthetic)
-    save(fig, path)
+    return fig
 
 
-def sweep_figures(table: pd.DataFrame, params: NMMParams, paths: Mapping[str, object], *, synthetic: bool,
-                  subject: str = "", trial: int = 0) -> None:
+def sweep_figures(table: pd.DataFrame, params: NMMParams, names: Sequence[str] = tuple(FIGURES), *,
+                  synthetic: bool, subject: str = "", trial: int = 0) -> dict:
     """Figs 3.1-3.3 on one common SSE axis.
 
     Parameters
     ----------
-    paths : mapping
-        Figure name (``fig3_1`` ...) or parameter name -> PNG path.
+    names : sequence of str
+        Figure names (``fig3_1`` ...) or parameter names.
+
+    Returns
+    -------
+    dict
+        Name -> Figure.
     """
     good = table[table.status == st.OK].sse
     ylim = (0.0, 1.05 * float(good.max())) if len(good) else None
-    for name, path in paths.items():
-        parameter = FIGURES.get(name, name)
-        sweep_figure(table, parameter, params, path, synthetic=synthetic, subject=subject, trial=trial, ylim=ylim)
+    return {name: sweep_figure(table, FIGURES.get(name, name), params, synthetic=synthetic, subject=subject,
+                               trial=trial, ylim=ylim) for name in names}
 
-
-def sweep_figures_from_files(sweep_csv, trial_path, nmm_json, paths: Mapping[str, object]) -> None:
-    """Figs 3.1-3.3 from a sweep table, its trial (for the synthetic flag) and the subject's constants."""
-    from ..io.trial import Trial
-
-    trial = Trial.load(trial_path)
-    sweep_figures(pd.read_csv(sweep_csv), NMMParams.load(nmm_json), paths, synthetic=trial.synthetic,
-                  subject=trial.subject, trial=trial.number)

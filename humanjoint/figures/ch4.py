@@ -2,34 +2,35 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 import pandas as pd
 
 from .. import status as st
-from ..io.trials import read_table
-from .base import COLORS, data_label, mark_synthetic, new_figure, save
+from .base import COLORS, data_label, mark_synthetic, new_figure
 
 METHOD_STYLE = {"full": ("tab:blue", "-", "optimized, whole trial at once"),
                 "interval": ("tab:orange", "--", "optimized, 1 s intervals (thesis)"),
                 "interval_slsqp": ("tab:purple", ":", "optimized, SLSQP baseline")}
 
 
-def _load(profiles: dict):
-    frames, meta = {}, {}
-    for method, path in profiles.items():
-        frames[method], meta[method] = read_table(path)
-    return frames, meta
+def _split(profiles: dict):
+    return {m: frame for m, (frame, _) in profiles.items()}, {m: meta for m, (_, meta) in profiles.items()}
 
 
-def fig4_1(profiles: dict, out_png, truth_dir=None, min_abs_theta: float = 0.05) -> None:
+def fig4_1(profiles: dict, truth: pd.DataFrame | None = None, min_abs_theta: float = 0.05):
     """Optimized k(t) of one trial per method, with the true k(t) when the data are synthetic.
 
-    Samples where |theta| < ``min_abs_theta`` (k barely moves theta there, so
-    it is not identifiable) are shaded.
+    Parameters
+    ----------
+    profiles : dict
+        Method -> (profile table, its metadata), as :func:`humanjoint.io.trials.read_table` returns them.
+    truth : DataFrame, optional
+        The synthetic trial's ground truth on the analysis grid (``t k``).
+    min_abs_theta : float
+        Samples where |theta| < this [rad] (k barely moves theta there, so it
+        is not identifiable) are shaded.
     """
-    frames, meta = _load(profiles)
+    frames, meta = _split(profiles)
     first = next(iter(meta.values()))
     synthetic = bool(first.get("synthetic"))
     fig, ax = new_figure(7.0, 4.2)
@@ -38,8 +39,7 @@ def fig4_1(profiles: dict, out_png, truth_dir=None, min_abs_theta: float = 0.05)
     hidden = np.abs(any_frame.theta_data.to_numpy()) < min_abs_theta
     ax.fill_between(t, 0, 1, where=hidden, transform=ax.get_xaxis_transform(), color="0.92", step="mid",
                     label=f"|θ| < {np.degrees(min_abs_theta):.1f}°: k not identifiable")
-    if truth_dir is not None:
-        truth = pd.read_parquet(Path(truth_dir) / "truth" / "disturbance" / f"trial{int(first['trial']):02d}.parquet")
+    if truth is not None:
         n = min(len(truth), len(t))
         ax.plot(truth.t[:n], truth.k[:n], color=COLORS["truth"], lw=1.4, label="true k(t) (hidden law + transient)")
     for method, frame in frames.items():
@@ -56,12 +56,12 @@ def fig4_1(profiles: dict, out_png, truth_dir=None, min_abs_theta: float = 0.05)
     ax.set_xlim(t[0], t[-1])
     ax.legend(fontsize=7, loc="upper right")
     mark_synthetic(fig, synthetic)
-    save(fig, out_png)
+    return fig
 
 
-def fig4_2(profiles: dict, out_png) -> None:
-    """Measured angle and the NMM's with each optimized profile [deg] (thesis Fig. 4.2)."""
-    frames, meta = _load(profiles)
+def fig4_2(profiles: dict):
+    """Measured angle and the NMM's with each optimized profile [deg] (thesis Fig. 4.2); ``profiles`` as Fig. 4.1."""
+    frames, meta = _split(profiles)
     first = next(iter(meta.values()))
     synthetic = bool(first.get("synthetic"))
     fig, ax = new_figure(7.0, 4.0)
@@ -86,4 +86,4 @@ def fig4_2(profiles: dict, out_png) -> None:
     ax.set_title(f"NMM response with optimized stiffness, subject {first['subject']}, trial {int(first['trial'])}")
     ax.legend(fontsize=7, loc="upper right")
     mark_synthetic(fig, synthetic)
-    save(fig, out_png)
+    return fig

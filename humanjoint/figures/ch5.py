@@ -17,14 +17,13 @@ from matplotlib.lines import Line2D
 from .. import status as st
 from ..fit.simulate import simulate_trial
 from ..io.trial import Trial
-from ..laws.stage import constant_params, constant_row, evaluate_law
+from ..laws.evaluate import constant_params, constant_row, evaluate_law
 from ..nmm import NMMParams, StiffnessLaw
-from ..nmm.params import K_MAX, K_MIN
-from .base import COLORS, data_label, mark_synthetic, plt, save  # plt: pyplot with the Agg backend set
+from .base import COLORS, data_label, mark_synthetic, plt  # plt: pyplot with the Agg backend set
 
 
-def _panel(ax, trial: Trial, params: NMMParams, constant_csv, law: StiffnessLaw, subject_nmm: bool) -> dict:
-    const = constant_row(constant_csv, trial.task, trial.number)
+def _panel(ax, trial: Trial, params: NMMParams, constants, law: StiffnessLaw, subject_nmm: bool) -> dict:
+    const = constant_row(constants, trial.task, trial.number)
     constant = simulate_trial(constant_params(params, const), trial)
     scored = evaluate_law(law, params, trial, const)
     with_law = simulate_trial(params, trial, law=law)
@@ -47,20 +46,19 @@ def _panel(ax, trial: Trial, params: NMMParams, constant_csv, law: StiffnessLaw,
     return scored
 
 
-def law_response_figure(trial_paths: Sequence, nmm: Mapping, constant: Mapping, law_path, out_png, title: str,
-                        law_label: str = "predictive law", columns: int = 1, max_panels: int = 6,
-                        subject_nmm: bool = False) -> list[dict]:
+def law_response_figure(trials: Sequence[Trial], params: Mapping, constants: Mapping, law: StiffnessLaw,
+                        title: str, law_label: str = "predictive law", columns: int = 1, max_panels: int = 6,
+                        subject_nmm: bool = False):
     """Data vs constant-stiffness NMM vs NMM with the law, one panel per trial (Figs 5.2-5.6).
 
     Parameters
     ----------
-    trial_paths : sequence of path
-        50 Hz trials shown (at most ``max_panels``).
-    nmm, constant : mapping
-        Subject -> its ``{subject}_nmm.json`` and ``{subject}.csv``.
-    law_path : path
-        ``law.json`` of the model.
-    out_png : path
+    trials : sequence of Trial
+        Analysis trials shown (at most ``max_panels``).
+    params, constants : mapping
+        Subject -> its fitted constants (NMMParams) and its per-trial constant-fit table.
+    law : StiffnessLaw
+        The model's law.
     title : str
     law_label : str
         How the law is named in the legend.
@@ -71,19 +69,18 @@ def law_response_figure(trial_paths: Sequence, nmm: Mapping, constant: Mapping, 
 
     Returns
     -------
-    list of dict
+    fig : Figure
+    scores : list of dict
         Per panel: ``sse_const sse_law improvement status``.
     """
-    law = StiffnessLaw.load(law_path, k_min=K_MIN, k_max=K_MAX)
-    trials = [Trial.load(p) for p in list(trial_paths)[:max_panels]]
+    trials = list(trials)[:max_panels]
     rows = int(np.ceil(len(trials) / columns))
     width = 7.5 if columns == 1 else 4.8 * columns
     fig, axes = plt.subplots(rows, columns, figsize=(width, 2.5 * rows + 1.0), constrained_layout=True,
                              squeeze=False, sharex=columns > 1)
     scores = []
     for ax, trial in zip(axes.flat, trials):
-        params = NMMParams.load(nmm[trial.subject])
-        scores.append(_panel(ax, trial, params, constant[trial.subject], law, subject_nmm))
+        scores.append(_panel(ax, trial, params[trial.subject], constants[trial.subject], law, subject_nmm))
     for ax in list(axes.flat)[len(trials):]:
         ax.set_visible(False)
     for ax in axes[-1]:
@@ -99,5 +96,4 @@ def law_response_figure(trial_paths: Sequence, nmm: Mapping, constant: Mapping, 
     legend = fig.legend(handles=handles, loc="outside upper center", ncol=2, fontsize=7, frameon=False, title=title)
     legend.get_title().set_fontsize(10)
     mark_synthetic(fig, synthetic)
-    save(fig, out_png)
-    return scores
+    return fig, scores

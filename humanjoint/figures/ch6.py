@@ -5,16 +5,20 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from .base import COLORS, new_figure, save
+from .base import COLORS, new_figure
 
 CASES = {"constant": ("constant stiffness k = {k:g} N m/rad", COLORS["nmm"], "-"),
          "law": ("predictive stiffness, bench (updated every 0.1 ms)", COLORS["law"], "-"),
          "law_nmm_dt": ("predictive stiffness as the NMM runs it (20 ms)", COLORS["other"], "--")}
 
 
-def fig6_4(step_csv, out_png, constant_k: float = 1.2, law_name: str = "combined") -> None:
-    """~20 degree step of the simulated bench (thesis Fig. 6.4)."""
-    frame = pd.read_csv(step_csv)
+def _simulated_bench(fig) -> None:
+    fig.text(0.995, 0.005, "SIMULATED BENCH (replaces the dSPACE rig of Chapter 6)", ha="right", va="bottom",
+             fontsize=7, color="0.4")
+
+
+def fig6_4(frame: pd.DataFrame, constant_k: float = 1.2, law_name: str = "combined"):
+    """~20 degree step of the simulated bench (thesis Fig. 6.4); ``frame`` is ``results/bench/step.csv``."""
     fig, ax = new_figure(6.4, 4.0)
     ax.plot(frame.t, np.degrees(frame.theta_ref), color="0.5", lw=1.0, ls=":", label="set-point")
     for case, (label, color, style) in CASES.items():
@@ -24,14 +28,12 @@ def fig6_4(step_csv, out_png, constant_k: float = 1.2, law_name: str = "combined
     ax.set_ylabel("arm angle θ [deg]")
     ax.set_title(f"Simulated motor bench: step with constant and '{law_name}' stiffness")
     ax.legend(fontsize=7, loc="lower right")
-    fig.text(0.995, 0.005, "SIMULATED BENCH (replaces the dSPACE rig of Chapter 6)", ha="right", va="bottom",
-             fontsize=7, color="0.4")
-    save(fig, out_png)
+    _simulated_bench(fig)
+    return fig
 
 
-def fig6_5(rotation_csv, out_png, constant_k: float = 1.2, law_name: str = "combined") -> None:
-    """Rubber-band disturbance at 0.2 rad/s: theta minus the set-point (thesis Fig. 6.5)."""
-    frame = pd.read_csv(rotation_csv)
+def fig6_5(frame: pd.DataFrame, constant_k: float = 1.2, law_name: str = "combined"):
+    """Rubber-band disturbance at 0.2 rad/s: theta minus the set-point (thesis Fig. 6.5); ``results/bench/rotation.csv``."""
     fig, ax = new_figure(6.8, 4.0)
     for case, (label, color, style) in CASES.items():
         ax.plot(frame.t, frame[f"theta_{case}"] - frame.theta_ref, color=color, ls=style, lw=1.2,
@@ -41,6 +43,5 @@ def fig6_5(rotation_csv, out_png, constant_k: float = 1.2, law_name: str = "comb
     ax.set_ylabel("θ − set-point [rad]")
     ax.set_title(f"Simulated bench, D(t) = −0.4 cos(4πt/30 + 1) N m, '{law_name}' law")
     ax.legend(fontsize=7, loc="upper right")
-    fig.text(0.995, 0.005, "SIMULATED BENCH (replaces the dSPACE rig of Chapter 6)", ha="right", va="bottom",
-             fontsize=7, color="0.4")
-    save(fig, out_png)
+    _simulated_bench(fig)
+    return fig

@@ -5,12 +5,14 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from .base import mark_synthetic, new_figure, save
+from .base import mark_synthetic, new_figure
 
 
-def fig_cross_subject(cross_csv, out_png, synthetic: bool) -> None:
-    """Improvement over constant stiffness per model, subject and strategy (one point per held-out trial)."""
-    table = pd.read_csv(cross_csv)
+def fig_cross_subject(table: pd.DataFrame, synthetic: bool):
+    """Improvement over constant stiffness per model, subject and strategy (one point per held-out trial).
+
+    ``table`` is ``results/validation/cross_subject.csv``.
+    """
     fig, ax = new_figure(8.2, 4.2)
     groups = list(table.groupby(["model", "subject"]))
     strategies = list(dict.fromkeys(table.strategy))
@@ -48,12 +50,14 @@ def fig_cross_subject(cross_csv, out_png, synthetic: bool) -> None:
     if len(table):
         ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.0, 1.0))
     mark_synthetic(fig, synthetic)
-    save(fig, out_png)
+    return fig
 
 
-def fig_mixed_effects(mixed_csv, out_png, synthetic: bool) -> None:
-    """Each term's coefficient per subject (±2 SE) from the mixed model, with the hidden truth when known."""
-    table = pd.read_csv(mixed_csv)
+def fig_mixed_effects(table: pd.DataFrame, synthetic: bool):
+    """Each term's coefficient per subject (±2 SE) from the mixed model, with the hidden truth when known.
+
+    ``table`` is ``results/validation/mixed_effects.csv``.
+    """
     terms = list(dict.fromkeys(table.term))
     subjects = list(dict.fromkeys(table.subject))
     fig, ax = new_figure(7.2, 4.2)
@@ -78,4 +82,4 @@ def fig_mixed_effects(mixed_csv, out_png, synthetic: bool) -> None:
     ax.set_title("General or subject-specific: each term's coefficient per subject")
     ax.legend(fontsize=7)
     mark_synthetic(fig, synthetic)
-    save(fig, out_png)
+    return fig

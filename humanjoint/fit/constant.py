@@ -32,7 +32,6 @@ which it does not). A constant that ends on a bound has no standard error
 
 from __future__ import annotations
 
-import logging
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
@@ -45,7 +44,6 @@ from ..io.trial import Trial
 from ..nmm import NMMParams
 from ..nmm.params import K_MAX, K_MIN
 from ..nmm.simulator import THETA_LIMIT, SimulationError
-from ..workflow.atomic import write_csv
 from .simulate import simulate_trial
 
 #: Default search ranges of the constants a fit may free (NMMParams names, SI units).
@@ -327,7 +325,7 @@ def fit_subject_constants(params: NMMParams, step_trials: list[Trial], *,
     return fit_trials(params, step_trials, free=free, bounds=bounds)
 
 
-# ---- tables and files of the workflow stage (CONTRACT §4) ---------------------
+# ---- the per-trial table of the stage (docs/results.md) ------------------------
 
 #: Columns of ``results/constant/{subject}.csv``; K and B are the trial's
 #: stiffness K0 [N m/rad] and damping B0 [N m s/rad], fitted or held.
@@ -365,65 +363,3 @@ def trial_constants(params: NMMParams, trials: Sequence[Trial], *, free: Sequenc
     table = pd.DataFrame(rows, columns=list(TRIAL_COLUMNS))
     return table.sort_values(["task", "trial"], ignore_index=True)
 
-
-def write_subject_constants(trial_paths: Sequence, params: NMMParams, out_json, *,
-                            free: Sequence[str] = ("K0", "B0", "G"), bounds: Mapping | None = None,
-                            log: logging.Logger | None = None) -> ConstantFit | None:
-    """Fit a subject's constants on its step trials and write them (``{subject}_nmm.json``).
-
-    Parameters
-    ----------
-    trial_paths : sequence of path
-        The subject's 50 Hz trials; the step trials among them are fitted.
-    params : NMMParams
-        Start values (:func:`humanjoint.config.subject_nmm`).
-    out_json : path
-        Written with :meth:`NMMParams.save`.
-
-    Returns
-    -------
-    ConstantFit, or None when the subject has no step trials (``params`` is
-    then written unchanged and the log says so).
-
-    Raises
-    ------
-    RuntimeError
-        When the fit is not ``ok``; nothing is written.
-    """
-    log = log or logging.getLogger(__name__)
-    steps = [trial for trial in map(Trial.load, trial_paths) if trial.task == "step"]
-    if not steps:
-        log.warning("no step trials: writing the starting constants (MODEL.md defaults at the subject's size) "
-                    "unfitted: %s", params.to_dict())
-        params.save(out_json)
-        return None
-    fit = fit_subject_constants(params, steps, free=free, bounds=bounds)
-    for name in fit.values:
-        log.info("%s = %.6g +- %.2g (start %.6g)", name, fit.values[name], fit.stderr[name], getattr(params, name))
-    log.info("status %s after %d evaluations on %d step trials (%d samples), SSE %.6g rad^2: %s",
-             fit.status, fit.nfev, len(steps), fit.n_samples, fit.sse, fit.message)
-    if not fit.ok:
-        raise RuntimeError(f"the subject-constant fit on {len(steps)} step trials ended '{fit.status}': "
-                           f"{fit.message}; change constant.subject_free or constant.bounds")
-    fit.params.save(out_json)
-    return fit
-
-
-def write_trial_constants(trial_paths: Sequence, nmm_json, out_csv, *, free: Sequence[str] = ("K0",),
-                          bounds: Mapping | None = None, log: logging.Logger | None = None) -> pd.DataFrame:
-    """Per-trial constant fits of one subject with its fitted constants (``{subject}.csv``).
-
-    Every trial gets a row; a fit that is not ``ok`` keeps its row with its
-    status and no SSE.
-    """
-    log = log or logging.getLogger(__name__)
-    params = NMMParams.load(nmm_json)
-    table = trial_constants(params, [Trial.load(path) for path in trial_paths], free=free, bounds=bounds)
-    for row in table.itertuples():
-        log.info("%s trial %02d: K %.4g B %.4g SSE %.4g rad^2, %s, %d evaluations", row.task, row.trial,
-                 row.K, row.B, row.sse, row.status, row.nfev)
-    bad = table[table.status != st.OK]
-    if len(bad):
-        log.warning("%d of %d fits not ok: %s", len(bad), len(table), bad[["task", "trial", "status"]].to_dict("records"))
-    write_csv(table, out_csv)
-    return table

@@ -1,24 +1,26 @@
-"""Reading raw trial recordings and writing the 50 Hz analysis trials.
+"""Reading raw trial recordings and making the analysis-grid trials.
 
 - :func:`read_raw_trial` reads and validates a raw ``.csv``/``.mat`` trial
-  (CONTRACT.md section 2) into a :class:`RawTrial`;
+  (docs/data-formats.md) into a :class:`RawTrial`;
 - :func:`to_analysis_grid` filters, differentiates and resamples it onto the
-  analysis grid (CONTRACT.md section 4, ``trials/...parquet``);
-- :func:`write_trial`/:func:`read_trial` store it as Parquet with JSON
-  metadata; :func:`ingest_trial` does all of it for one file.
+  analysis grid; :func:`provenance` records what it was made from;
+- :func:`read_trial`/:func:`read_table` read the Parquet files the workflow
+  writes (:mod:`humanjoint.workflow.stages.ingest`);
+- :class:`Trial` is an analysis trial as the fitting stages use it.
 """
 
 from .errors import ConfigError, RawDataError
 from .raw import TASKS, RawTrial, ValidationLimits, read_raw_trial
+from .trial import Trial
 from .trials import (
     COLUMN_UNITS,
     METADATA_KEY,
     NYQUIST_MARGIN,
     TRIAL_COLUMNS,
-    ingest_trial,
+    provenance,
+    read_table,
     read_trial,
     to_analysis_grid,
-    write_trial,
 )
 
 __all__ = [
@@ -30,10 +32,11 @@ __all__ = [
     "ConfigError",
     "RawDataError",
     "RawTrial",
+    "Trial",
     "ValidationLimits",
-    "ingest_trial",
+    "provenance",
     "read_raw_trial",
+    "read_table",
     "read_trial",
     "to_analysis_grid",
-    "write_trial",
 ]

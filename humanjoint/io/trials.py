@@ -21,31 +21,26 @@ from __future__ import annotations
 import json
 import math
 import os
-from collections.abc import Mapping
 
 import numpy as np
 import pandas as pd
-import pyarrow as pa
 import pyarrow.parquet as pq
 
 from .. import __version__
 from ..nmm.params import ANALYSIS_DT
 from ..signals import FilterSpec, derivatives, resample_hold, resample_linear
-from ..workflow.atomic import replacing
 from .errors import RawDataError
-from .raw import RawTrial, ValidationLimits, read_raw_trial
+from .raw import RawTrial
 
 __all__ = [
     "COLUMN_UNITS",
     "METADATA_KEY",
     "NYQUIST_MARGIN",
     "TRIAL_COLUMNS",
-    "ingest_trial",
+    "provenance",
     "read_table",
     "read_trial",
     "to_analysis_grid",
-    "write_table",
-    "write_trial",
 ]
 
 #: Columns of the analysis trial, in order.
@@ -68,9 +63,8 @@ METADATA_KEY = b"humanjoint"
 #: it the cut-off is lowered to ``rate / NYQUIST_MARGIN`` (0.4 x rate).
 NYQUIST_MARGIN = 2.5
 
-# Shared immutable defaults (frozen dataclasses) of the functions below.
+# Shared immutable default (a frozen dataclass) of the functions below.
 _DEFAULT_SPEC = FilterSpec()
-_DEFAULT_LIMITS = ValidationLimits()
 
 
 def _effective_spec(rate_hz: float, spec: FilterSpec) -> tuple[FilterSpec, bool]:
@@ -160,59 +154,6 @@ def to_analysis_grid(raw: RawTrial, dt: float = ANALYSIS_DT, spec: FilterSpec = 
     return df
 
 
-def _json_default(value: object) -> object:
-    """JSON encoding of the numpy and path values metadata tends to contain."""
-    if isinstance(value, np.generic):
-        return value.item()
-    if isinstance(value, np.ndarray):
-        return value.tolist()
-    if isinstance(value, os.PathLike):
-        return os.fspath(value)
-    raise TypeError(f"metadata value {value!r} of type {type(value).__name__} is not JSON serialisable")
-
-
-def write_trial(df: pd.DataFrame, path: str | os.PathLike[str], metadata: Mapping[str, object]) -> None:
-    """Write an analysis trial (the columns of :data:`TRIAL_COLUMNS`); see :func:`write_table`."""
-    write_table(df, path, metadata, required=TRIAL_COLUMNS)
-
-
-def write_table(df: pd.DataFrame, path: str | os.PathLike[str], metadata: Mapping[str, object],
-                required=()) -> None:
-    """Write an analysis trial to Parquet atomically.
-
-    Parameters
-    ----------
-    df : pandas.DataFrame
-        Trial with at least the columns :data:`TRIAL_COLUMNS`; the index is
-        not stored.
-    path : str or os.PathLike
-        Output file; parent directories are created.
-    metadata : mapping
-        JSON-serialisable provenance, stored under the schema metadata key
-        :data:`METADATA_KEY`.
-
-    Notes
-    -----
-    The table goes to a hidden temporary file in the same directory which is
-    then ``os.replace``-d onto ``path``, so ``path`` never holds a partial
-    file and an existing file is replaced only by a complete one.
-    """
-    missing = [name for name in required if name not in df.columns]
-    if missing:
-        raise ValueError(f"table lacks the columns {missing}")
-    if not isinstance(metadata, Mapping):
-        raise TypeError(f"metadata must be a mapping, got {type(metadata).__name__}")
-    encoded = json.dumps(dict(metadata), default=_json_default, sort_keys=True).encode("utf-8")
-
-    table = pa.Table.from_pandas(df, preserve_index=False)
-    schema_metadata = dict(table.schema.metadata or {})
-    schema_metadata[METADATA_KEY] = encoded
-    table = table.replace_schema_metadata(schema_metadata)
-
-    with replacing(path, suffix=".tmp") as tmp:
-        pq.write_table(table, tmp)
-
-
 def read_trial(path: str | os.PathLike[str]) -> tuple[pd.DataFrame, dict]:
     """Read an analysis trial written by :func:`write_trial` (see :func:`read_table`).
 
@@ -244,50 +185,13 @@ def read_table(path: str | os.PathLike[str], required=(), kind: str = "a humanjo
     return df, metadata
 
 
-def ingest_trial(
-    raw_path: str | os.PathLike[str],
-    out_path: str | os.PathLike[str],
-    task: str,
-    *,
-    dt: float = ANALYSIS_DT,
-    spec: FilterSpec = _DEFAULT_SPEC,
-    limits: ValidationLimits = _DEFAULT_LIMITS,
-    metadata: Mapping[str, object] | None = None,
-) -> pd.DataFrame:
-    """Read, validate and grid one raw trial and write its 50 Hz Parquet file.
+def provenance(raw: RawTrial, df: pd.DataFrame) -> dict:
+    """What an analysis trial was made from: the raw file, its rate and length, the filter used.
 
-    Parameters
-    ----------
-    raw_path : str or os.PathLike
-        Raw ``.csv`` or ``.mat`` trial (CONTRACT.md section 2).
-    out_path : str or os.PathLike
-        Parquet file to write.
-    task : str
-        ``"step"`` or ``"disturbance"``.
-    dt : float
-        Analysis step [s].
-    spec : FilterSpec
-        Requested low-pass (see :func:`to_analysis_grid`).
-    limits : ValidationLimits
-        Validation limits.
-    metadata : mapping, optional
-        Extra JSON-serialisable entries (e.g. subject, trial number); they
-        override the provenance entries of the same name.
-
-    Returns
-    -------
-    pandas.DataFrame
-        The analysis trial that was written.
-
-    Raises
-    ------
-    RawDataError
-        If the raw file breaks the contract. Nothing is written at
-        ``out_path`` on any error (an older file there is left as it was).
+    Stored with the trial (Parquet metadata) by the ingest stage, beside the
+    subject, task and trial number it adds.
     """
-    raw = read_raw_trial(raw_path, task, limits)
-    df = to_analysis_grid(raw, dt=dt, spec=spec)
-    provenance: dict[str, object] = {
+    return {
         "source": raw.path,
         "task": raw.task,
         "raw_n_samples": raw.n_samples,
@@ -298,6 +202,3 @@ def ingest_trial(
         "units": COLUMN_UNITS,
         "humanjoint_version": __version__,
     }
-    provenance.update(metadata or {})
-    write_trial(df, out_path, provenance)
-    return df

@@ -24,18 +24,14 @@ Rows (one per term of the hidden or the fitted law):
 
 from __future__ import annotations
 
-import json
-import logging
 from collections.abc import Mapping, Sequence
-from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
 from ..io.trial import Trial
 from ..nmm import NMMParams, StiffnessLaw
-from ..workflow.atomic import write_csv
-from .stage import constant_row, evaluate_law
+from .evaluate import constant_row, evaluate_law
 
 COLUMNS = ("model", "subject", "term", "role", "coefficient_true", "coefficient_fitted", "error", "relative_error",
            "law_improvement_train", "law_improvement_other", "hidden_improvement_train", "hidden_improvement_other",
@@ -54,21 +50,20 @@ def compare_terms(hidden: StiffnessLaw, fitted: StiffnessLaw) -> list[dict]:
     return rows
 
 
-def hidden_law(truth_dir) -> StiffnessLaw:
-    meta = json.loads((Path(truth_dir) / "truth" / "subject.json").read_text())
-    return StiffnessLaw.from_dict(meta["law"], source=f"{truth_dir}/truth/subject.json")
+def hidden_law(truth: Mapping, source: str = "truth/subject.json") -> StiffnessLaw:
+    """The hidden law of a synthetic subject's ground truth (its ``truth/subject.json`` as a mapping)."""
+    return StiffnessLaw.from_dict(truth["law"], source=source)
 
 
 def subject_recovery(model: str, subject: str, fitted: StiffnessLaw, hidden: StiffnessLaw, train_trials: set[int],
-                     trial_paths: Sequence, nmm_path, constant_path, performance: pd.DataFrame) -> list[dict]:
-    """Rows of one synthetic training subject."""
-    params = NMMParams.load(nmm_path)
+                     trials: Sequence[Trial], params: NMMParams, constants: pd.DataFrame,
+                     performance: pd.DataFrame) -> list[dict]:
+    """Rows of one synthetic training subject: its trials, fitted constants and constant-fit table."""
     scores = []
-    for path in trial_paths:
-        trial = Trial.load(path)
+    for trial in trials:
         if trial.task != "disturbance":
             continue
-        const = constant_row(constant_path, "disturbance", trial.number)
+        const = constant_row(constants, "disturbance", trial.number)
         scores.append({"trial": trial.number, **evaluate_law(hidden, params, trial, const)})
     scores = pd.DataFrame(scores)
     is_train = scores.trial.isin(train_trials)
@@ -85,47 +80,20 @@ def subject_recovery(model: str, subject: str, fitted: StiffnessLaw, hidden: Sti
     return [{"model": model, "subject": subject, **row, **subject_level} for row in compare_terms(hidden, fitted)]
 
 
-def write_recovery(model: str, train: Sequence[Mapping], law_path, performance_csv, truth_dirs: Mapping,
-                   trial_paths: Mapping, nmm_paths: Mapping, constant_paths: Mapping, out_csv,
-                   log: logging.Logger | None = None) -> pd.DataFrame:
-    """Rule ``law_recovery``: one model against the hidden law of each synthetic training subject.
 
-    ``truth_dirs``, ``trial_paths`` (lists), ``nmm_paths`` and ``constant_paths``
-    are keyed by subject; subjects without a truth folder are skipped.
+def recovery_table(model: str, train: Sequence[Mapping], fitted: StiffnessLaw, performance: pd.DataFrame,
+                   subjects: Mapping[str, dict]) -> pd.DataFrame:
+    """One model against the hidden law of each synthetic training subject (rows of :data:`COLUMNS`).
+
+    ``subjects`` maps a synthetic subject to ``{"hidden": StiffnessLaw, "trials": [Trial], "params":
+    NMMParams, "constants": DataFrame}``; training subjects not in it (no ground truth) are skipped.
     """
-    log = log or logging.getLogger(__name__)
-    fitted = StiffnessLaw.load(law_path)
-    performance = pd.read_csv(performance_csv)
     rows = []
     for subject in dict.fromkeys(ref["subject"] for ref in train):
-        if subject not in truth_dirs:
+        if subject not in subjects:
             continue
-        hidden = hidden_law(truth_dirs[subject])
+        data = subjects[subject]
         trials = {int(ref["trial"]) for ref in train if ref["subject"] == subject}
-        rows += subject_recovery(model, subject, fitted, hidden, trials, trial_paths[subject], nmm_paths[subject],
-                                 constant_paths[subject], performance)
-    table = pd.DataFrame(rows, columns=list(COLUMNS))
-    write_csv(table, out_csv)
-    for subject, group in table.groupby("subject"):
-        roles = group.groupby("role").term.apply(list).to_dict()
-        log.info("%s vs the hidden law of %s: found %s, missed %s, extra %s; hidden law improves %.3f (train) "
-                 "%.3f (other), the fitted one %.3f / %.3f", model, subject, roles.get("found", []),
-                 roles.get("missed", []), roles.get("extra", []), group.hidden_improvement_train.iloc[0],
-                 group.hidden_improvement_other.iloc[0], group.law_improvement_train.iloc[0],
-                 group.law_improvement_other.iloc[0])
-    return table
-
-
-def run_recovery(models: Mapping[str, Sequence[Mapping]], law_paths: Mapping, performance_paths: Mapping,
-                 truth_dirs: Mapping, trial_paths: Sequence, nmm_paths: Mapping, constant_paths: Mapping,
-                 outputs: Mapping, log: logging.Logger | None = None) -> dict[str, pd.DataFrame]:
-    """Rule ``law_recovery``: :func:`write_recovery` for every model in ``outputs`` (one job for all).
-
-    ``trial_paths`` holds the synthetic subjects' disturbance trials
-    (``results/trials/{subject}/disturbance/...``); the mappings are keyed by
-    model (``law_paths``, ``performance_paths``, ``outputs``) or by subject.
-    """
-    by_subject = {s: [p for p in trial_paths if Path(p).parts[-3] == s] for s in truth_dirs}
-    return {model: write_recovery(model, models[model], law_paths[model], performance_paths[model], truth_dirs,
-                                  by_subject, nmm_paths, constant_paths, out, log)
-            for model, out in outputs.items()}
+        rows += subject_recovery(model, subject, fitted, data["hidden"], trials, data["trials"], data["params"],
+                                 data["constants"], performance)
+    return pd.DataFrame(rows, columns=list(COLUMNS))

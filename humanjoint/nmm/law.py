@@ -191,9 +191,6 @@ class StiffnessLaw:
     def to_dict(self) -> dict[str, float]:
         return dict(zip(self.terms, self.coefficients))
 
-    def save(self, path) -> None:
-        Path(path).write_text(json.dumps(self.to_dict(), indent=2) + "\n")
-
     # -- evaluation ---------------------------------------------------------
     @property
     def exponents(self) -> np.ndarray:

@@ -122,15 +122,9 @@ class NMMParams:
     def to_dict(self) -> dict[str, float]:
         return dataclasses.asdict(self)
 
-    def save(self, path) -> None:
-        """Write the constants as JSON (the subject-constants file of the workflow)."""
-        from ..workflow.atomic import write_json
-
-        write_json(self.to_dict(), path)
-
     @classmethod
     def load(cls, path) -> NMMParams:
-        """Read constants written by :meth:`save` (or any ``SUBJECT.json``)."""
+        """Read constants from a JSON file (``{subject}_nmm.json`` of the workflow, or any ``SUBJECT.json``)."""
         import json
         from pathlib import Path
 

@@ -16,13 +16,11 @@ from __future__ import annotations
 
 import zlib
 from dataclasses import dataclass, field
-from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
 from ..nmm import NMMParams, StiffnessLaw, simulate
-from ..workflow.atomic import write_csv, write_json, write_parquet
 from . import signals as sig
 
 TASKS = ("step", "disturbance")
@@ -186,20 +184,9 @@ def truth_on_grid(truth: pd.DataFrame, dt: float = 0.02) -> pd.DataFrame:
     return pd.DataFrame(out)
 
 
-def write_trial(subject: SyntheticSubject, task: str, trial: int, settings: SynthSettings,
-                raw_path, truth_path, analysis_dt: float = 0.02) -> None:
-    """Write one raw trial (CONTRACT §2 CSV) and, beside it, its 50 Hz ground truth.
-
-    Both are written under a temporary name and renamed into place.
-    """
-    raw, truth = generate_trial(subject, task, trial, settings)
-    write_csv(raw, Path(raw_path))
-    write_parquet(truth_on_grid(truth, analysis_dt), Path(truth_path))
-
-
-def write_truth(subject: SyntheticSubject, settings: SynthSettings, path) -> None:
-    """Write a subject's ground truth (constants, hidden law, rig settings) as JSON."""
-    meta = {
+def truth_record(subject: SyntheticSubject, settings: SynthSettings) -> dict:
+    """A subject's ground truth (constants, hidden law, rig settings) as the JSON ``truth/subject.json`` holds."""
+    return {
         "synthetic": True,
         "subject": subject.name,
         "nmm": subject.params.to_dict(),
@@ -209,21 +196,6 @@ def write_truth(subject: SyntheticSubject, settings: SynthSettings, path) -> Non
         "trials": subject.trials,
         "settings": _jsonable(settings),
     }
-    write_json(meta, path)
-
-
-def write_subject(subject: SyntheticSubject, settings: SynthSettings, out_dir, analysis_dt: float = 0.02) -> None:
-    """Write every raw trial of a subject and its ground truth under ``out_dir``.
-
-    Layout: ``raw/{task}/trial{NN}.csv`` and, beside it, ``truth/subject.json``
-    and ``truth/{task}/trial{NN}.parquet``.
-    """
-    out_dir = Path(out_dir)
-    for task in TASKS:
-        for trial in range(1, subject.trials[task] + 1):
-            write_trial(subject, task, trial, settings, out_dir / "raw" / task / f"trial{trial:02d}.csv",
-                        out_dir / "truth" / task / f"trial{trial:02d}.parquet", analysis_dt)
-    write_truth(subject, settings, out_dir / "truth" / "subject.json")
 
 
 def _jsonable(obj):

@@ -129,36 +129,3 @@ def law_refitter(refit_fn=None):
 
     return run
 
-
-def run_validation(model: str, law_path, train: Sequence[Mapping], subject: str, trial_paths: Sequence, nmm_json,
-                   constant_csv, out_csv, *, strategies: Sequence[str] = STRATEGIES, max_train: int = 3,
-                   constants_free: Sequence[str] = ("G", "B0"), log=None) -> pd.DataFrame:
-    """Rule ``validate_subject``: one model on one subject's disturbance trials, every strategy."""
-    from ..laws.stage import constant_row
-    from ..workflow.atomic import write_csv
-
-    law = StiffnessLaw.load(law_path)
-    params = NMMParams.load(nmm_json)
-    trials = {t.number: t for t in (Trial.load(p) for p in trial_paths)}
-    sse_const = {n: constant_row(constant_csv, "disturbance", n)["sse"] for n in trials}
-    train_set = {(r["subject"], int(r["trial"])) for r in train}
-    table = validate_model(model, law, train_set, subject, params, trials, sse_const, refit_law_fn=law_refitter(),
-                           max_train=max_train, constants_free=constants_free, strategies=strategies)
-    if log is not None and len(table):
-        log.info("%s on %s: median improvement %s", model, subject,
-                 table.groupby("strategy").improvement.median().round(3).to_dict())
-    write_csv(table, out_csv)
-    return table
-
-
-def write_cross_subject(row_files, out_csv) -> pd.DataFrame:
-    """Rule ``cross_subject``: every (model, subject, trial, strategy) row in one table."""
-    from ..workflow.atomic import write_csv
-
-    frames = [pd.read_csv(p) for p in row_files]
-    frames = [f for f in frames if len(f)]
-    columns = list(ROW_COLUMNS)
-    table = pd.concat(frames, ignore_index=True)[columns] if frames else pd.DataFrame(columns=columns)
-    table = table.sort_values(["model", "subject", "trial", "strategy"])
-    write_csv(table, out_csv)
-    return table

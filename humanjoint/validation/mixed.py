@@ -27,7 +27,6 @@ import numpy as np
 import pandas as pd
 
 from ..io.trial import Trial
-from ..io.trials import read_table
 from ..nmm.law import SIGNALS, design_matrix, parse_term
 
 
@@ -114,10 +113,6 @@ def mixed_effects(data: pd.DataFrame, terms: Sequence[str], *, alpha: float = 0.
     return table
 
 
-def load_pairs(trial_paths: Sequence, profile_paths: Sequence) -> list[tuple[Trial, pd.DataFrame]]:
-    return [(Trial.load(t), read_table(p)[0]) for t, p in zip(trial_paths, profile_paths)]
-
-
 def compare_with_truth(table: pd.DataFrame, hidden: dict[str, dict[str, float]], *, rel_tol: float = 0.25
                        ) -> pd.DataFrame:
     """Add the hidden laws' coefficients and the ground-truth verdict per term.
@@ -141,27 +136,3 @@ def compare_with_truth(table: pd.DataFrame, hidden: dict[str, dict[str, float]],
     out["agrees"] = out.verdict == out.true_verdict
     return out
 
-
-def run_mixed(trial_paths, profile_paths, coefficients_csv, out_csv, *, min_abs_theta: float, skip_s: float,
-              stride: int, alpha: float, truth_dirs: dict | None = None, log=None) -> pd.DataFrame:
-    """Rule ``mixed_effects``: the model's kept terms on every subject's optimized k(t).
-
-    With ``truth_dirs`` (synthetic subjects) the hidden laws' coefficients and
-    the ground-truth verdict are added beside the model's verdict.
-    """
-    import json
-    from pathlib import Path
-
-    from ..workflow.atomic import write_csv
-
-    terms = list(pd.read_csv(coefficients_csv).term)
-    data = stack_samples(load_pairs(trial_paths, profile_paths), terms, min_abs_theta=min_abs_theta, t_min=skip_s,
-                         stride=stride)
-    table = mixed_effects(data, terms, alpha=alpha)
-    if truth_dirs:
-        hidden = {s: json.loads((Path(d) / "truth" / "subject.json").read_text())["law"] for s, d in truth_dirs.items()}
-        table = compare_with_truth(table, hidden)
-    if log is not None:
-        log.info("\n%s", table.to_string(index=False))
-    write_csv(table, out_csv)
-    return table

@@ -1,4 +1,4 @@
-"""Writing result files so that a reader never sees half of one.
+"""Writing result files so that a reader never sees half of one (every writer of ``results/``).
 
 Each writer puts the data in a hidden temporary file beside the target and
 renames it into place (``os.replace`` is atomic on one file system); on any
@@ -13,6 +13,7 @@ import json
 import os
 import re
 import secrets
+from collections.abc import Mapping
 from pathlib import Path
 
 
@@ -90,3 +91,72 @@ def _default(obj):
     if hasattr(obj, "item"):
         return obj.item()
     raise TypeError(f"not JSON serializable: {type(obj).__name__}")
+
+
+def write_text(text: str, path) -> None:
+    """A text file (Markdown tables, summaries), atomically."""
+    with replacing(path) as tmp:
+        tmp.write_text(text)
+
+
+def write_table(frame, path, metadata: Mapping[str, object], required=()) -> None:
+    """A table as Parquet with JSON provenance under :data:`humanjoint.io.trials.METADATA_KEY`, atomically.
+
+    Parameters
+    ----------
+    frame : pandas.DataFrame
+        The table (an analysis trial, a profile, ...); the index is not stored.
+    path : str or os.PathLike
+        Output file; parent directories are created.
+    metadata : mapping
+        JSON-serialisable provenance (numpy scalars and arrays and paths are
+        converted); read back by :func:`humanjoint.io.trials.read_table`.
+    required : sequence of str
+        Columns the table must have (ValueError otherwise, before anything is written).
+    """
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    from ..io.trials import METADATA_KEY
+
+    missing = [name for name in required if name not in frame.columns]
+    if missing:
+        raise ValueError(f"table lacks the columns {missing}")
+    if not isinstance(metadata, Mapping):
+        raise TypeError(f"metadata must be a mapping, got {type(metadata).__name__}")
+    encoded = json.dumps(dict(metadata), default=_metadata_default, sort_keys=True).encode("utf-8")
+    table = pa.Table.from_pandas(frame, preserve_index=False)
+    table = table.replace_schema_metadata({**(table.schema.metadata or {}), METADATA_KEY: encoded})
+    with replacing(path) as tmp:
+        pq.write_table(table, tmp)
+
+
+def write_trial(frame, path, metadata: Mapping[str, object]) -> None:
+    """An analysis trial (the columns of :data:`humanjoint.io.trials.TRIAL_COLUMNS`); see :func:`write_table`."""
+    from ..io.trials import TRIAL_COLUMNS
+
+    write_table(frame, path, metadata, required=TRIAL_COLUMNS)
+
+
+def write_figure(fig, path, dpi: int = 150) -> None:
+    """A matplotlib figure as PNG, atomically; the figure is closed."""
+    import matplotlib.pyplot as plt
+
+    try:
+        with replacing(path, suffix=".png") as tmp:
+            fig.savefig(tmp, dpi=dpi, format="png")
+    finally:
+        plt.close(fig)
+
+
+def _metadata_default(value: object) -> object:
+    """JSON encoding of the numpy and path values metadata tends to contain."""
+    import numpy as np
+
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, os.PathLike):
+        return os.fspath(value)
+    raise TypeError(f"metadata value {value!r} of type {type(value).__name__} is not JSON serialisable")

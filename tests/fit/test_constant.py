@@ -14,10 +14,9 @@ from humanjoint.fit.constant import (
     fit_constant,
     fit_subject_constants,
     fit_trials,
-    write_subject_constants,
-    write_trial_constants,
 )
 from humanjoint.nmm import NMMParams
+from humanjoint.workflow.stages.constant import write_subject_constants, write_trial_constants
 
 NOISE_RAD = 5e-4  # white angle noise, larger than the synthetic rig's 0.3 mrad
 

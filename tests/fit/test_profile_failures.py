@@ -3,7 +3,7 @@
 A solve stopped by its iteration limit (``not_converged``), a final profile whose
 simulation leaves the angle range (``diverged``) and a start that already
 diverges (``failed``) each finish the job with a row whose status says so and
-no score; Figs 4.1 and 4.2 draw the method faint with its status in the legend.
+no score (tests/figures/test_ch4.py: Figs 4.1 and 4.2 draw it faint with its status in the legend).
 """
 
 from __future__ import annotations
@@ -14,12 +14,14 @@ import pytest
 from known_trials import save_trial
 
 from humanjoint import status as st
-from humanjoint.figures import ch4
 from humanjoint.fit.profiles import FullTrialOptimizer, ProfileConstraints
-from humanjoint.fit.profiles import stage as stage_module
-from humanjoint.fit.profiles.stage import SUMMARY_COLUMNS, run_profile, write_summary
+from humanjoint.fit.profiles import methods as methods_module
+from humanjoint.fit.profiles.report import SUMMARY_COLUMNS
 from humanjoint.io.trial import Trial
 from humanjoint.nmm import NMMParams, simulate
+from humanjoint.workflow import status_tables
+from humanjoint.workflow.atomic import write_json
+from humanjoint.workflow.stages.profiles import run_profile, write_summary
 
 P = NMMParams(height_m=1.7, mass_kg=68)
 
@@ -41,7 +43,7 @@ def trial_files(tmp_path):
                   ddD=np.zeros_like(D), target=np.zeros_like(D), subject="F1", task="disturbance", number=1,
                   synthetic=True)
     save_trial(trial, tmp_path / "trial01.parquet")
-    P.save(tmp_path / "F1_nmm.json")
+    write_json(P.to_dict(), tmp_path / "F1_nmm.json")
     pd.DataFrame([{"subject": "F1", "task": "disturbance", "trial": 1, "K": 2.0, "B": 0.3, "sse": 0.01,
                    "status": st.OK}]).to_csv(tmp_path / "F1.csv", index=False)
     return tmp_path
@@ -58,7 +60,7 @@ CASES = {
 
 @pytest.fixture
 def profiles(trial_files, monkeypatch):
-    monkeypatch.setitem(stage_module.METHODS, "diverging", DivergingOptimizer)
+    monkeypatch.setitem(methods_module.METHODS, "diverging", DivergingOptimizer)
     rows, files = [], {}
     for status, (method, constraints, solver) in CASES.items():
         out = trial_files / f"trial01.{status}.parquet"
@@ -76,7 +78,7 @@ def test_each_failure_keeps_its_row_and_no_score(profiles, tmp_path):
     stored = pd.read_csv(tmp_path / "summary.csv")
     assert list(stored.columns) == list(SUMMARY_COLUMNS)
     assert sorted(stored.status) == sorted(CASES)
-    assert st.check_table(stored, st.STATUS_TABLES["profiles/summary.csv"], "summary.csv") == []
+    assert status_tables.check_table(stored, status_tables.STATUS_TABLES["profiles/summary.csv"], "summary.csv") == []
     failed = stored[stored.status != st.OK]
     assert failed.sse_profile.isna().all() and failed.ratio.isna().all()
     assert (failed.sse_const == 0.01).all()  # the constant fit it started from is still a result
@@ -88,27 +90,6 @@ def test_each_failure_keeps_its_row_and_no_score(profiles, tmp_path):
 
 def test_the_check_catches_a_score_on_a_failed_row():
     frame = pd.DataFrame({"status": ["ok", "diverged", "exploded"], "sse": [1.0, 2.0, np.nan]})
-    problems = st.check_table(frame, ("sse",), "t.csv")
+    problems = status_tables.check_table(frame, ("sse",), "t.csv")
     assert problems == ["t.csv: status exploded not among " + ", ".join(st.ALL), "t.csv: 1 row(s) not ok carry a sse"]
 
-
-def _legend(monkeypatch, draw) -> list[str]:
-    captured = {}
-    monkeypatch.setattr(ch4, "save", lambda fig, path: captured.setdefault("fig", fig))
-    draw()
-    ax = captured["fig"].axes[0]
-    return [t.get_text() for t in ax.get_legend().get_texts()], ax
-
-
-@pytest.mark.parametrize("status", [st.NOT_CONVERGED, st.DIVERGED, st.FAILED])
-def test_figures_draw_a_failed_method_as_failed(profiles, monkeypatch, tmp_path, status):
-    _, files = profiles
-    shown = {"interval": files[st.OK], "full": files[status]}
-    labels, _ = _legend(monkeypatch, lambda: ch4.fig4_1(shown, tmp_path / "fig4_1.png"))
-    assert any(f"[{status}]" in label for label in labels), labels
-    labels, ax = _legend(monkeypatch, lambda: ch4.fig4_2(shown, tmp_path / "fig4_2.png"))
-    assert any(f"[{status}: no SSE]" in label for label in labels), labels
-    assert sum("SSE" in label and "no SSE" not in label for label in labels) == 1  # only the ok one is scored
-    data = np.degrees(pd.read_parquet(files[st.OK]).theta_data)
-    low, high = ax.get_ylim()
-    assert low < data.min() and high > data.max() and high - low < 2 * np.ptp(data) + 2

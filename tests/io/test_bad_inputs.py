@@ -1,4 +1,4 @@
-"""The bad raw inputs of issue 7, each through the whole ingest path (``ingest_trial``).
+"""Bad raw inputs, each through the whole ingest path (``ingest_trial``).
 
 Every case must end in one :class:`RawDataError` whose one-line message names
 the file, the line and/or column, and the rule broken -- and leave no output
@@ -18,7 +18,8 @@ import numpy as np
 import pytest
 import scipy.io
 
-from humanjoint.io import RawDataError, ValidationLimits, ingest_trial
+from humanjoint.io import RawDataError, ValidationLimits
+from humanjoint.workflow.stages.ingest import ingest_trial
 
 DISTURBANCE_HEADER = ("time_s", "theta_rad", "torque_nm")
 

@@ -19,7 +19,8 @@ import pandas as pd
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from humanjoint.io import TRIAL_COLUMNS, RawDataError, ValidationLimits, ingest_trial, read_trial
+from humanjoint.io import TRIAL_COLUMNS, RawDataError, ValidationLimits, read_trial
+from humanjoint.workflow.stages.ingest import ingest_trial
 
 COLUMN_SETS = [
     ("time_s", "theta_rad", "torque_nm", "target_rad"),

@@ -11,14 +11,13 @@ from humanjoint.io import (
     TRIAL_COLUMNS,
     RawDataError,
     RawTrial,
-    ingest_trial,
     read_raw_trial,
     read_trial,
     to_analysis_grid,
-    write_trial,
 )
-from humanjoint.io import trials as trials_module
 from humanjoint.signals import FilterSpec
+from humanjoint.workflow.atomic import write_trial
+from humanjoint.workflow.stages.ingest import ingest_trial
 
 AMPLITUDE_RAD = 0.3
 FREQ_HZ = 1.0
@@ -193,7 +192,9 @@ def test_failed_write_leaves_the_old_file_and_no_temporary(tmp_path, sine_grid, 
             fh.write(b"PAR1 half a file")
         raise OSError("disk full")
 
-    monkeypatch.setattr(trials_module.pq, "write_table", broken_write)
+    import pyarrow.parquet as pq
+
+    monkeypatch.setattr(pq, "write_table", broken_write)
     with pytest.raises(OSError, match="disk full"):
         write_trial(sine_grid.iloc[:10], path, {"version": 2})
     assert read_trial(path)[1] == {"version": 1}

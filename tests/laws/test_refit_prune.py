@@ -8,8 +8,8 @@ from known_laws import law_trial
 
 from humanjoint import status as st
 from humanjoint.laws import drop_cost, prune, refit, score_law
+from humanjoint.laws.evaluate import evaluate_law
 from humanjoint.laws.refit import LawScore, RefitResult
-from humanjoint.laws.stage import evaluate_law
 from humanjoint.laws.thesis import thesis_law
 from humanjoint.nmm import StiffnessLaw
 

@@ -9,9 +9,9 @@ import pandas as pd
 import pytest
 import yaml
 
-from humanjoint import config as hj
 from humanjoint.errors import ConfigError
 from humanjoint.laws import tables, thesis
+from humanjoint.workflow import config as hj
 
 REPO = Path(__file__).resolve().parents[2]
 SCHEMA = REPO / "workflow" / "schemas" / "config.schema.yaml"

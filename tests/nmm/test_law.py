@@ -9,6 +9,7 @@ import pytest
 
 from humanjoint.nmm import LawError, StiffnessLaw, canonical, parse_term, term_unit
 from humanjoint.nmm.law import SIGNALS
+from humanjoint.workflow.atomic import write_json
 
 
 @pytest.mark.parametrize(
@@ -55,7 +56,7 @@ def test_output_is_clipped_to_bounds():
 def test_json_round_trip(tmp_path):
     law = StiffnessLaw.from_dict({"1": 1.25, "D*dD*theta": -0.0072, "alpha^3": -6.38e-10})
     path = tmp_path / "law.json"
-    law.save(path)
+    write_json(law.to_dict(), path)
     again = StiffnessLaw.load(path)
     assert again.to_dict() == law.to_dict()
 

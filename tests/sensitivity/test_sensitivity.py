@@ -16,7 +16,8 @@ from humanjoint.sweeps import (
     sweep,
     sweep_values,
 )
-from humanjoint.sweeps.sweep import write_sweep
+from humanjoint.workflow.atomic import write_json
+from humanjoint.workflow.stages.sweeps import write_sweep
 
 
 @pytest.fixture
@@ -74,7 +75,7 @@ def test_a_loop_that_is_stable_but_leaves_the_angle_range_is_diverged(subject, m
 def test_write_sweep(tmp_path, subject, multisine_20s):
     _, D, _, _ = multisine_20s
     save_trial(model_trial(subject, D), tmp_path / "trial.parquet")
-    subject.save(tmp_path / "S_nmm.json")
+    write_json(subject.to_dict(), tmp_path / "S_nmm.json")
     specs = {"gain": {"min": 0.25, "max": 40, "n": 4, "spacing": "log"},
              "damping": {"min": 0.05, "max": 2, "n": 4, "spacing": "log"},
              "stiffness": {"min": -1, "max": 20, "n": 4, "spacing": "linear"}}

@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 from humanjoint.io import read_raw_trial, to_analysis_grid
-from humanjoint.synth import SyntheticSubject, SynthSettings, generate_trial, truth_on_grid, write_subject
+from humanjoint.synth import SyntheticSubject, SynthSettings, generate_trial, truth_on_grid
+from humanjoint.workflow.stages.synth import write_subject
 
 ENTRY = {
     "height_m": 1.76,

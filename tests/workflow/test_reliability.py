@@ -7,7 +7,7 @@
 * interruption: a build stopped by SIGTERM, then killed by SIGKILL, finishes
   on the next runs without redoing finished jobs, with the same numbers;
 * numerical failure: a solve that does not converge is a status in the tables
-  (every table with a status column passes :func:`humanjoint.status.check_results`)
+  (every table with a status column passes :func:`humanjoint.workflow.status_tables.check_results`)
   and a faint, labelled curve in Figs 4.1 and 4.2;
 * thread pinning: every job ran with one BLAS/OpenMP thread.
 
@@ -32,6 +32,7 @@ import yaml
 
 from humanjoint import status as st
 from humanjoint.synth import SyntheticSubject, SynthSettings, generate_trial
+from humanjoint.workflow import status_tables
 from humanjoint.workflow.compare import compare_results, result_files
 
 pytestmark = pytest.mark.slow
@@ -136,7 +137,7 @@ def test_a_solve_that_does_not_converge_is_a_status_through_tables_and_figures(r
     assert summary.loc["interval", "status"] == st.OK and summary.loc["interval", "sse_profile"] > 0
     recovery = pd.read_csv(results / "profiles" / "recovery.csv").set_index("method")
     assert recovery.loc["full", "status"] == st.NOT_CONVERGED and pd.isna(recovery.loc["full", "corr"])
-    assert st.check_results(results) == []
+    assert status_tables.check_results(results) == []
     for figure in ("fig4_1", "fig4_2"):
         assert (results / "figures" / f"{figure}.png").stat().st_size > 10_000
     assert "not_converged" in (results / "logs" / "profiles" / "summary.log").read_text()

@@ -1,14 +1,11 @@
 # Config validation, look-ups and input functions shared by all rule files.
 from pathlib import Path
 
-from snakemake.utils import validate
-
-from humanjoint import config as hj
+from humanjoint.workflow import config as hj
 from humanjoint.workflow import provenance
 
 
-hj.validate_schema(config, workflow.source_path("../schemas/config.schema.yaml"))
-validate(config, schema="../schemas/config.schema.yaml", set_default=True)
+hj.validate_schema(config, workflow.source_path("../schemas/config.schema.yaml"))  # once: short messages, defaults
 config["subjects"] = hj.with_clones(config)  # `cohort:` adds virtual subjects (none by default)
 hj.check_config(config)
 

@@ -1,7 +1,7 @@
 """Rule constant_trials: the constant stiffness (and damping) of every trial of a subject."""
 
-from humanjoint.fit.constant import write_trial_constants
 from humanjoint.workflow.runner import logged
+from humanjoint.workflow.stages.constant import write_trial_constants
 
 with logged(snakemake.log[0]) as log:
     write_trial_constants(snakemake.input.trials, snakemake.input.nmm, snakemake.output[0],

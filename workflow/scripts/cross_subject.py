@@ -1,7 +1,7 @@
 """Rule cross_subject: results/validation/cross_subject.csv from every (model, subject) part."""
 
-from humanjoint.validation.cross import write_cross_subject
 from humanjoint.workflow.runner import logged
+from humanjoint.workflow.stages.validation import write_cross_subject
 
 with logged(snakemake.log[0]) as log:
     table = write_cross_subject(snakemake.input, snakemake.output[0])

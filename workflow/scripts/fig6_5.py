@@ -1,7 +1,7 @@
 """Rule fig6_5: the simulated bench (thesis Fig. 6.5)."""
 
-from humanjoint.figures.ch6 import fig6_5
 from humanjoint.workflow.runner import logged
+from humanjoint.workflow.stages.figures.ch6 import bench_figure
 
 with logged(snakemake.log[0]):
-    fig6_5(snakemake.input[0], snakemake.output[0], snakemake.params.constant_k, snakemake.params.law_model)
+    bench_figure("rotation", snakemake.input[0], snakemake.output[0], snakemake.params.constant_k, snakemake.params.law_model)

@@ -1,8 +1,7 @@
 """Rules fig_cross_subject and fig_mixed_effects: the validation figures."""
 
-from humanjoint.figures.validation import fig_cross_subject, fig_mixed_effects
 from humanjoint.workflow.runner import logged
+from humanjoint.workflow.stages.figures.validation import validation_figure
 
 with logged(snakemake.log[0]):
-    draw = fig_cross_subject if snakemake.params.kind == "cross" else fig_mixed_effects
-    draw(snakemake.input[0], snakemake.output[0], snakemake.params.synthetic)
+    validation_figure(snakemake.params.kind, snakemake.input[0], snakemake.output[0], snakemake.params.synthetic)

@@ -1,7 +1,7 @@
 """Rule law_model: one model's law from its training trials (screen, closed-loop refit, 3 % rule)."""
 
-from humanjoint.laws.stage import run_model
 from humanjoint.workflow.runner import logged
+from humanjoint.workflow.stages.laws import run_model
 
 with logged(snakemake.log[0]) as log:
     run_model(snakemake.wildcards.model, snakemake.params.train, snakemake.input.trials, snakemake.input.profiles,

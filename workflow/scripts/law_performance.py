@@ -1,7 +1,7 @@
 """Rule law_performance: every model's law on every trial of every subject -> performance.csv, step.csv."""
 
-from humanjoint.laws.stage import run_performance
 from humanjoint.workflow.runner import logged
+from humanjoint.workflow.stages.laws import run_performance
 
 with logged(snakemake.log[0]) as log:
     models = snakemake.params.models

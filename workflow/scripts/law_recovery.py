@@ -1,7 +1,7 @@
 """Rule law_recovery: each model's law against the hidden law of its synthetic training subjects."""
 
-from humanjoint.laws.recovery import run_recovery
 from humanjoint.workflow.runner import logged
+from humanjoint.workflow.stages.laws import run_recovery
 
 with logged(snakemake.log[0]) as log:
     p = snakemake.params

@@ -2,8 +2,8 @@
 
 from pathlib import Path
 
-from humanjoint.laws.tables import write_tables
 from humanjoint.workflow.runner import logged
+from humanjoint.workflow.stages.laws import write_tables
 
 with logged(snakemake.log[0]) as log:
     models = snakemake.params.models

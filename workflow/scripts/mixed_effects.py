@@ -2,8 +2,8 @@
 
 from pathlib import Path
 
-from humanjoint.validation.mixed import run_mixed
 from humanjoint.workflow.runner import logged
+from humanjoint.workflow.stages.validation import run_mixed
 
 with logged(snakemake.log[0]) as log:
     truth = {Path(p).name: p for p in snakemake.input.get("truth", [])} if "truth" in snakemake.input.keys() else None

@@ -2,8 +2,8 @@
 
 from pathlib import Path
 
-from humanjoint.fit.profiles.stage import write_recovery
 from humanjoint.workflow.runner import logged
+from humanjoint.workflow.stages.profiles import write_recovery
 
 with logged(snakemake.log[0]) as log:
     truth_dirs = {Path(p).name: p for p in snakemake.input.truth}

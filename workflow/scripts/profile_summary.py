@@ -1,7 +1,7 @@
 """Rule profile_summary: results/profiles/summary.csv from every trial's row."""
 
-from humanjoint.fit.profiles.stage import write_summary
 from humanjoint.workflow.runner import logged
+from humanjoint.workflow.stages.profiles import write_summary
 
 with logged(snakemake.log[0]) as log:
     table = write_summary(snakemake.input, snakemake.output[0])

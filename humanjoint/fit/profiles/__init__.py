@@ -9,7 +9,7 @@ from .base import ProfileConstraints, ProfileOptimizer, ProfileResult
 from .baseline import SLSQPIntervalOptimizer
 from .full import FullTrialOptimizer
 from .interval import IntervalOptimizer
-from .stage import METHODS, make_optimizer
+from .methods import METHODS, make_optimizer
 
 __all__ = ["METHODS", "FullTrialOptimizer", "IntervalOptimizer", "ProfileConstraints", "ProfileOptimizer",
            "ProfileResult", "SLSQPIntervalOptimizer", "make_optimizer"]

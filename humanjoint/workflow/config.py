@@ -10,8 +10,8 @@ import re
 from dataclasses import dataclass
 from pathlib import Path
 
-from .errors import ConfigError
-from .nmm import NMMParams
+from ..errors import ConfigError
+from ..nmm import NMMParams
 
 TASKS = ("step", "disturbance")
 TRIAL_FILE = re.compile(r"^trial(\d{2})\.(csv|mat)$")
@@ -108,25 +108,43 @@ def all_trials(config: dict) -> list[TrialRef]:
     return refs
 
 
-def validate_schema(config: dict, schema_path) -> None:
-    """Check ``config`` against the JSON schema; one ConfigError naming each bad key.
+def validate_schema(config: dict, schema_path, *, set_defaults: bool = True) -> dict:
+    """Check ``config`` against the JSON schema once, filling in its defaults; return it.
 
-    Snakemake's own ``validate`` (which also fills defaults) runs after this;
-    this pass only makes the messages short: the key path, what is wrong, and
-    what is allowed.
+    One pass of a JSON-schema (2020-12) validator that also sets every
+    property's ``default`` as it goes (the extension of the jsonschema
+    documentation that Snakemake's ``validate`` uses, so the filled config is
+    the one Snakemake's would be). Every error becomes one short line naming the
+    key path, what is wrong, and what is allowed; they are raised together as
+    one :class:`ConfigError`. ``config`` is changed in place.
     """
     import jsonschema
     import yaml
 
     with open(schema_path) as fh:
         schema = yaml.safe_load(fh)
-    validator = jsonschema.Draft202012Validator(schema)
-    errors = sorted(validator.iter_errors(config), key=lambda e: list(map(str, e.absolute_path)))
+    base = jsonschema.Draft202012Validator
+    validator_class = jsonschema.validators.extend(base, {"properties": _properties_with_defaults(base)}) \
+        if set_defaults else base
+    errors = sorted(validator_class(schema).iter_errors(config), key=lambda e: list(map(str, e.absolute_path)))
     if not errors:
-        return
+        return config
     lines = [_schema_message(e) for e in errors[:8]]
     more = f"\n  ... and {len(errors) - 8} more" if len(errors) > 8 else ""
     raise ConfigError("invalid configuration:\n  " + "\n  ".join(lines) + more)
+
+
+def _properties_with_defaults(validator_class):
+    validate_properties = validator_class.VALIDATORS["properties"]
+
+    def set_defaults(validator, properties, instance, schema):
+        if isinstance(instance, dict):
+            for name, subschema in properties.items():
+                if "default" in subschema:
+                    instance.setdefault(name, copy.deepcopy(subschema["default"]))
+        yield from validate_properties(validator, properties, instance, schema)
+
+    return set_defaults
 
 
 def _schema_message(error) -> str:
@@ -409,7 +427,7 @@ def check_ranges(config: dict) -> None:
 
 def _check_ground_truth(name: str, entry: dict) -> None:
     """The synthetic subject's law and constants, as the generator will read them."""
-    from .synth.cohort import SyntheticSubject
+    from ..synth.cohort import SyntheticSubject
 
     try:
         SyntheticSubject.from_config(name, entry)

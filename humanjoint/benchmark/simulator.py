@@ -1,0 +1,48 @@
+"""How long one 20 s trial of the NMM takes (``humanjoint benchmark simulator``)."""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from ..nmm import NMMParams, StiffnessLaw, simulate
+
+
+def _multisine(n: int, dt: float, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
+    rng = np.random.default_rng(seed)
+    t = np.arange(n) * dt
+    freqs = np.linspace(0.1, 2.0, 20)
+    D = sum(np.sin(2 * np.pi * f * t + rng.uniform(0, 2 * np.pi)) / np.sqrt(f) for f in freqs)
+    D *= 1.2 / np.abs(D).max()
+    return t, D
+
+
+def bench_simulator(repeats: int = 200) -> dict[str, float]:
+    """Median wall time of one 20 s trial (1000 analysis steps, 20 000 simulation steps).
+
+    Returns seconds for: constant stiffness, a time-varying k and B profile, and
+    the six-term law of the synthetic S2, each after a warm-up call (JIT).
+    """
+    p = NMMParams()
+    t, D = _multisine(1000, 0.02)
+    Dd = np.gradient(D, 0.02)
+    signals = np.column_stack([D, Dd, np.gradient(Dd, 0.02)])
+    law = StiffnessLaw.from_dict({"1": 1.5, "theta": 3.0, "omega": 0.3, "D": 0.8, "D*dD*theta": 1.0, "D*dD*omega": 0.2})
+    k = 1.2 + np.sin(t)
+    B = np.repeat(np.linspace(0.2, 0.4, 20), 50)
+    cases = {
+        "constant": lambda: simulate(p, D),
+        "profile": lambda: simulate(p, D, stiffness=k, damping=B),
+        "law": lambda: simulate(p, D, law=law, law_signals=signals),
+    }
+    out = {}
+    for name, run in cases.items():
+        run()
+        times = []
+        for _ in range(repeats):
+            start = time.perf_counter()
+            run()
+            times.append(time.perf_counter() - start)
+        out[name] = float(np.median(times))
+    return out

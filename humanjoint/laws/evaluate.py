@@ -1,0 +1,170 @@
+"""Scoring laws on trials and the tables of a fitted model (thesis Sections 5.3-5.4).
+
+Scoring: ``improvement = 1 - SSE_law / SSE_const`` where ``SSE_const`` is the
+SSE of the trial's own optimized constant stiffness (the per-trial constant
+fits of Chapters 2-3). The law runs with the subject's fitted constants and
+replaces their K0. A law that diverges on a trial gets no SSE (NaN) and
+status ``diverged``; one clipped to a stiffness bound keeps its SSE (a
+diagnostic) with status ``pinned`` but no improvement or ratio: only ``ok``
+rows are scored (:mod:`humanjoint.status`). The step trials are also scored
+against the subject's constant-stiffness NMM of Fig. 2.5 (``sse_nmm``,
+``ratio_nmm = sse_law / sse_nmm``).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+
+import numpy as np
+import pandas as pd
+
+from .. import status as st
+from ..fit.simulate import simulate_trial
+from ..io.trial import Trial
+from ..nmm import NMMParams, StiffnessLaw
+from ..nmm.law import parse_term, term_unit
+from ..nmm.params import K_MAX, K_MIN
+from .library import Library
+from .model import LawFit, ScreenSettings
+from .refit import law_status
+
+COEFFICIENT_COLUMNS = ("term", "coefficient", "stderr", "unit", "drop_cost", "screen_coefficient", "screen_stderr",
+                       "status")
+EVALUATION_COLUMNS = ("model", "subject", "task", "trial", "train", "sse_const", "sse_law", "improvement", "status",
+                      "n_pinned", "K_const", "sse_nmm")
+PERFORMANCE_COLUMNS = ("subject", "trial", "train", "sse_const", "sse_law", "improvement", "status", "n_pinned")
+STEP_COLUMNS = ("subject", "trial", "sse_const", "sse_law", "ratio", "sse_nmm", "ratio_nmm", "status", "n_pinned")
+PRUNE_COLUMNS = ("round", "term", "cost", "status", "sse", "sse_before", "dropped")
+
+
+# ---- constants of a trial ------------------------------------------------------------
+
+def constant_row(table: pd.DataFrame, task: str, trial: int) -> dict:
+    """The trial's optimized constant fit in a subject's constant-fit table: ``K B sse status`` (NaN SSE unless ``ok``)."""
+    row = table[(table.task == task) & (table.trial == trial)]
+    if row.empty:
+        return {"K": np.nan, "B": np.nan, "sse": np.nan, "status": st.FAILED}
+    row = row.iloc[0]
+    ok = row.status == st.OK
+    return {"K": float(row.K), "B": float(row.B), "sse": float(row.sse) if ok else np.nan, "status": str(row.status)}
+
+
+def constant_params(params: NMMParams, row: dict) -> NMMParams:
+    """The subject's constants with the trial's optimized K (and B) -- the constant-stiffness NMM of the trial."""
+    return params.replace(K0=row["K"], B0=row["B"]) if np.isfinite(row["K"]) else params
+
+
+# ---- a model's settings and tables ---------------------------------------------------
+
+def settings_from_config(laws_cfg: Mapping | None) -> dict:
+    """Keyword arguments of :func:`fit_law` from config ``laws`` (defaults for what is missing)."""
+    cfg = dict(laws_cfg or {})
+    screen_cfg = dict(cfg.get("screen") or {})
+    method = screen_cfg.pop("method", "stepwise")
+    min_abs = float(screen_cfg.pop("min_abs_theta_rad", 0.05))
+    skip = float(screen_cfg.pop("skip_s", 3.0))
+    screen_cfg.pop("profile_method", None)
+    options = {"criterion": "bic", "max_terms": 12, **screen_cfg}
+    prune_cfg = dict(cfg.get("prune") or {})
+    refit_cfg = dict(cfg.get("refit") or {})
+    return {
+        "library": Library.from_config(cfg.get("library")),
+        "screen": ScreenSettings(method=method, min_abs_theta_rad=min_abs, skip_s=skip, options=options),
+        "threshold": float(prune_cfg.get("threshold", 0.03)),
+        "keep_constant": bool(prune_cfg.get("keep_constant", True)),
+        "nfev_per_term": int(refit_cfg.get("nfev_per_term", 40)),
+        "k_bounds": tuple(float(v) for v in cfg.get("k_bounds", (K_MIN, K_MAX))),
+    }
+
+
+def coefficient_table(fit: LawFit) -> pd.DataFrame:
+    """``coefficients.csv``: the final law's terms, SI coefficients, standard errors, units, drop costs."""
+    law = fit.final.law
+    screened = dict(zip(fit.screen.terms_, zip(fit.screen.coef_, fit.screen.stderr_)))
+    rows = []
+    for term, coef, se in zip(law.terms, law.coefficients, fit.final.stderr):
+        sc, sse_ = screened.get(term, (np.nan, np.nan))
+        rows.append({"term": term, "coefficient": coef, "stderr": float(se), "unit": term_unit(parse_term(term)),
+                     "drop_cost": fit.pruned.costs.get(term, np.nan), "screen_coefficient": float(sc),
+                     "screen_stderr": float(sse_), "status": fit.status})
+    return pd.DataFrame(rows, columns=list(COEFFICIENT_COLUMNS))
+
+
+
+def screen_table(fit: LawFit) -> pd.DataFrame:
+    """``screen.csv``: the screened terms, their OLS coefficients and standard errors, units (SI)."""
+    screen = pd.DataFrame(fit.screen.summary())
+    screen["unit"] = [term_unit(parse_term(t)) for t in screen.term]
+    return screen
+
+
+def prune_table(fit: LawFit) -> pd.DataFrame:
+    """``prune.csv``: every drop the 3 % rule weighed."""
+    return pd.DataFrame(fit.pruned.history, columns=list(PRUNE_COLUMNS))
+
+
+def model_summary(name: str, train: Sequence[Mapping], fit: LawFit, settings: Mapping, const_sse: Sequence[float]) -> dict:
+    """``fit.json``: the model's status, terms, per-training-trial SSEs and improvements, screen and timings."""
+    law = fit.final.law
+    sse = fit.final.score.sse
+    return {
+        "model": name,
+        "train": [dict(t) for t in train],
+        "status": fit.status,
+        "message": fit.final.message,
+        "terms": list(law.terms),
+        "sse_law": [float(v) if np.isfinite(v) else None for v in sse],
+        "sse_const": [float(v) if np.isfinite(v) else None for v in const_sse],
+        "improvement": [float(1 - a / b) if np.isfinite(a) and np.isfinite(b) else None
+                        for a, b in zip(sse, const_sse)],
+        "n_pinned": [int(v) for v in fit.final.score.n_pinned],
+        "screen": {"method": settings["screen"].method, **settings["screen"].options,
+                   "min_abs_theta_rad": settings["screen"].min_abs_theta_rad, "skip_s": settings["screen"].skip_s,
+                   "n_samples": fit.n_samples, "n_candidates": len(settings["library"].terms),
+                   "n_aliases": len(fit.aliases), "terms": list(fit.screen.terms_)},
+        "refit_start": {"status": fit.start.status, "sse": fit.start.sse, "terms": list(fit.start.law.terms)},
+        "threshold": settings["threshold"],
+        "seconds": fit.seconds,
+    }
+
+
+# ---- a law on trials ----------------------------------------------------------------
+
+def evaluate_law(law: StiffnessLaw, params: NMMParams, trial: Trial, const: dict) -> dict:
+    """One law on one trial against the trial's optimized constant stiffness."""
+    result = simulate_trial(params, trial, law=law)
+    status = law_status(not result.ok, result.n_pinned)
+    sse_law = result.sse(trial.theta) if result.ok else np.nan
+    sse_const = const["sse"]
+    scored = status == st.OK and np.isfinite(sse_law) and np.isfinite(sse_const)
+    improvement = 1.0 - sse_law / sse_const if scored else np.nan
+    return {"sse_const": sse_const, "sse_law": sse_law, "improvement": improvement, "status": status,
+            "n_pinned": int(result.n_pinned), "K_const": const["K"]}
+
+
+def evaluate_subject(subject: str, models: Mapping[str, Sequence[Mapping]], laws: Mapping[str, StiffnessLaw],
+                     trials: Sequence[Trial], params: NMMParams, constants: pd.DataFrame) -> pd.DataFrame:
+    """Every model's law on every trial of one subject (rows of :data:`EVALUATION_COLUMNS`).
+
+    ``params`` are the subject's fitted constants, ``constants`` its per-trial constant-fit table.
+    """
+    rows = []
+    for trial in trials:
+        const = constant_row(constants, trial.task, trial.number)
+        sse_nmm = simulate_trial(params, trial).sse(trial.theta)  # the subject's constant-stiffness NMM (Fig. 2.5)
+        for name, law in laws.items():
+            train = trial.task == "disturbance" and any(
+                ref["subject"] == subject and int(ref["trial"]) == trial.number for ref in models[name])
+            rows.append({"model": name, "subject": subject, "task": trial.task, "trial": trial.number,
+                         "train": train, **evaluate_law(law, params, trial, const), "sse_nmm": sse_nmm})
+    return pd.DataFrame(rows, columns=list(EVALUATION_COLUMNS))
+
+def performance_tables(table: pd.DataFrame, model: str) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """One model's ``performance.csv`` (disturbance trials) and ``step.csv`` from :func:`evaluate_subject` rows."""
+    mine = table[table.model == model]
+    dist = mine[mine.task == "disturbance"].sort_values(["subject", "trial"], ignore_index=True)
+    step = mine[mine.task == "step"].sort_values(["subject", "trial"], ignore_index=True).copy()
+    scored = step.status == st.OK
+    step["ratio"] = (step.sse_law / step.sse_const).where(scored)
+    step["ratio_nmm"] = (step.sse_law / step.sse_nmm).where(scored)
+    return dist[list(PERFORMANCE_COLUMNS)], step[list(STEP_COLUMNS)]

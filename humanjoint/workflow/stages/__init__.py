@@ -1,0 +1,8 @@
+"""The stage functions the rule scripts call: read a stage's inputs, call the science, write its results.
+
+One module per stage of the workflow (and rule file of ``workflow/rules/``):
+:mod:`.synth`, :mod:`.ingest`, :mod:`.constant`, :mod:`.sweeps`,
+:mod:`.profiles`, :mod:`.laws`, :mod:`.validation`, :mod:`.bench`,
+:mod:`.figures`. Every result file goes through
+:mod:`humanjoint.workflow.atomic`, so a failed job leaves nothing half-written.
+"""

@@ -1,0 +1,80 @@
+"""Stage ``constant``: a subject's NMM constants on its step trials, then every trial's constant stiffness.
+
+Thesis Sections 2.6.1, 3.2 and 5.4; the fits are :mod:`humanjoint.fit.constant`.
+"""
+
+from __future__ import annotations
+
+import logging
+from collections.abc import Mapping, Sequence
+
+import pandas as pd
+
+from ... import status as st
+from ...fit.constant import ConstantFit, fit_subject_constants, trial_constants
+from ...io.trial import Trial
+from ...nmm import NMMParams
+from ..atomic import write_csv, write_json
+
+
+def write_subject_constants(trial_paths: Sequence, params: NMMParams, out_json, *,
+                            free: Sequence[str] = ("K0", "B0", "G"), bounds: Mapping | None = None,
+                            log: logging.Logger | None = None) -> ConstantFit | None:
+    """Rule ``constant_subject``: fit a subject's constants on its step trials and write ``{subject}_nmm.json``.
+
+    Parameters
+    ----------
+    trial_paths : sequence of path
+        The subject's analysis trials; the step trials among them are fitted.
+    params : NMMParams
+        Start values (:func:`humanjoint.workflow.config.subject_nmm`).
+    out_json : path
+        The fitted constants (:meth:`NMMParams.to_dict` as JSON).
+
+    Returns
+    -------
+    ConstantFit, or None when the subject has no step trials (``params`` is
+    then written unchanged and the log says so).
+
+    Raises
+    ------
+    RuntimeError
+        When the fit is not ``ok``; nothing is written.
+    """
+    log = log or logging.getLogger(__name__)
+    steps = [trial for trial in map(Trial.load, trial_paths) if trial.task == "step"]
+    if not steps:
+        log.warning("no step trials: writing the starting constants (the model's defaults at the subject's size) "
+                    "unfitted: %s", params.to_dict())
+        write_json(params.to_dict(), out_json)
+        return None
+    fit = fit_subject_constants(params, steps, free=free, bounds=bounds)
+    for name in fit.values:
+        log.info("%s = %.6g +- %.2g (start %.6g)", name, fit.values[name], fit.stderr[name], getattr(params, name))
+    log.info("status %s after %d evaluations on %d step trials (%d samples), SSE %.6g rad^2: %s",
+             fit.status, fit.nfev, len(steps), fit.n_samples, fit.sse, fit.message)
+    if not fit.ok:
+        raise RuntimeError(f"the subject-constant fit on {len(steps)} step trials ended '{fit.status}': "
+                           f"{fit.message}; change constant.subject_free or constant.bounds")
+    write_json(fit.params.to_dict(), out_json)
+    return fit
+
+
+def write_trial_constants(trial_paths: Sequence, nmm_json, out_csv, *, free: Sequence[str] = ("K0",),
+                          bounds: Mapping | None = None, log: logging.Logger | None = None) -> pd.DataFrame:
+    """Rule ``constant_trials``: per-trial constant fits of one subject with its fitted constants (``{subject}.csv``).
+
+    Every trial gets a row; a fit that is not ``ok`` keeps its row with its
+    status and no SSE.
+    """
+    log = log or logging.getLogger(__name__)
+    params = NMMParams.load(nmm_json)
+    table = trial_constants(params, [Trial.load(path) for path in trial_paths], free=free, bounds=bounds)
+    for row in table.itertuples():
+        log.info("%s trial %02d: K %.4g B %.4g SSE %.4g rad^2, %s, %d evaluations", row.task, row.trial,
+                 row.K, row.B, row.sse, row.status, row.nfev)
+    bad = table[table.status != st.OK]
+    if len(bad):
+        log.warning("%d of %d fits not ok: %s", len(bad), len(table), bad[["task", "trial", "status"]].to_dict("records"))
+    write_csv(table, out_csv)
+    return table

@@ -1,0 +1,66 @@
+"""Stage ``validation``: laws on trials and subjects they were not fitted on, and the mixed model (5.4, 7.1, 7.3)."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+
+import pandas as pd
+
+from ...io.trial import Trial
+from ...io.trials import read_table
+from ...laws.evaluate import constant_row
+from ...nmm import NMMParams, StiffnessLaw
+from ...validation.cross import ROW_COLUMNS, STRATEGIES, law_refitter, validate_model
+from ...validation.mixed import compare_with_truth, mixed_effects, stack_samples
+from ..atomic import write_csv
+from ..truth import truth_subject
+
+
+def run_validation(model: str, law_path, train: Sequence[Mapping], subject: str, trial_paths: Sequence, nmm_json,
+                   constant_csv, out_csv, *, strategies: Sequence[str] = STRATEGIES, max_train: int = 3,
+                   constants_free: Sequence[str] = ("G", "B0"), log=None) -> pd.DataFrame:
+    """Rule ``validate_subject``: one model on one subject's disturbance trials, every strategy."""
+    law = StiffnessLaw.load(law_path)
+    params = NMMParams.load(nmm_json)
+    trials = {t.number: t for t in (Trial.load(p) for p in trial_paths)}
+    constants = pd.read_csv(constant_csv)
+    sse_const = {n: constant_row(constants, "disturbance", n)["sse"] for n in trials}
+    train_set = {(r["subject"], int(r["trial"])) for r in train}
+    table = validate_model(model, law, train_set, subject, params, trials, sse_const, refit_law_fn=law_refitter(),
+                           max_train=max_train, constants_free=constants_free, strategies=strategies)
+    if log is not None and len(table):
+        log.info("%s on %s: median improvement %s", model, subject,
+                 table.groupby("strategy").improvement.median().round(3).to_dict())
+    write_csv(table, out_csv)
+    return table
+
+
+def write_cross_subject(row_files, out_csv) -> pd.DataFrame:
+    """Rule ``cross_subject``: every (model, subject, trial, strategy) row in one table."""
+    frames = [pd.read_csv(p) for p in row_files]
+    frames = [f for f in frames if len(f)]
+    columns = list(ROW_COLUMNS)
+    table = pd.concat(frames, ignore_index=True)[columns] if frames else pd.DataFrame(columns=columns)
+    table = table.sort_values(["model", "subject", "trial", "strategy"])
+    write_csv(table, out_csv)
+    return table
+
+
+def run_mixed(trial_paths, profile_paths, coefficients_csv, out_csv, *, min_abs_theta: float, skip_s: float,
+              stride: int, alpha: float, truth_dirs: dict | None = None, log=None) -> pd.DataFrame:
+    """Rule ``mixed_effects``: the model's kept terms on every subject's optimized k(t).
+
+    With ``truth_dirs`` (synthetic subjects) the hidden laws' coefficients and
+    the ground-truth verdict are added beside the model's verdict.
+    """
+    terms = list(pd.read_csv(coefficients_csv).term)
+    pairs = [(Trial.load(t), read_table(p)[0]) for t, p in zip(trial_paths, profile_paths)]
+    data = stack_samples(pairs, terms, min_abs_theta=min_abs_theta, t_min=skip_s, stride=stride)
+    table = mixed_effects(data, terms, alpha=alpha)
+    if truth_dirs:
+        hidden = {s: truth_subject(d)["law"] for s, d in truth_dirs.items()}
+        table = compare_with_truth(table, hidden)
+    if log is not None:
+        log.info("\n%s", table.to_string(index=False))
+    write_csv(table, out_csv)
+    return table
