@@ -147,10 +147,11 @@ def build_parser() -> argparse.ArgumentParser:
             "profiles: time the k(t) methods on built trials (after `snakemake`), and the SLSQP "
             "finite-difference baseline on one, one BLAS thread unless OPENBLAS_NUM_THREADS is set. "
             "ingest: read, validate, grid and write one long raw trial (default 10 minutes at 1 kHz) "
-            "in a fresh process; wall time and peak memory."
+            "in a fresh process; wall time and peak memory. qp: every profile method with every QP "
+            "backend (--backends) on the same built trials, side by side: times and differences of the fits."
         ),
     )
-    bench.add_argument("what", choices=["simulator", "cohort", "profiles", "law", "ingest"], help="what to measure")
+    bench.add_argument("what", choices=["simulator", "cohort", "profiles", "qp", "law", "ingest"], help="what to measure")
     bench.add_argument("--law", dest="law_file", metavar="LAW.json",
                        help="law: the law to time (default results/models/combined/law.json, else S2's hidden law)")
     bench.add_argument("--trials", nargs="+", metavar="PARQUET",
@@ -159,8 +160,10 @@ def build_parser() -> argparse.ArgumentParser:
                        help="profiles: also time the SLSQP finite-difference baseline on this trial "
                             "(default: the thesis's S2 trial 2; 'none' to skip)")
     bench.add_argument("--configfile", metavar="YAML", default="config/config.yaml",
-                       help="profiles: the workflow config whose profiles.solver settings are timed "
+                       help="profiles, qp: the workflow config whose profiles.solver settings are timed "
                             "(default config/config.yaml, as the build runs them)")
+    bench.add_argument("--backends", nargs="+", default=["active_set", "daqp", "quadprog"],
+                       help="qp: QP backends to compare, the first the reference (default active_set daqp quadprog)")
     bench.add_argument("--repeats", type=int, default=200, help="simulator: timed calls per case")
     bench.add_argument("--sizes", type=int, nargs="+", default=[1, 2, 4, 8],
                        help="cohort: numbers of disturbance subjects (default 1 2 4 8)")
@@ -180,7 +183,7 @@ def build_parser() -> argparse.ArgumentParser:
 def run_benchmark(args: argparse.Namespace) -> int:
     from importlib import import_module
 
-    perf = import_module(f".benchmark.{args.what}", __package__)
+    perf = import_module(f".benchmark.{'profiles' if args.what == 'qp' else args.what}", __package__)
 
     if args.what == "simulator":
         times = perf.bench_simulator(args.repeats)
@@ -209,6 +212,20 @@ def run_benchmark(args: argparse.Namespace) -> int:
         print(f"\nwritten to {out}")
         for key, value in summary.items():
             print(f"  {key}: {value if isinstance(value, str) else f'{value:.4g}'}")
+    elif args.what == "qp":
+        import glob
+
+        trials = args.trials or sorted(glob.glob("results/trials/S*/disturbance/trial*.parquet"))
+        if not trials:
+            print("humanjoint benchmark: no trials; build them first (snakemake --cores 2)", file=sys.stderr)
+            return EXIT_BAD_INPUT
+        table, summary = perf.bench_qp_backends(trials, backends=tuple(args.backends),
+                                                solver=perf.workflow_solver(args.configfile),
+                                                log=lambda m: print(m, flush=True))
+        out = Path(args.out if args.out != "results/benchmarks/cohort_growth.csv" else "results/benchmarks/qp_backends.csv")
+        out.parent.mkdir(parents=True, exist_ok=True)
+        table.to_csv(out, index=False)
+        print(f"\nwritten to {out}\n{summary.to_string(index=False)}")
     elif args.what == "ingest":
         row = perf.bench_ingest(args.duration, args.rate, workdir=args.workdir)
         print(f"ingest of one {args.duration:g} s trial at {args.rate:g} Hz ({row['samples']} samples, "

@@ -67,3 +67,50 @@ def bench_profiles(trial_paths, methods=("interval", "full"), baseline_trial=Non
     if {"full", "interval"} <= set(both.columns):
         summary["full_no_worse_than_interval"] = f"{int((both.full <= both.interval).sum())}/{len(both)}"
     return table, summary
+
+
+def bench_qp_backends(trial_paths, backends=("active_set", "daqp", "quadprog"), methods=("full", "interval"),
+                      solver=None, log=print) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """Every profile method with every QP backend on the same built trials, in one run (thesis Ch. 4).
+
+    Returns the per-run table (``subject trial method backend status seconds
+    sse ratio max_abs_dk``: the largest difference of k(t) from the first
+    backend's [N m/rad], ``rel_dsse``: the SSE difference from it divided by
+    the trial's constant-stiffness SSE) and one summary row per method and
+    backend (median seconds, the ratio of the first backend's median to it,
+    the largest differences, the statuses).
+    """
+    import numpy as np
+
+    from ..fit.profiles import ProfileConstraints
+    from ..workflow.stages.profiles import fit_trial_profile
+
+    solver = dict(solver or {})
+    rows = []
+    for path in map(Path, trial_paths):
+        results, subject = path.parents[3], path.parents[1].name
+        for method in methods:
+            reference = None
+            for backend in backends:
+                settings = {**solver, method: {**(solver.get(method) or {}), "qp_backend": backend}}
+                result, row, _ = fit_trial_profile(path, results / "constant" / f"{subject}_nmm.json",
+                                                   results / "constant" / f"{subject}.csv", method,
+                                                   ProfileConstraints(), settings)
+                reference = reference or (result, row)
+                dk = float(np.max(np.abs(result.k - reference[0].k)))
+                rel = (result.sse - reference[0].sse) / row["sse_const"]
+                rows.append({"subject": subject, "trial": row["trial"], "method": method, "backend": backend,
+                             "status": result.status, "seconds": result.seconds, "sse": result.sse,
+                             "ratio": row["ratio"], "max_abs_dk": dk, "rel_dsse": rel})
+                log(f"{subject} trial {row['trial']:02d} {method:9s} {backend:11s} {result.status:13s} "
+                    f"{result.seconds:8.3f} s  max|dk| {dk:.2e}  dSSE/sse_const {rel:+.2e}")
+    table = pd.DataFrame(rows)
+    summary = []
+    for method, group in table.groupby("method", sort=False):
+        first = group[group.backend == backends[0]].seconds.median()
+        for backend, mine in group.groupby("backend", sort=False):
+            summary.append({"method": method, "backend": backend, "median_seconds": mine.seconds.median(),
+                            "speed_vs_first": first / mine.seconds.median(), "max_abs_dk": mine.max_abs_dk.max(),
+                            "max_abs_rel_dsse": mine.rel_dsse.abs().max(), "n_ok": int((mine.status == "ok").sum()),
+                            "n": len(mine)})
+    return table, pd.DataFrame(summary)

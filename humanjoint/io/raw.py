@@ -28,13 +28,13 @@ from types import MappingProxyType
 import numpy as np
 import pandas as pd
 
+from ..registry import Registry
+from ..tasks import TASKS
 from . import _matv5
 from .errors import RawDataError
 
-__all__ = ["TASKS", "RawTrial", "ValidationLimits", "read_raw_trial"]
+__all__ = ["READERS", "TASKS", "RawTrial", "ValidationLimits", "read_raw_trial"]
 
-#: Tasks a trial can belong to (the sub-directory of ``raw_dir`` it lives in).
-TASKS = ("step", "disturbance")
 
 _DEFAULT_MIN_DURATION_S = {"disturbance": 20.0, "step": 1.0}
 _HDF5_SIGNATURE = b"\x89HDF\r\n\x1a\n"
@@ -230,13 +230,10 @@ def read_raw_trial(
         raise TypeError(f"limits must be a ValidationLimits, got {type(limits).__name__}")
     path = os.fspath(path)
     suffix = Path(path).suffix.lower()
-    if suffix == ".csv":
-        table = _read_csv(path, task)
-    elif suffix == ".mat":
-        table = _read_mat(path, task)
-    else:
-        raise RawDataError(path, f"unsupported file type {suffix or '(none)'!r}; expected .csv or .mat")
-    return _validate(table, task, limits)
+    if suffix.lstrip(".") not in READERS:
+        expected = " or ".join(f".{name}" for name in READERS)
+        raise RawDataError(path, f"unsupported file type {suffix or '(none)'!r}; expected {expected}")
+    return _validate(READERS.get(suffix.lstrip("."))(path, task), task, limits)
 
 
 # ---------------------------------------------------------------------------
@@ -664,3 +661,10 @@ def _loadmat(path: str, data: bytes, names: list[str] | None) -> dict:
         return scipy.io.loadmat(io.BytesIO(data), variable_names=names, squeeze_me=False, struct_as_record=True)
     except Exception as exc:  # corrupt files raise anything from ValueError to zlib.error
         raise RawDataError(path, f"cannot be read as a MATLAB v5-v7.2 file ({type(exc).__name__}: {exc})") from exc
+
+
+#: file suffix (without the dot) -> reader ``(path, task) -> table of the file's columns``; the
+#: content rules (:func:`_validate`) are the same for every reader.
+READERS = Registry("raw reader")
+READERS.register("csv", _read_csv, description="comma-separated text with a header line")
+READERS.register("mat", _read_mat, description="MATLAB v4-v7.2 file with one vector per column name")

@@ -2,19 +2,33 @@
 
 The steps, one module each: :mod:`.library` (candidate terms and their values),
 :mod:`.screen` (selection methods sharing the :class:`.base.Screen` contract),
-:mod:`.refit` (coefficients in closed loop), :mod:`.prune` (Eq. 5.2),
-:mod:`.model` (the three steps on a model's training trials), :mod:`.stage`
-(the workflow's files), :mod:`.recovery` (against a synthetic ground truth),
-:mod:`.tables` (Tables 5.1-5.5) and :mod:`.thesis` (the published models).
+:mod:`.closed_loop` (coefficients in closed loop), :mod:`.selectors` (Eq. 5.2),
+:mod:`.model` (the three steps on a model's training trials), :mod:`.evaluate`
+(a law on trials, a model's tables), :mod:`.recovery` (against a synthetic
+ground truth), :mod:`.tables` (Tables 5.1-5.5) and :mod:`.thesis` (the
+published models). :mod:`.methods` declares the screens and selectors by name.
+Names load lazily.
 """
 
-from .base import Screen
-from .library import Library, design, drop_aliases, lagged, trial_signals
-from .model import LawFit, ScreenSettings, TrainingTrial, fit_law, screen_samples
-from .prune import THRESHOLD, PruneResult, drop_cost, prune
-from .refit import LawScore, RefitResult, refit, score_law
-from .screen import SCREENS, LassoScreen, StepwiseScreen, make_screen
+from importlib import import_module
 
-__all__ = ["SCREENS", "THRESHOLD", "LassoScreen", "LawFit", "LawScore", "Library", "PruneResult", "RefitResult",
-           "Screen", "ScreenSettings", "StepwiseScreen", "TrainingTrial", "design", "drop_aliases", "drop_cost",
-           "fit_law", "lagged", "make_screen", "prune", "refit", "score_law", "screen_samples", "trial_signals"]
+_LAZY = {
+    "Screen": ".base",
+    "Library": ".library", "design": ".library", "drop_aliases": ".library", "lagged": ".library",
+    "trial_signals": ".library",
+    "LawFit": ".model", "ScreenSettings": ".model", "TrainingTrial": ".model", "fit_law": ".model",
+    "screen_samples": ".model",
+    "THRESHOLD": ".selectors", "PruneResult": ".selectors", "ThresholdSelector": ".selectors", "drop_cost": ".selectors",
+    "prune": ".selectors",
+    "LawScore": ".closed_loop", "RefitResult": ".closed_loop", "refit": ".closed_loop", "score_law": ".closed_loop",
+    "LassoScreen": ".screen", "StepwiseScreen": ".screen",
+    "SCREENS": ".methods", "SELECTORS": ".methods", "make_screen": ".methods",
+}
+
+__all__ = list(_LAZY)
+
+
+def __getattr__(name):
+    if name in _LAZY:
+        return getattr(import_module(_LAZY[name], __name__), name)
+    raise AttributeError(f"module 'humanjoint.laws' has no attribute {name!r}")

@@ -2,7 +2,8 @@
 
 A screen fits the optimized stiffness ``k(i)`` on candidate terms of the
 signals one step earlier and keeps some of them. Every method is used the
-same way, so that one is swapped for another by config (``laws.screen.method``)::
+same way, so that one is swapped for another by config (``laws.screen.method``,
+:data:`humanjoint.laws.methods.SCREENS`)::
 
     screen = make_screen("stepwise", criterion="bic").fit(terms, X, y, weights)
     screen.terms_, screen.coef_, screen.stderr_

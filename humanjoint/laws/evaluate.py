@@ -24,9 +24,9 @@ from ..io.trial import Trial
 from ..nmm import NMMParams, StiffnessLaw
 from ..nmm.law import parse_term, term_unit
 from ..nmm.params import K_MAX, K_MIN
+from .closed_loop import law_status
 from .library import Library
 from .model import LawFit, ScreenSettings
-from .refit import law_status
 
 COEFFICIENT_COLUMNS = ("term", "coefficient", "stderr", "unit", "drop_cost", "screen_coefficient", "screen_stderr",
                        "status")
@@ -71,6 +71,7 @@ def settings_from_config(laws_cfg: Mapping | None) -> dict:
         "library": Library.from_config(cfg.get("library")),
         "screen": ScreenSettings(method=method, min_abs_theta_rad=min_abs, skip_s=skip, options=options),
         "threshold": float(prune_cfg.get("threshold", 0.03)),
+        "selector": str(prune_cfg.get("method", "three_percent")),
         "keep_constant": bool(prune_cfg.get("keep_constant", True)),
         "nfev_per_term": int(refit_cfg.get("nfev_per_term", 40)),
         "k_bounds": tuple(float(v) for v in cfg.get("k_bounds", (K_MIN, K_MAX))),

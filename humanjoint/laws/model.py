@@ -9,8 +9,8 @@ training trials:
    :mod:`humanjoint.laws.screen`;
 2. **closed-loop refit**: the screened terms' coefficients minimizing the
    NMM's SSE summed over the training trials with the law in the loop
-   (:mod:`humanjoint.laws.refit`; the thesis's ``nlinfit`` on stacked errors);
-3. **3 % rule** (Eq. 5.2, :mod:`humanjoint.laws.prune`), refitting after each drop.
+   (:mod:`humanjoint.laws.closed_loop`; the thesis's ``nlinfit`` on stacked errors);
+3. **3 % rule** (Eq. 5.2, :mod:`humanjoint.laws.selectors`), refitting after each drop.
 
 Which samples the screen uses -- a deviation from the thesis, which fitted
 all 1000: where |theta| is small, k barely moves theta, so the optimized k
@@ -37,10 +37,10 @@ from ..io.trial import Trial
 from ..nmm import NMMParams
 from ..nmm.params import K_MAX, K_MIN
 from .base import Screen
+from .closed_loop import NFEV_PER_COEFFICIENT, ClosedLoop, RefitResult, refit
 from .library import Library, design, drop_aliases, lagged, trial_signals
-from .prune import THRESHOLD, PruneResult, prune
-from .refit import NFEV_PER_COEFFICIENT, ClosedLoop, RefitResult, refit
-from .screen import make_screen
+from .methods import SELECTORS, make_screen
+from .selectors import THRESHOLD, PruneResult
 
 log = logging.getLogger(__name__)
 
@@ -77,7 +77,7 @@ class ScreenSettings:
     """How the screen is run (config ``laws.screen``).
 
     ``method`` and the method's own settings (``criterion``, ``max_terms``, ...)
-    go to :func:`humanjoint.laws.screen.make_screen`.
+    go to :func:`humanjoint.laws.methods.make_screen`.
     """
 
     method: str = "stepwise"
@@ -148,7 +148,8 @@ def _rank(result: RefitResult) -> tuple[int, float]:
 
 def fit_law(training: Sequence[TrainingTrial], *, library: Library | None = None,
             screen: ScreenSettings | None = None, threshold: float = THRESHOLD, keep_constant: bool = True,
-            k_bounds: tuple[float, float] = (K_MIN, K_MAX), nfev_per_term: int = NFEV_PER_COEFFICIENT) -> LawFit:
+            k_bounds: tuple[float, float] = (K_MIN, K_MAX), nfev_per_term: int = NFEV_PER_COEFFICIENT,
+            selector: str = "three_percent") -> LawFit:
     """Screen, refit in closed loop and prune a law on the training trials (thesis Section 5.2).
 
     Parameters
@@ -165,6 +166,8 @@ def fit_law(training: Sequence[TrainingTrial], *, library: Library | None = None
         The law's output is clipped to these [N m/rad] (Eq. 4.3).
     nfev_per_term : int
         Closed-loop residual evaluations allowed per coefficient in each refit.
+    selector : str
+        How the refitted law is cut (:data:`humanjoint.laws.methods.SELECTORS`; the 3 % rule).
 
     Returns
     -------
@@ -216,7 +219,8 @@ def fit_law(training: Sequence[TrainingTrial], *, library: Library | None = None
         return result
 
     t0 = time.perf_counter()
-    pruned = prune(start, refit_without, threshold=threshold, protected=("1",) if keep_constant else ())
+    chooser = SELECTORS.create(selector, threshold=threshold, protected=("1",) if keep_constant else ())
+    pruned = chooser.select(start, refit_without)
     seconds["prune"] = time.perf_counter() - t0
     final = pruned.final
     log.info("3 %% rule: %d of %d terms kept, %s, SSE %.5g: %s", len(final.law.terms), len(start.law.terms),

@@ -18,7 +18,7 @@ samples is ``n log(RSS/n) + c p`` with ``c = log n`` (BIC) or ``2`` (AIC),
 statsmodels' ``bic``/``aic`` up to a constant. The samples of one trial are
 strongly autocorrelated, so either criterion admits more terms than the data
 really support; ``max_terms`` caps the screen, and the closed-loop 3 % rule
-(:mod:`humanjoint.laws.prune`) makes the final cut.
+(:mod:`humanjoint.laws.selectors`) makes the final cut.
 """
 
 from __future__ import annotations
@@ -225,14 +225,3 @@ def _lasso_cd(gram, corr, alpha, beta, max_sweeps=2000, tol=1e-9):
         if biggest < tol:
             break
     return beta
-
-
-#: Selection methods by config name (``laws.screen.method``).
-SCREENS = {"stepwise": StepwiseScreen, "lasso": LassoScreen}
-
-
-def make_screen(method: str = "stepwise", **settings) -> Screen:
-    """A screen by name with its settings (``criterion``, ``max_terms``, ...)."""
-    if method not in SCREENS:
-        raise ValueError(f"unknown screen method {method!r}; choose from {', '.join(SCREENS)}")
-    return SCREENS[method](**settings)

@@ -21,9 +21,8 @@ import numpy as np
 import pandas as pd
 
 from ..nmm import NMMParams, StiffnessLaw, simulate
+from ..tasks import TASKS
 from . import signals as sig
-
-TASKS = ("step", "disturbance")
 
 
 @dataclass(frozen=True)

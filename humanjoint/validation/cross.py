@@ -29,7 +29,8 @@ on.
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
 
 import numpy as np
 import pandas as pd
@@ -39,8 +40,8 @@ from ..fit.constant import fit_trials
 from ..fit.simulate import simulate_trial
 from ..io.trial import Trial
 from ..nmm import NMMParams, StiffnessLaw
+from .strategies import STRATEGIES
 
-STRATEGIES = ("as_is", "refit_constants", "refit_law", "constants_only")
 #: Columns of one validation row (``results/validation/rows/*.csv``, ``cross_subject.csv``).
 ROW_COLUMNS = ("model", "subject", "trial", "strategy", "improvement", "sse_const", "sse", "status", "fit_trials")
 
@@ -73,43 +74,70 @@ def score(law: StiffnessLaw | None, params: NMMParams, trial: Trial) -> tuple[fl
     return result.sse(trial.theta), st.PINNED if result.n_pinned else st.OK
 
 
+@dataclass(frozen=True)
+class Fold:
+    """What a strategy needs to score one held-out trial: the law, the subject, the fold's other trials."""
+
+    law: StiffnessLaw
+    params: NMMParams
+    trial: Trial
+    train: tuple[Trial, ...]
+    constants_free: tuple[str, ...]
+    refit_law_fn: Callable
+
+
+def as_is(fold: Fold) -> tuple[float, str]:
+    """The law unchanged, with the subject's fitted constants."""
+    return score(fold.law, fold.params, fold.trial)
+
+
+def with_refit_constants(fold: Fold) -> tuple[float, str]:
+    """The law kept; the subject's constants (``constants_free``) re-fitted with it on the fold."""
+    fitted, status = refit_constants(fold.law, fold.params, list(fold.train), fold.constants_free)
+    sse, scored = score(fold.law, fitted, fold.trial)
+    return sse, scored if status == st.OK else status
+
+
+def constants_only(fold: Fold) -> tuple[float, str]:
+    """The control: no law, a constant stiffness, K0 and the same constants re-fitted on the fold."""
+    free = list(dict.fromkeys([*fold.constants_free, "K0"]))
+    fitted, status = refit_constants(None, fold.params, list(fold.train), free)
+    sse, scored = score(None, fitted, fold.trial)
+    return sse, scored if status == st.OK else status
+
+
+def with_refit_law(fold: Fold) -> tuple[float, str]:
+    """The law's terms kept, its coefficients re-fitted in closed loop on the fold."""
+    refitted, status = fold.refit_law_fn(fold.law.terms, fold.law.coefficients, [(fold.params, t) for t in fold.train])
+    sse, scored = score(refitted, fold.params, fold.trial)
+    return sse, scored if status == st.OK else status
+
+
 def validate_model(model: str, law: StiffnessLaw, train: set[tuple[str, int]], subject: str, params: NMMParams,
                    trials: Mapping[int, Trial], sse_const: Mapping[int, float], *, refit_law_fn,
                    max_train: int = 3, constants_free: Sequence[str] = ("G", "B0"),
-                   strategies: Sequence[str] = STRATEGIES) -> pd.DataFrame:
+                   strategies: Sequence[str] | None = None) -> pd.DataFrame:
     """One row per (held-out trial, strategy) of one subject under one model.
 
     ``refit_law_fn(terms, start, cases) -> (StiffnessLaw, status)`` re-fits a
     law's coefficients in closed loop (the law stage's refit). ``max_train``
     limits each fold's training trials to the nearest others (cost).
+    ``strategies``: names of :data:`STRATEGIES` (default: every registered one).
     """
+    strategies = list(STRATEGIES.defaults() if strategies is None else strategies)
+    run = {name: STRATEGIES.get(name) for name in strategies}  # unknown names fail before any refit
     rows = []
     numbers = sorted(trials)
     for n in numbers:
         if (subject, n) in train:
             continue  # a model is never scored on its own training trial
-        fold = leave_one_out(numbers, n, max_train)
+        fold_numbers = leave_one_out(numbers, n, max_train)
         base = {"model": model, "subject": subject, "trial": n, "sse_const": sse_const.get(n, np.nan)}
-        fold_text = " ".join(f"{k:02d}" for k in fold)
+        fold_text = " ".join(f"{k:02d}" for k in fold_numbers)
+        fold = Fold(law, params, trials[n], tuple(trials[k] for k in fold_numbers), tuple(constants_free),
+                    refit_law_fn)
         for strategy in strategies:
-            status = st.OK
-            if strategy == "as_is":
-                sse, status = score(law, params, trials[n])
-            elif strategy == "refit_constants":
-                fitted, status = refit_constants(law, params, [trials[k] for k in fold], constants_free)
-                sse, s2 = score(law, fitted, trials[n])
-                status = s2 if status == st.OK else status
-            elif strategy == "constants_only":
-                free = list(dict.fromkeys([*constants_free, "K0"]))
-                fitted, status = refit_constants(None, params, [trials[k] for k in fold], free)
-                sse, s2 = score(None, fitted, trials[n])
-                status = s2 if status == st.OK else status
-            elif strategy == "refit_law":
-                refitted, status = refit_law_fn(law.terms, law.coefficients, [(params, trials[k]) for k in fold])
-                sse, s2 = score(refitted, params, trials[n])
-                status = s2 if status == st.OK else status
-            else:
-                raise ValueError(f"unknown validation strategy {strategy!r}; choose from {STRATEGIES}")
+            sse, status = run[strategy](fold)
             # a law pinned at a bound or diverging is reported, never scored
             ok = status == st.OK and np.isfinite(sse) and np.isfinite(base["sse_const"])
             rows.append({**base, "strategy": strategy, "sse": sse if np.isfinite(sse) else np.nan,
@@ -121,7 +149,7 @@ def validate_model(model: str, law: StiffnessLaw, train: set[tuple[str, int]], s
 def law_refitter(refit_fn=None):
     """The law stage's closed-loop refit as ``(terms, start, cases) -> (law, status)``."""
     if refit_fn is None:
-        from ..laws.refit import refit as refit_fn
+        from ..laws.closed_loop import refit as refit_fn
 
     def run(terms, start, cases):
         result = refit_fn(terms, start, cases)

@@ -12,8 +12,9 @@ from pathlib import Path
 
 from ..errors import ConfigError
 from ..nmm import NMMParams
+from ..registries import registry
+from ..tasks import TASKS
 
-TASKS = ("step", "disturbance")
 TRIAL_FILE = re.compile(r"^trial(\d{2})\.(csv|mat)$")
 #: Where the workflow writes a synthetic subject's raw files (relative to the repo).
 SYNTHETIC_ROOT = "results/synthetic"
@@ -119,10 +120,8 @@ def validate_schema(config: dict, schema_path, *, set_defaults: bool = True) -> 
     one :class:`ConfigError`. ``config`` is changed in place.
     """
     import jsonschema
-    import yaml
 
-    with open(schema_path) as fh:
-        schema = yaml.safe_load(fh)
+    schema = load_schema(schema_path)
     base = jsonschema.Draft202012Validator
     validator_class = jsonschema.validators.extend(base, {"properties": _properties_with_defaults(base)}) \
         if set_defaults else base
@@ -132,6 +131,41 @@ def validate_schema(config: dict, schema_path, *, set_defaults: bool = True) -> 
     lines = [_schema_message(e) for e in errors[:8]]
     more = f"\n  ... and {len(errors) - 8} more" if len(errors) > 8 else ""
     raise ConfigError("invalid configuration:\n  " + "\n  ".join(lines) + more)
+
+
+def load_schema(schema_path) -> dict:
+    """The config schema with its ``x-registry`` nodes filled in from the registries (:mod:`humanjoint.registries`).
+
+    ``x-registry: NAME`` -> ``enum`` of the registry's names (for a node with
+    ``items``, the items'); ``x-registry-default: NAME`` -> ``default``, the
+    registry's default names (a list where the node is an array, else the
+    first); ``x-registry-properties: {registry: NAME, schema: S}`` -> one
+    property ``S`` per name.
+    """
+    import yaml
+
+    with open(schema_path) as fh:
+        schema = yaml.safe_load(fh)
+
+    def fill(node):
+        if isinstance(node, dict):
+            if "x-registry" in node:
+                node["enum"] = list(registry(node["x-registry"]).names())
+            if "x-registry-default" in node:
+                names = list(registry(node["x-registry-default"]).defaults())
+                node["default"] = names if node.get("type") == "array" or "items" in node else names[0]
+            if "x-registry-properties" in node:
+                spec = node["x-registry-properties"]
+                for name in registry(spec["registry"]).names():
+                    node.setdefault("properties", {}).setdefault(name, copy.deepcopy(spec["schema"]))
+            for value in node.values():
+                fill(value)
+        elif isinstance(node, list):
+            for value in node:
+                fill(value)
+
+    fill(schema)
+    return schema
 
 
 def _properties_with_defaults(validator_class):
@@ -183,7 +217,7 @@ def check_config(config: dict) -> None:
     other_subject_trial(config)
     laws = config.get("laws") or {}
     method = (laws.get("screen") or {}).get("profile_method", "full")
-    methods = (config.get("profiles") or {}).get("methods", ["interval", "full"])
+    methods = (config.get("profiles") or {}).get("methods", list(registry("profile_method").defaults()))
     if law_models(config) and method not in methods:
         raise ConfigError(f"laws.screen.profile_method: {method!r} is not among profiles.methods ({', '.join(methods)}); "
                           "the screen needs that profile")

@@ -19,6 +19,7 @@ from humanjoint.fit.profiles import methods as methods_module
 from humanjoint.fit.profiles.report import SUMMARY_COLUMNS
 from humanjoint.io.trial import Trial
 from humanjoint.nmm import NMMParams, simulate
+from humanjoint.registry import Entry
 from humanjoint.workflow import status_tables
 from humanjoint.workflow.atomic import write_json
 from humanjoint.workflow.stages.profiles import run_profile, write_summary
@@ -60,7 +61,7 @@ CASES = {
 
 @pytest.fixture
 def profiles(trial_files, monkeypatch):
-    monkeypatch.setitem(methods_module.METHODS, "diverging", DivergingOptimizer)
+    monkeypatch.setitem(methods_module.METHODS._entries, "diverging", Entry("diverging", DivergingOptimizer))
     rows, files = [], {}
     for status, (method, constraints, solver) in CASES.items():
         out = trial_files / f"trial01.{status}.parquet"

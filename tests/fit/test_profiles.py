@@ -14,7 +14,7 @@ from humanjoint.fit.profiles import (
     ProfileConstraints,
     make_optimizer,
 )
-from humanjoint.fit.profiles.base import _Problem, _Window, causal_gram
+from humanjoint.fit.profiles.problem import Problem, Window, causal_gram
 from humanjoint.fit.profiles.qp import QPError, active_set_qp, kkt_residuals, stack_rows
 from humanjoint.io.trial import Trial
 from humanjoint.nmm import NMMParams, simulate
@@ -154,13 +154,13 @@ def test_causal_gram_is_the_lower_triangle_of_jtj(window):
     from each block's first nonzero row equals the dense product."""
     trial, _ = known_trial(seconds=3.0)
     c = ProfileConstraints()
-    problem = _Problem(P, trial, c, 0.001, 3)
+    problem = Problem(P, trial, c, 0.001, 3)
     problem.k[:] = 1.5 + 0.5 * np.sin(np.arange(trial.n) / 7.0)
     problem.B[:] = [0.2, 0.3, 0.4]
     if window == "full":
-        w = _Window(problem, 0, trial.n, (0, 3), (1, trial.n))
+        w = Window(problem, 0, trial.n, (0, 3), (1, trial.n))
     else:
-        w = _Window(problem, 50, 100, (1, 2), (51, 101))
+        w = Window(problem, 50, 100, (1, 2), (51, 101))
     _, _, J = w.evaluate(w.x_from_profile(), jacobian=True)
     for j, first in enumerate(w.first_rows):
         assert not np.any(J[:first, j]), f"column {j} is nonzero above its first row {first}"
@@ -245,7 +245,8 @@ def test_first_difference_rows_when_not_implied():
 
 def test_methods_share_one_interface():
     assert {"interval", "full", "interval_slsqp"} <= set(METHODS)
-    for cls in METHODS.values():
+    for name in METHODS:
+        cls = METHODS.get(name)
         with pytest.raises(ValueError):
             cls(max_iter=0)
     with pytest.raises(ValueError, match="unknown profile method"):

@@ -8,8 +8,8 @@ from known_laws import law_trial
 
 from humanjoint import status as st
 from humanjoint.laws import drop_cost, prune, refit, score_law
+from humanjoint.laws.closed_loop import LawScore, RefitResult
 from humanjoint.laws.evaluate import evaluate_law
-from humanjoint.laws.refit import LawScore, RefitResult
 from humanjoint.laws.thesis import thesis_law
 from humanjoint.nmm import StiffnessLaw
 
@@ -97,7 +97,7 @@ def test_a_law_clipped_to_a_bound_is_pinned_not_ok(known_trial, params):
 
 def test_closed_loop_runs_are_exactly_simulate_trial(known_trial, params):
     from humanjoint.fit.simulate import simulate_trial
-    from humanjoint.laws.refit import ClosedLoop
+    from humanjoint.laws.closed_loop import ClosedLoop
 
     trial, _ = known_trial
     loop = ClosedLoop(params, trial)

@@ -1,6 +1,7 @@
 # Config validation, look-ups and input functions shared by all rule files.
 from pathlib import Path
 
+from humanjoint.registries import registry
 from humanjoint.workflow import config as hj
 from humanjoint.workflow import provenance
 
@@ -16,7 +17,7 @@ SYNTHETIC = [name for name, entry in SUBJECTS.items() if hj.is_synthetic(entry) 
 
 wildcard_constraints:
     subject=r"[A-Za-z0-9_-]+",
-    task=r"step|disturbance",
+    task="|".join(hj.TASKS),
     nn=r"\d\d",
 
 
@@ -115,6 +116,7 @@ def sensitivity_outputs():
 
 
 PROFILE_METHODS = config["profiles"]["methods"]
+PROFILE_METHOD_NAMES = registry("profile_method").names()  # every method a profile file may be made with
 
 
 def disturbance_refs(subjects=None):
@@ -133,7 +135,7 @@ def profile_params():
     constraints = {"k_min": p["k_bounds"][0], "k_max": p["k_bounds"][1], "dk_max": p["dk_max"],
                    "ddk_max": p["ddk_max"], "interval_steps": steps, "optimize_damping": p["optimize_damping"],
                    "B_min": p["B_bounds"][0], "B_max": p["B_bounds"][1]}
-    return {"constraints": constraints, "solver": p["solver"],
+    return {"constraints": constraints, "solver": p["solver"], "regularization": p["regularization"]["method"],
             "analysis_steps": int(round(p["analysis_s"] / config["analysis"]["dt"]))}
 
 

@@ -4,7 +4,7 @@
 
 
 wildcard_constraints:
-    method=r"interval|full|interval_slsqp",
+    method="|".join(PROFILE_METHOD_NAMES),
 
 
 rule profile_trial:

@@ -1,7 +1,11 @@
 $schema: "https://json-schema.org/draft/2020-12/schema"
 description: >
   Configuration of the humanjoint workflow. config/README.md explains each key
-  for users; this schema is checked when the workflow loads.
+  for users; this schema is checked when the workflow loads. A node with
+  `x-registry: NAME` accepts the names of that registry (humanjoint/registries.py),
+  `x-registry-default: NAME` defaults to its default names, and
+  `x-registry-properties` adds one property per name: humanjoint.workflow.config
+  fills these in from the registries when it loads the schema.
 type: object
 
 $defs:
@@ -19,6 +23,7 @@ $defs:
       reuse_tol: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
       max_reuse: {type: integer, minimum: 0}
       exact_qp: {type: boolean}
+      qp_backend: {x-registry: qp_backend, description: "who solves each step's QP (active_set, or a qpsolvers library)"}
   band:
     type: array
     items: {type: number, minimum: 0}
@@ -243,8 +248,8 @@ properties:
         type: array
         minItems: 1
         uniqueItems: true
-        items: {enum: [interval, full, interval_slsqp]}
-        default: [interval, full]
+        items: {x-registry: profile_method}
+        x-registry-default: profile_method
         description: "interval = 1 s intervals in sequence (thesis 4.2.1); full = whole trial; interval_slsqp = finite-difference SLSQP baseline"
       analysis_s: {$ref: "#/$defs/positive", default: 20.0, description: "seconds of each trial fitted"}
       k_bounds:
@@ -268,8 +273,9 @@ properties:
       solver:
         type: object
         default: {}
-        description: Gauss-Newton settings; per-method overrides under interval/full/interval_slsqp.
+        description: Gauss-Newton settings; per-method overrides under each method's name (interval, full, ...).
         additionalProperties: false
+        x-registry-properties: {registry: profile_method, schema: {$ref: "#/$defs/solver_settings"}}
         properties:
           max_iter: {type: integer, minimum: 1, default: 40}
           rtol: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 1.0e-4}
@@ -278,9 +284,14 @@ properties:
           damping_floor: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 1.0e-3}
           reuse_tol: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 0.05}
           max_reuse: {type: integer, minimum: 0, default: 8}
-          interval: {$ref: "#/$defs/solver_settings"}
-          full: {$ref: "#/$defs/solver_settings"}
-          interval_slsqp: {$ref: "#/$defs/solver_settings"}
+          qp_backend: {x-registry: qp_backend, x-registry-default: qp_backend, description: "who solves each step's QP"}
+      regularization:
+        type: object
+        default: {}
+        description: How closely each profile is fitted to its trial.
+        additionalProperties: false
+        properties:
+          method: {x-registry: profile_regularization, x-registry-default: profile_regularization}
       recovery_min_abs_theta_rad:
         type: number
         minimum: 0
@@ -335,12 +346,12 @@ properties:
         default: {}
         additionalProperties: false
         properties:
-          method: {enum: [stepwise, lasso], default: stepwise, description: "stepwise OLS by a criterion, or L1 path + OLS on the survivors"}
+          method: {x-registry: screen, x-registry-default: screen, description: "stepwise OLS by a criterion, or L1 path + OLS on the survivors"}
           criterion: {enum: [bic, aic], default: bic}
           max_terms: {type: integer, minimum: 1, maximum: 60, default: 12, description: "most terms kept, constant included"}
           n_alphas: {type: integer, minimum: 2, maximum: 200, description: "lasso only: penalties on the path (default 20)"}
           alpha_min_ratio: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, description: "lasso only: smallest penalty / largest (default 1e-3)"}
-          profile_method: {enum: [interval, full, interval_slsqp], default: full, description: "the Chapter 4 profile screened; must be in profiles.methods"}
+          profile_method: {x-registry: profile_method, default: full, description: "the Chapter 4 profile screened; must be in profiles.methods"}
           min_abs_theta_rad: {type: number, minimum: 0, default: 0.05, description: "screen only samples with |theta| >= this [rad]"}
           skip_s: {type: number, minimum: 0, default: 3.0, description: "and not the first seconds of a trial [s]"}
       prune:
@@ -349,6 +360,7 @@ properties:
         default: {}
         additionalProperties: false
         properties:
+          method: {x-registry: selector, x-registry-default: selector, description: "how the refitted law is cut (three_percent: Eq. 5.2)"}
           threshold: {type: number, minimum: 0, exclusiveMaximum: 1, default: 0.03, description: "smallest mean relative SSE increase that keeps a term"}
           keep_constant: {type: boolean, default: true, description: "never drop the constant term"}
       refit:
@@ -386,8 +398,8 @@ properties:
         type: array
         minItems: 1
         uniqueItems: true
-        items: {enum: [as_is, refit_constants, refit_law, constants_only]}
-        default: [as_is, refit_constants, refit_law, constants_only]
+        items: {x-registry: validation_strategy}
+        x-registry-default: validation_strategy
       max_train: {type: integer, minimum: 1, default: 3, description: "trials each leave-one-out refit uses"}
       refit_constants_free:
         type: array

@@ -7,4 +7,5 @@ from humanjoint.workflow.stages.profiles import run_profile
 with logged(snakemake.log[0]) as log:
     run_profile(snakemake.input.trial, snakemake.input.nmm, snakemake.input.constant, snakemake.wildcards.method,
                 ProfileConstraints(**snakemake.params.constraints), snakemake.output.profile, snakemake.output.row,
-                solver=snakemake.params.solver, analysis_steps=snakemake.params.analysis_steps, log=log)
+                solver=snakemake.params.solver, analysis_steps=snakemake.params.analysis_steps,
+                regularization=snakemake.params.regularization, log=log)

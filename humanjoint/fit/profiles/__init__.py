@@ -1,15 +1,30 @@
-"""Optimized k(t) and B profiles (thesis Chapter 4): one interface, several methods.
+"""Optimized k(t) and B profiles (thesis Chapter 4): one contract, methods by name.
 
-``interval`` (the thesis's 1 s intervals in sequence) and ``full`` (all steps in
-one solve) use exact Jacobians and Gauss-Newton; ``interval_slsqp`` is the
-finite-difference SLSQP baseline they are timed against.
+A method (:data:`METHODS`) is a window schedule (the thesis's 1 s intervals,
+or the whole trial at once) with a local solver (exact-Jacobian
+Gauss-Newton, or the finite-difference SLSQP baseline it is timed against).
+Names load lazily, so that reading :data:`METHODS` does not load the solvers.
 """
 
-from .base import ProfileConstraints, ProfileOptimizer, ProfileResult
-from .baseline import SLSQPIntervalOptimizer
-from .full import FullTrialOptimizer
-from .interval import IntervalOptimizer
-from .methods import METHODS, make_optimizer
+from importlib import import_module
 
-__all__ = ["METHODS", "FullTrialOptimizer", "IntervalOptimizer", "ProfileConstraints", "ProfileOptimizer",
-           "ProfileResult", "SLSQPIntervalOptimizer", "make_optimizer"]
+_LAZY = {
+    "METHODS": ".methods",
+    "DEFAULT_METHODS": ".methods",
+    "make_optimizer": ".methods",
+    "ProfileConstraints": ".base",
+    "ProfileOptimizer": ".base",
+    "ProfileResult": ".base",
+    "ProfileMethod": ".optimizers",
+    "FullTrialOptimizer": ".optimizers",
+    "IntervalOptimizer": ".optimizers",
+    "SLSQPIntervalOptimizer": ".optimizers",
+}
+
+__all__ = list(_LAZY)
+
+
+def __getattr__(name):
+    if name in _LAZY:
+        return getattr(import_module(_LAZY[name], __name__), name)
+    raise AttributeError(f"module 'humanjoint.fit.profiles' has no attribute {name!r}")

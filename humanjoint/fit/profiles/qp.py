@@ -331,3 +331,31 @@ def kkt_residuals(H, g, A, b, d, lam) -> dict[str, float]:
         "dual": float(np.max(-lam, initial=0.0)),
         "complementarity": float(np.max(np.abs(lam * slack), initial=0.0)),
     }
+
+
+# ---- backends: who solves a Gauss-Newton step's QP ---------------------------------------
+
+
+class ActiveSet:
+    """The project's range-space active-set method (:func:`active_set_qp`) on a kept Cholesky factor.
+
+    The factorization of ``J'J + lam * damping`` is kept until ``lam``
+    changes, with the ``H^-1 a`` columns of the rows met so far. ``exact``
+    models run a few block rounds, then the dual method; the others up to 40
+    rounds, then a :class:`QPError` (a step too far: the caller damps harder).
+    """
+
+    def solve(self, model, lam: float, g: np.ndarray, A, b: np.ndarray, start):
+        state = model.state
+        if lam != state.get("lam"):
+            state.pop("lam", None)
+            Hm = model.H.copy()
+            Hm[np.diag_indices_from(Hm)] += lam * model.damping
+            try:
+                state["factor"] = cho_factor(Hm, lower=True, check_finite=False)
+            except np.linalg.LinAlgError as exc:
+                raise QPError("QP Hessian is not positive definite") from exc
+            state["lam"], state["cache"] = lam, {}
+        d, mult, _ = active_set_qp(None, g, A, b, start=start, factor=state["factor"], cache=state["cache"],
+                                   exact=model.exact, max_rounds=8 if model.exact else 40)
+        return d, mult

@@ -9,7 +9,8 @@ from pathlib import Path
 import pandas as pd
 
 from ... import status as st
-from ...fit.profiles import ProfileConstraints, ProfileResult, make_optimizer
+from ...fit.paradigms import paradigm_for
+from ...fit.profiles import ProfileConstraints, ProfileResult
 from ...fit.profiles.report import PROFILE_COLUMNS, SUMMARY_COLUMNS, profile_frame, recovery, summary_row
 from ...io.trial import Trial
 from ...io.trials import read_table
@@ -31,23 +32,31 @@ def constant_start(constant_csv, trial_number: int) -> tuple[float | None, float
 
 
 def fit_trial_profile(trial_path, nmm_json, constant_csv, method: str, constraints: ProfileConstraints,
-                      solver: dict | None = None, analysis_steps: int | None = None) -> tuple[ProfileResult, dict, Trial]:
-    """Optimize one trial's profile with one method from the workflow's files; returns (result, summary row, trial)."""
+                      solver: dict | None = None, analysis_steps: int | None = None,
+                      regularization: str = "fixed") -> tuple[ProfileResult, dict, Trial]:
+    """Optimize one trial's profile with one method from the workflow's files; returns (result, summary row, trial).
+
+    The trial's paradigm (:func:`humanjoint.fit.paradigms.paradigm_for`) fits it,
+    its closeness to the data chosen by ``regularization``
+    (:data:`humanjoint.fit.profiles.regularization.REGULARIZATION`).
+    """
     trial = Trial.load(trial_path)
     if analysis_steps is not None and trial.n > analysis_steps:
         trial = trial.head(analysis_steps)
     params = NMMParams.load(nmm_json)
     K, sse_const, const_status = constant_start(constant_csv, trial.number)
-    result = make_optimizer(method, constraints, solver).fit(params, trial, k_start=K).result_
+    result = paradigm_for(trial.task).fit_profile(params, trial, method, constraints, solver, k_start=K,
+                                                  regularization=regularization)
     return result, summary_row(trial, method, result, sse_const, params.K0 if K is None else K, const_status), trial
 
 
 def run_profile(trial_path, nmm_json, constant_csv, method, constraints: ProfileConstraints, out_parquet,
-                out_row, solver=None, analysis_steps=None, log: logging.Logger | None = None) -> dict:
+                out_row, solver=None, analysis_steps=None, regularization: str = "fixed",
+                log: logging.Logger | None = None) -> dict:
     """Rule ``profile_trial``: write ``profiles/{subject}/trial{NN}.{method}.parquet`` and its summary row."""
     log = log or logging.getLogger(__name__)
     result, row, trial = fit_trial_profile(trial_path, nmm_json, constant_csv, method, constraints, solver,
-                                           analysis_steps)
+                                           analysis_steps, regularization)
     log.info("%s trial %02d %s: %s, SSE %.4g (constant %.4g, ratio %.3g) in %.3f s, %d iterations; %s",
              trial.subject, trial.number, method, row["status"], result.sse, row["sse_const"], row["ratio"],
              result.seconds, result.iterations, result.message)

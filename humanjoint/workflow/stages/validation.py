@@ -10,14 +10,14 @@ from ...io.trial import Trial
 from ...io.trials import read_table
 from ...laws.evaluate import constant_row
 from ...nmm import NMMParams, StiffnessLaw
-from ...validation.cross import ROW_COLUMNS, STRATEGIES, law_refitter, validate_model
+from ...validation.cross import ROW_COLUMNS, law_refitter, validate_model
 from ...validation.mixed import compare_with_truth, mixed_effects, stack_samples
 from ..atomic import write_csv
 from ..truth import truth_subject
 
 
 def run_validation(model: str, law_path, train: Sequence[Mapping], subject: str, trial_paths: Sequence, nmm_json,
-                   constant_csv, out_csv, *, strategies: Sequence[str] = STRATEGIES, max_train: int = 3,
+                   constant_csv, out_csv, *, strategies: Sequence[str] | None = None, max_train: int = 3,
                    constants_free: Sequence[str] = ("G", "B0"), log=None) -> pd.DataFrame:
     """Rule ``validate_subject``: one model on one subject's disturbance trials, every strategy."""
     law = StiffnessLaw.load(law_path)

@@ -23,7 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import status as st
-from .refit import RefitResult
+from .closed_loop import RefitResult
 
 #: Eq. 5.2's threshold (thesis Section 5.2).
 THRESHOLD = 0.03
@@ -101,3 +101,25 @@ def prune(start: RefitResult, refit_without: Callable[[RefitResult, str], RefitR
         current = trials[cheapest]
     # the kept terms' costs at the final law (protected ones have none)
     return PruneResult(final=current, costs={t: costs.get(t, np.nan) for t in current.law.terms}, history=history)
+
+
+class ThresholdSelector:
+    """The 3 % rule (Eq. 5.2) as a selector (:data:`humanjoint.laws.methods.SELECTORS` ``three_percent``).
+
+    Parameters
+    ----------
+    threshold : float
+        Smallest mean relative SSE increase that keeps a term (0.03).
+    protected : sequence of str
+        Terms never dropped (by default the constant).
+    """
+
+    def __init__(self, threshold: float = THRESHOLD, protected: Sequence[str] = ("1",)) -> None:
+        if not 0 <= threshold < 1:
+            raise ValueError(f"threshold must lie in [0, 1), got {threshold!r}")
+        self.threshold = float(threshold)
+        self.protected = tuple(protected)
+
+    def select(self, start: RefitResult, refit_without: Callable[[RefitResult, str], RefitResult]) -> PruneResult:
+        """Cut ``start`` to the terms that pay for themselves (:func:`prune`)."""
+        return prune(start, refit_without, threshold=self.threshold, protected=self.protected)

@@ -1,0 +1,57 @@
+"""Paradigms: the forward model a task's trials are scored with, declared once in :data:`PARADIGMS`.
+
+The thesis's tasks -- visual steps and torque-disturbance rejection -- are
+scored with the neuro-motor model (NMM, docs/model.md): the subject's
+voluntary loop decides the angle, and every fit compares the NMM's angle with
+the measured one (Eq. 2.1). A paradigm names the tasks it serves and gives
+each stage its fit of a trial; the stages ask :func:`paradigm_for` which one
+a task's trials belong to, so that a paradigm is a choice of forward model,
+not a second pipeline.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+
+from ..registry import Registry
+
+
+class NMMParadigm:
+    """The neuro-motor model of the elbow: the angle predicted in closed loop from the measured torque and target."""
+
+    tasks = ("step", "disturbance")
+    #: what a trial's SSE is a sum of
+    scored_signal = "theta"
+
+    def trial_constants(self, params, trials: Sequence, *, free: Sequence[str] = ("K0",),
+                        bounds: Mapping | None = None):
+        """Every trial's constant-parameter fit (:func:`humanjoint.fit.constant.trial_constants`)."""
+        from .constant import trial_constants
+
+        return trial_constants(params, trials, free=free, bounds=bounds)
+
+    def fit_profile(self, params, trial, method: str, constraints, solver: Mapping | None = None,
+                    k_start: float | None = None, regularization: str = "fixed"):
+        """One trial's optimized k(t) and B with a profile method (:data:`humanjoint.fit.profiles.METHODS`),
+        fitted as closely as ``regularization`` chooses (:data:`humanjoint.fit.profiles.regularization.REGULARIZATION`)."""
+        from .profiles.methods import make_optimizer
+        from .profiles.regularization import REGULARIZATION
+
+        optimizer = make_optimizer(method, constraints, dict(solver or {}))
+        return REGULARIZATION.create(regularization).fit(optimizer, params, trial, k_start=k_start).result_
+
+
+#: name -> paradigm class.
+PARADIGMS = Registry("paradigm")
+PARADIGMS.register("nmm", NMMParadigm, default=True,
+                   description="the thesis's tasks: the NMM's closed-loop angle against the measured one")
+
+
+def paradigm_for(task: str):
+    """The paradigm whose forward model scores trials of ``task``."""
+    for name in PARADIGMS:
+        paradigm = PARADIGMS.get(name)
+        if task in paradigm.tasks:
+            return paradigm()
+    tasks = sorted(t for name in PARADIGMS for t in PARADIGMS.get(name).tasks)
+    raise ValueError(f"no paradigm serves task {task!r}; tasks are {', '.join(tasks)}")

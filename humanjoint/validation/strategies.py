@@ -1,0 +1,23 @@
+"""How a law is scored on a trial it was not fitted on, declared once in :data:`STRATEGIES` (thesis 5.4, 7.1).
+
+Each strategy takes a :class:`humanjoint.validation.cross.Fold` (the law, the
+subject's constants, the held-out trial, the fold's other trials) and returns
+the held-out trial's SSE and status; :func:`humanjoint.validation.cross.validate_model`
+runs the ones ``validation.strategies`` names. Entries load lazily.
+"""
+
+from __future__ import annotations
+
+from ..registry import Registry
+
+_CROSS = "humanjoint.validation.cross"
+
+#: name -> strategy ``(Fold) -> (SSE on the held-out trial, status)``; config ``validation.strategies``.
+STRATEGIES = Registry("validation strategy")
+STRATEGIES.register("as_is", f"{_CROSS}:as_is", default=True, description="the law as fitted, the subject's constants")
+STRATEGIES.register("refit_constants", f"{_CROSS}:with_refit_constants", default=True,
+                    description="the law kept, the subject's constants re-fitted with it on the fold")
+STRATEGIES.register("refit_law", f"{_CROSS}:with_refit_law", default=True,
+                    description="the law's terms kept, its coefficients re-fitted in closed loop on the fold")
+STRATEGIES.register("constants_only", f"{_CROSS}:constants_only", default=True,
+                    description="control: constant stiffness, K0 and the same constants re-fitted on the fold")
