@@ -37,13 +37,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import pandas as pd
-from scipy.optimize import least_squares
 
 from .. import status as st
 from ..io.trial import Trial
 from ..nmm import NMMParams
 from ..nmm.params import K_MAX, K_MIN
-from ..nmm.simulator import THETA_LIMIT, SimulationError
+from ..nmm.simulator import THETA_LIMIT
+from .lsq import least_squares_fit, standard_errors
 from .simulate import simulate_trial
 
 #: Default search ranges of the constants a fit may free (NMMParams names, SI units).
@@ -172,22 +172,6 @@ def _residual_function(params: NMMParams, trials: Sequence[Trial], free: Sequenc
     return residual
 
 
-def _standard_errors(jac: np.ndarray, sse: float, n: int, active: np.ndarray) -> np.ndarray:
-    """Gauss-Newton standard errors from the residual Jacobian ``jac`` (n x p)."""
-    p = jac.shape[1]
-    out = np.full(p, np.nan)
-    free = ~active
-    if n <= p or not free.any() or not np.all(np.isfinite(jac)):
-        return out
-    J = jac[:, free]
-    _, s, vt = np.linalg.svd(J, full_matrices=False)
-    if s.size == 0 or s[-1] <= s[0] * 1e-10:
-        return out  # not identifiable from these data
-    cov = (vt.T / s**2) @ vt * (sse / (n - p))
-    out[free] = np.sqrt(np.diag(cov))
-    return out
-
-
 def fit_trials(params: NMMParams, trials: Sequence[Trial], *, free: Sequence[str] = ("K0",),
                bounds: Mapping | None = None, max_nfev: int | None = None, law=None) -> ConstantFit:
     """Fit constants ``free`` of ``params`` jointly to ``trials`` (Eq. 2.1 summed over them).
@@ -224,35 +208,19 @@ def fit_trials(params: NMMParams, trials: Sequence[Trial], *, free: Sequence[str
     residual = _residual_function(params, trials, free, law)
     n = sum(trial.n for trial in trials)
     max_nfev = max_nfev or NFEV_PER_PARAMETER * len(free)
-    counter = {"n": 0}
-
-    def counted(x):
-        counter["n"] += 1
-        return residual(x)
-
-    try:
-        res = least_squares(counted, x0, bounds=(lo, hi), jac="3-point", x_scale="jac",
-                            method="trf", max_nfev=max_nfev)
-    except (SimulationError, ValueError, np.linalg.LinAlgError) as exc:
+    fit = least_squares_fit(residual, x0, bounds=(lo, hi), jac="3-point", x_scale="jac", max_nfev=max_nfev)
+    if fit.status == st.FAILED and fit.jac is None:
         return ConstantFit(params=params, values={k: float("nan") for k in free},
                            stderr={k: float("nan") for k in free}, sse=float("nan"), status=st.FAILED,
-                           nfev=counter["n"], message=f"{type(exc).__name__}: {exc}", n_samples=n)
-    values = {name: float(v) for name, v in zip(free, res.x)}
+                           nfev=fit.calls, message=fit.message, n_samples=n)
+    values = {name: float(v) for name, v in zip(free, fit.x)}
     fitted = params.replace(**values)
-    active = res.active_mask != 0
-    at_bound = tuple(name for name, a in zip(free, active) if a)
+    at_bound = tuple(name for name, a in zip(free, fit.active) if a)
     diverged = any(not simulate_trial(fitted, trial, law=law).ok for trial in trials)
-    sse = float(2.0 * res.cost)
-    if diverged:
-        status = st.DIVERGED
-    elif res.status == 0:
-        status = st.NOT_CONVERGED
-    elif res.status < 0:
-        status = st.FAILED
-    else:
-        status = st.OK
-    stderr = _standard_errors(res.jac, sse, n, active) if status == st.OK else np.full(len(free), np.nan)
-    message = res.message
+    sse = float(2.0 * fit.cost)
+    status = st.DIVERGED if diverged else fit.status
+    stderr = standard_errors(fit.jac, sse, n, fit.active) if status == st.OK else np.full(len(free), np.nan)
+    message = fit.message
     if at_bound:
         message += f"; ended on a bound: {', '.join(at_bound)}"
     if diverged:
@@ -263,7 +231,7 @@ def fit_trials(params: NMMParams, trials: Sequence[Trial], *, free: Sequence[str
         stderr={name: float(v) for name, v in zip(free, stderr)},
         sse=sse if status == st.OK else float("nan"),
         status=status,
-        nfev=counter["n"],
+        nfev=fit.calls,
         message=message,
         at_bound=at_bound,
         n_samples=n,

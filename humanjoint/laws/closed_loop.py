@@ -25,10 +25,10 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import least_squares
 
 from .. import signals as _signals
 from .. import status as st
+from ..fit.lsq import least_squares_fit, standard_errors
 from ..io.trial import Trial
 from ..nmm import NMMParams, StiffnessLaw
 from ..nmm.kernel import STATUS_DIVERGED, simulate_kernel
@@ -204,35 +204,12 @@ def refit(terms: Sequence[str], start: Sequence[float], cases: Sequence[tuple[NM
             parts.append(np.where(np.isfinite(r), r, THETA_LIMIT))
         return np.concatenate(parts)
 
-    try:
-        res = least_squares(residual, x0, method="trf", jac="2-point", x_scale=1.0,
-                            max_nfev=max_nfev or NFEV_PER_COEFFICIENT * max(p, 1))
-    except (ValueError, np.linalg.LinAlgError) as exc:
+    fit = least_squares_fit(residual, x0, jac="2-point", x_scale=1.0, max_nfev=max_nfev or NFEV_PER_COEFFICIENT * max(p, 1))
+    if fit.jac is None:  # the solver stopped on an error
         law = law_of(x0)
-        return RefitResult(law, np.full(p, np.nan), score_law(law, cases), st.FAILED, 0,
-                           f"{type(exc).__name__}: {exc}")
-    law = law_of(res.x)
+        return RefitResult(law, np.full(p, np.nan), score_law(law, cases), st.FAILED, 0, fit.message)
+    law = law_of(fit.x)
     score = score_law(law, cases)
-    if score.status != st.OK:
-        status = score.status
-    elif res.status == 0:
-        status = st.NOT_CONVERGED
-    elif res.status < 0:
-        status = st.FAILED
-    else:
-        status = st.OK
-    stderr = _standard_errors(res.jac, score.total, n) / scale if np.isfinite(score.total) else np.full(p, np.nan)
-    return RefitResult(law, stderr, score, status, int(res.nfev), res.message)
-
-
-def _standard_errors(jac: np.ndarray, sse: float, n: int) -> np.ndarray:
-    """Gauss-Newton standard errors ``sqrt(diag(s^2 (J^T J)^-1))``, ``s^2 = SSE/(n - p)``."""
-    p = jac.shape[1]
-    out = np.full(p, np.nan)
-    if n <= p or not np.all(np.isfinite(jac)):
-        return out
-    _, s, vt = np.linalg.svd(jac, full_matrices=False)
-    if s.size == 0 or s[-1] <= s[0] * 1e-10:
-        return out
-    cov = (vt.T / s**2) @ vt * (sse / (n - p))
-    return np.sqrt(np.diag(cov))
+    status = score.status if score.status != st.OK else fit.status
+    stderr = standard_errors(fit.jac, score.total, n) / scale if np.isfinite(score.total) else np.full(p, np.nan)
+    return RefitResult(law, stderr, score, status, fit.nfev, fit.message)
