@@ -61,11 +61,10 @@ def test_documentation_changes_nothing_code_changes_its_dependants(package):
 
 def test_every_rule_with_a_script_carries_the_hash_of_its_package_code():
     for path in sorted((REPO / "workflow" / "rules").glob("*.smk")):
-        for rule in re.split(r"^rule ", path.read_text(), flags=re.M)[1:]:
-            name = rule.split(":", 1)[0]
+        for rule in re.split(r"^\s*rule(?: \w+)?:\n", path.read_text(), flags=re.M)[1:]:
             script = re.search(r'script:\s+"\.\./scripts/([\w.]+)"', rule)
             if script:
-                assert f'code=package_code("{script.group(1)}")' in rule, f"{path.name}: rule {name}"
+                assert f'code=code("{script.group(1)}")' in rule, f"{path.name}: {rule[:200]}"
 
 
 def test_an_unknown_module_is_an_error():

@@ -77,7 +77,7 @@ def test_rule_files_take_their_wildcards_from_the_registries():
     constraints = re.findall(r"wildcard_constraints:\n((?:    .*\n)+)", rules)
     text = "".join(constraints)
     assert "interval" not in text and "disturbance" not in text  # derived: "|".join(...) of the registries
-    assert 'method="|".join(PROFILE_METHOD_NAMES)' in text and 'task="|".join(hj.TASKS)' in text
+    assert 'method="|".join(PROFILE_METHOD_NAMES)' in text and 'task="|".join(TASKS)' in text
 
 
 def test_every_task_has_exactly_one_paradigm():

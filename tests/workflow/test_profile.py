@@ -28,12 +28,21 @@ def test_no_rule_file_names_a_site_setting():
         assert not re.search(r"slurm_(partition|account)", text), f"{path.name}: site setting in a rule file"
 
 
-def test_every_rule_declares_threads_and_resources():
+def test_every_rule_declares_its_resources():
+    """Each rule names mem_mb and runtime, itself or through a preset of common.smk that names both."""
+    common = (REPO / "workflow" / "rules" / "common.smk").read_text()
+    presets = dict(re.findall(r'^    "(\w+)": (\{.*?\}),', common, flags=re.M))
+    assert presets and all("mem_mb" in v and "runtime" in v for v in presets.values()), presets
+    count = 0
     for path in (REPO / "workflow" / "rules").glob("*.smk"):
-        for rule in re.split(r"^rule ", path.read_text(), flags=re.M)[1:]:
-            name = rule.split(":", 1)[0]
-            assert "threads:" in rule, f"rule {name} declares no threads"
-            assert re.search(r"mem_mb=", rule) and re.search(r"runtime=", rule), f"rule {name}: mem_mb/runtime"
+        for rule in re.split(r"^\s*rule(?: \w+)?:\n", path.read_text(), flags=re.M)[1:]:
+            count += 1
+            resources = rule.split("resources:", 1)[1].split("conda:", 1)[0] if "resources:" in rule else ""
+            preset = re.search(r'\*\*JOB\["(\w+)"\]', resources)
+            assert (preset and preset.group(1) in presets) or ("mem_mb=" in resources and "runtime=" in resources), \
+                f"{path.name}: a rule without mem_mb and runtime:\n{rule[:300]}"
+            assert "threads:" not in rule or re.search(r"threads:\s*\n\s*1\b", rule) is None  # 1 is the default
+    assert count >= 20
 
 
 @pytest.fixture(scope="module")

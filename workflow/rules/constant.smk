@@ -1,23 +1,21 @@
-# Constant-parameter fits (thesis Sections 2.6.1, 3.2, 5.4): a subject's NMM constants
-# on its step trials, then per trial the constant stiffness (and damping, if configured).
+# Chapters 2-3: a subject's NMM constants on its step trials, then per trial the constant
+# stiffness (and damping, if configured); Figs 2.5-2.7 (data vs the constant-stiffness NMM).
 
 
 rule constant_subject:
     input:
-        subject_trial_files,
+        PLAN.subject_trial_files,
     output:
         "results/constant/{subject}_nmm.json",
     params:
-        code=package_code("constant_subject.py"),
-        start=subject_start,
+        code=code("constant_subject.py"),
+        start=PLAN.subject_start,
         free=config["constant"]["subject_free"],
         bounds=config["constant"]["bounds"],
-    threads: 1
     resources:
-        mem_mb=1000,
-        runtime=10,
+        **JOB["fit"],
     conda:
-        "../envs/humanjoint.yaml"
+        ENV
     log:
         "results/logs/constant/{subject}_nmm.log",
     benchmark:
@@ -28,23 +26,96 @@ rule constant_subject:
 
 rule constant_trials:
     input:
-        trials=subject_trial_files,
+        trials=PLAN.subject_trial_files,
         nmm="results/constant/{subject}_nmm.json",
     output:
         "results/constant/{subject}.csv",
     params:
-        code=package_code("constant_trials.py"),
+        code=code("constant_trials.py"),
         free=config["constant"]["trial_free"],
         bounds=config["constant"]["bounds"],
-    threads: 1
     resources:
-        mem_mb=1000,
-        runtime=10,
+        **JOB["fit"],
     conda:
-        "../envs/humanjoint.yaml"
+        ENV
     log:
         "results/logs/constant/{subject}.log",
     benchmark:
         "results/benchmarks/constant/{subject}.tsv"
     script:
         "../scripts/constant_trials.py"
+
+
+rule fig2_5:
+    input:
+        unpack(PLAN.step_figure_inputs),
+    output:
+        report(
+            PLAN.figure("fig2_5"),
+            caption="../report/fig2_5.rst",
+            category="Chapter 2",
+            labels={"figure": "2.5", "content": "step response"},
+        ),
+    params:
+        code=code("fig2_5.py"),
+        **PLAN.figure_params("step"),
+    resources:
+        **JOB["figure"],
+    conda:
+        ENV
+    log:
+        "results/logs/figures/fig2_5.log",
+    benchmark:
+        "results/benchmarks/figures/fig2_5.tsv"
+    script:
+        "../scripts/fig2_5.py"
+
+
+rule fig2_6:
+    input:
+        unpack(PLAN.disturbance_figure_inputs),
+    output:
+        report(
+            PLAN.figure("fig2_6"),
+            caption="../report/fig2_6.rst",
+            category="Chapter 2",
+            labels={"figure": "2.6", "content": "disturbance rejection"},
+        ),
+    params:
+        code=code("fig2_6.py"),
+        **PLAN.figure_params("disturbance"),
+    resources:
+        **JOB["figure"],
+    conda:
+        ENV
+    log:
+        "results/logs/figures/fig2_6.log",
+    benchmark:
+        "results/benchmarks/figures/fig2_6.tsv"
+    script:
+        "../scripts/fig2_6.py"
+
+
+rule fig2_7:
+    input:
+        trial=lambda w: PLAN.disturbance_figure_inputs(w)["trial"],
+    output:
+        report(
+            PLAN.figure("fig2_7"),
+            caption="../report/fig2_7.rst",
+            category="Chapter 2",
+            labels={"figure": "2.7", "content": "torque disturbance"},
+        ),
+    params:
+        code=code("fig2_7.py"),
+        **PLAN.figure_params("disturbance"),
+    resources:
+        **JOB["figure"],
+    conda:
+        ENV
+    log:
+        "results/logs/figures/fig2_7.log",
+    benchmark:
+        "results/benchmarks/figures/fig2_7.tsv"
+    script:
+        "../scripts/fig2_7.py"

@@ -1,22 +1,21 @@
-# Raw trials -> validated, anti-aliased 50 Hz Parquet with derivatives (thesis 2.3, 4.2).
+# Raw trials -> validated, anti-aliased analysis-grid Parquet with derivatives (thesis 2.3, 4.2).
 
 
 rule ingest_trial:
     input:
-        ingest_input,
+        PLAN.ingest_input,
     output:
         "results/trials/{subject}/{task}/trial{nn}.parquet",
     params:
-        code=package_code("ingest_trial.py"),
-        raw=raw_trial,
+        code=code("ingest_trial.py"),
+        raw=PLAN.raw_trial,
         analysis=config["analysis"],
-        meta=trial_metadata,
-    threads: 1
+        meta=PLAN.trial_metadata,
     resources:
         mem_mb=500,
         runtime=2,
     conda:
-        "../envs/humanjoint.yaml"
+        ENV
     log:
         "results/logs/ingest/{subject}_{task}_trial{nn}.log",
     benchmark:

@@ -1,16 +1,13 @@
-# Predictive stiffness laws (thesis Chapter 5): per model (config `models`) the law found
-# on its training trials (screen, closed-loop refit, 3 % rule); then, in one job each (a
-# simulation costs ~2 ms, a job's start ~2 s), every model's law on every trial of every
-# subject, and every model's recovery of its synthetic training subjects' hidden law.
-
-
-wildcard_constraints:
-    model=r"[A-Za-z0-9_-]+",
+# Chapter 5: per model (config `models`) the law found on its training trials (screen,
+# closed-loop refit, 3 % rule); then, in one job each (a simulation costs milliseconds, a
+# job's start seconds), every model's law on every trial of every subject, and every
+# model's recovery of its synthetic training subjects' hidden law; Tables 5.1-5.5 and
+# Figs 5.2-5.6 (one rule each, from one definition).
 
 
 rule law_model:
     input:
-        unpack(model_train_inputs),
+        unpack(PLAN.model_train_inputs),
     output:
         coefficients="results/models/{model}/coefficients.csv",
         law="results/models/{model}/law.json",
@@ -18,15 +15,14 @@ rule law_model:
         prune="results/models/{model}/prune.csv",
         fit="results/models/{model}/fit.json",
     params:
-        code=package_code("law_model.py"),
+        code=code("law_model.py"),
         train=lambda w: MODELS[w.model],
         laws=config["laws"],
-    threads: 1
     resources:
         mem_mb=1000,
-        runtime=model_runtime,
+        runtime=PLAN.model_runtime,
     conda:
-        "../envs/humanjoint.yaml"
+        ENV
     log:
         "results/logs/laws/{model}.log",
     benchmark:
@@ -37,19 +33,18 @@ rule law_model:
 
 rule law_performance:
     input:
-        unpack(performance_inputs),
+        unpack(PLAN.performance_inputs),
     output:
-        [model_file(m, name) for m in MODELS for name in ("performance.csv", "step.csv")],
+        PLAN.performance_outputs(),
     params:
-        code=package_code("law_performance.py"),
+        code=code("law_performance.py"),
         models=MODELS,
         subjects=list(SUBJECTS),
-    threads: 1
     resources:
         mem_mb=1000,
-        runtime=performance_runtime,
+        runtime=PLAN.performance_runtime,
     conda:
-        "../envs/humanjoint.yaml"
+        ENV
     log:
         "results/logs/laws/performance.log",
     benchmark:
@@ -60,23 +55,75 @@ rule law_performance:
 
 rule law_recovery:
     input:
-        unpack(law_recovery_inputs),
+        unpack(PLAN.law_recovery_inputs),
     output:
-        [model_file(m, "recovery.csv") for m in RECOVERY_MODELS],
+        [PLAN.model_file(m, "recovery.csv") for m in PLAN.recovery_models],
     params:
-        code=package_code("law_recovery.py"),
+        code=code("law_recovery.py"),
         models=MODELS,
-        recovered=RECOVERY_MODELS,
-        subjects=RECOVERY_SUBJECTS,
-    threads: 1
+        recovered=PLAN.recovery_models,
+        subjects=PLAN.recovery_subject_names,
     resources:
         mem_mb=1000,
         runtime=2,
     conda:
-        "../envs/humanjoint.yaml"
+        ENV
     log:
         "results/logs/laws/recovery.log",
     benchmark:
         "results/benchmarks/laws/recovery.tsv"
     script:
         "../scripts/law_recovery.py"
+
+
+rule law_tables:
+    input:
+        unpack(PLAN.law_table_inputs),
+    output:
+        PLAN.law_table_outputs(),
+    params:
+        code=code("law_tables.py"),
+        models=MODELS,
+        roles=PLAN.roles,
+        tables=PLAN.law_table_keys(),
+        synthetic=PLAN.law_tables_synthetic(),
+    resources:
+        **JOB["short"],
+    conda:
+        ENV
+    log:
+        "results/logs/laws/tables.log",
+    benchmark:
+        "results/benchmarks/laws/tables.tsv"
+    script:
+        "../scripts/law_tables.py"
+
+
+for fig, (role, shows) in PLAN.law_figures().items():
+
+    rule:
+        name:
+            fig
+        input:
+            unpack(PLAN.law_figure_inputs(role, shows)),
+        output:
+            report(
+                PLAN.figure(fig),
+                caption=f"../report/{fig}.rst",
+                category="Chapter 5",
+                labels={"figure": fig[3:].replace("_", "."), "content": hj_plan.LAW_FIGURES[fig]["content"]},
+            ),
+        params:
+            code=code("fig5_law.py"),
+            **PLAN.law_figure_params(role, shows),
+            **{k: v for k, v in hj_plan.LAW_FIGURES[fig].items() if k != "content"},
+        resources:
+            **JOB["figure"],
+        conda:
+            ENV
+        log:
+            f"results/logs/figures/{fig}.log",
+        benchmark:
+            f"results/benchmarks/figures/{fig}.tsv"
+        script:
+            "../scripts/fig5_law.py"

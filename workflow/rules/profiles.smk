@@ -1,10 +1,6 @@
-# Optimized time-varying stiffness k(i) and per-interval damping B (thesis Chapter 4):
-# one job per disturbance trial and method, then the summary and, for synthetic
-# subjects, the recovery of the hidden k(t).
-
-
-wildcard_constraints:
-    method="|".join(PROFILE_METHOD_NAMES),
+# Chapter 4: optimized time-varying stiffness k(i) and per-interval damping B, one job per
+# disturbance trial and method; the summary; for synthetic subjects the recovery of the
+# hidden k(t); Figs 4.1 and 4.2.
 
 
 rule profile_trial:
@@ -16,14 +12,12 @@ rule profile_trial:
         profile="results/profiles/{subject}/trial{nn}.{method}.parquet",
         row="results/profiles/rows/{subject}_trial{nn}.{method}.json",
     params:
-        code=package_code("profile_trial.py"),
-        **profile_params(),
-    threads: 1
+        code=code("profile_trial.py"),
+        **PLAN.profile_params(),
     resources:
-        mem_mb=1000,
-        runtime=20,
+        **JOB["profile"],
     conda:
-        "../envs/humanjoint.yaml"
+        ENV
     log:
         "results/logs/profiles/{subject}_trial{nn}.{method}.log",
     benchmark:
@@ -34,17 +28,15 @@ rule profile_trial:
 
 rule profile_summary:
     input:
-        profile_rows(),
+        PLAN.profile_rows(),
     output:
         "results/profiles/summary.csv",
     params:
-        code=package_code("profile_summary.py"),
-    threads: 1
+        code=code("profile_summary.py"),
     resources:
-        mem_mb=500,
-        runtime=5,
+        **JOB["short"],
     conda:
-        "../envs/humanjoint.yaml"
+        ENV
     log:
         "results/logs/profiles/summary.log",
     benchmark:
@@ -55,21 +47,72 @@ rule profile_summary:
 
 rule profile_recovery:
     input:
-        unpack(recovery_inputs),
+        unpack(PLAN.recovery_inputs),
     output:
         "results/profiles/recovery.csv",
     params:
-        code=package_code("profile_recovery.py"),
+        code=code("profile_recovery.py"),
         min_abs_theta=config["profiles"]["recovery_min_abs_theta_rad"],
-    threads: 1
     resources:
-        mem_mb=500,
-        runtime=5,
+        **JOB["short"],
     conda:
-        "../envs/humanjoint.yaml"
+        ENV
     log:
         "results/logs/profiles/recovery.log",
     benchmark:
         "results/benchmarks/profiles/recovery.tsv"
     script:
         "../scripts/profile_recovery.py"
+
+
+rule fig4_1:
+    input:
+        unpack(PLAN.profile_figure_inputs),
+    output:
+        report(
+            PLAN.figure("fig4_1"),
+            caption="../report/fig4_1.rst",
+            category="Chapter 4",
+            labels={"figure": "4.1", "content": "optimized stiffness"},
+        ),
+    params:
+        code=code("fig4_1.py"),
+        **PLAN.figure_params("profile"),
+        methods=PLAN.profile_methods,
+        min_abs_theta=config["profiles"]["recovery_min_abs_theta_rad"],
+    resources:
+        **JOB["figure"],
+    conda:
+        ENV
+    log:
+        "results/logs/figures/fig4_1.log",
+    benchmark:
+        "results/benchmarks/figures/fig4_1.tsv"
+    script:
+        "../scripts/fig4_1.py"
+
+
+rule fig4_2:
+    input:
+        unpack(PLAN.profile_figure_inputs),
+    output:
+        report(
+            PLAN.figure("fig4_2"),
+            caption="../report/fig4_2.rst",
+            category="Chapter 4",
+            labels={"figure": "4.2", "content": "NMM response with optimized stiffness"},
+        ),
+    params:
+        code=code("fig4_2.py"),
+        **PLAN.figure_params("profile"),
+        methods=PLAN.profile_methods,
+    resources:
+        **JOB["figure"],
+    conda:
+        ENV
+    log:
+        "results/logs/figures/fig4_2.log",
+    benchmark:
+        "results/benchmarks/figures/fig4_2.tsv"
+    script:
+        "../scripts/fig4_2.py"

@@ -8,18 +8,16 @@ localrules:
 
 rule benchmark_summary:
     input:
-        all_outputs(),
+        PLAN.all_outputs(),
     output:
         "results/benchmarks/summary.csv",
     params:
-        code=package_code("benchmark_summary.py"),
-        root=lambda w, output: Path(output[0]).parent,  # results/benchmarks/<stage>/*.tsv
-    threads: 1
+        code=code("benchmark_summary.py"),
+        root=lambda w, output: os.path.dirname(output[0]),  # results/benchmarks/<stage>/*.tsv
     resources:
-        mem_mb=500,
-        runtime=2,
+        **JOB["short"],
     conda:
-        "../envs/humanjoint.yaml"
+        ENV
     log:
         "results/logs/summary/benchmark_summary.log",
     benchmark:

@@ -1,22 +1,21 @@
-# Synthetic default cohort: a written ground truth -> raw 1 kHz trials (CONTRACT §2).
+# Synthetic default cohort: a written ground truth -> raw 1 kHz trials (docs/data-formats.md).
 # One job per subject writes its raw/ folder (the files real data would have)
 # and, beside it, truth/ (read by no fitting stage).
 
 
 rule synth_subject:
     output:
-        directory(f"{hj.SYNTHETIC_ROOT}/{{subject}}"),
+        directory(f"{SYNTHETIC_ROOT}/{{subject}}"),
     params:
-        code=package_code("synth_subject.py"),
+        code=code("synth_subject.py"),
         entry=lambda w: SUBJECTS[w.subject],
         settings=config["synthetic"],
         dt=config["analysis"]["dt"],
-    threads: 1
     resources:
         mem_mb=1000,
-        runtime=synth_runtime,
+        runtime=PLAN.synth_runtime,
     conda:
-        "../envs/humanjoint.yaml"
+        ENV
     log:
         "results/logs/synth/{subject}.log",
     benchmark:

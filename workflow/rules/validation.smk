@@ -1,24 +1,22 @@
-# Laws on trials and subjects they were not fitted on (thesis Sections 5.4, 7.1), and the
-# mixed model telling general from subject-specific terms (Section 7.3).
+# Sections 5.4, 7.1, 7.3: laws on trials and subjects they were not fitted on, the mixed
+# model telling general from subject-specific terms, and their figures.
 
 
 rule validate_subject:
     input:
-        unpack(validation_inputs),
+        unpack(PLAN.validation_inputs),
     output:
         "results/validation/rows/{model}_{subject}.csv",
     params:
-        code=package_code("validate_subject.py"),
+        code=code("validate_subject.py"),
         train=lambda w: MODELS[w.model],
-        strategies=VALIDATION["strategies"],
-        max_train=VALIDATION["max_train"],
-        free=VALIDATION["refit_constants_free"],
-    threads: 1
+        strategies=PLAN.validation["strategies"],
+        max_train=PLAN.validation["max_train"],
+        free=PLAN.validation["refit_constants_free"],
     resources:
-        mem_mb=1000,
-        runtime=20,
+        **JOB["profile"],
     conda:
-        "../envs/humanjoint.yaml"
+        ENV
     log:
         "results/logs/validation/{model}_{subject}.log",
     benchmark:
@@ -29,17 +27,15 @@ rule validate_subject:
 
 rule cross_subject:
     input:
-        validation_rows(),
+        PLAN.validation_rows(),
     output:
         "results/validation/cross_subject.csv",
     params:
-        code=package_code("cross_subject.py"),
-    threads: 1
+        code=code("cross_subject.py"),
     resources:
-        mem_mb=500,
-        runtime=5,
+        **JOB["short"],
     conda:
-        "../envs/humanjoint.yaml"
+        ENV
     log:
         "results/logs/validation/cross_subject.log",
     benchmark:
@@ -50,21 +46,20 @@ rule cross_subject:
 
 rule mixed_effects:
     input:
-        unpack(mixed_inputs),
+        unpack(PLAN.mixed_inputs),
     output:
         "results/validation/mixed_effects.csv",
     params:
-        code=package_code("mixed_effects.py"),
-        min_abs_theta=VALIDATION["mixed_min_abs_theta_rad"],
-        skip_s=VALIDATION["mixed_skip_s"],
-        stride=VALIDATION["mixed_stride"],
-        alpha=VALIDATION["mixed_alpha"],
-    threads: 1
+        code=code("mixed_effects.py"),
+        min_abs_theta=PLAN.validation["mixed_min_abs_theta_rad"],
+        skip_s=PLAN.validation["mixed_skip_s"],
+        stride=PLAN.validation["mixed_stride"],
+        alpha=PLAN.validation["mixed_alpha"],
     resources:
         mem_mb=2000,
         runtime=10,
     conda:
-        "../envs/humanjoint.yaml"
+        ENV
     log:
         "results/logs/validation/mixed_effects.log",
     benchmark:
@@ -73,57 +68,34 @@ rule mixed_effects:
         "../scripts/mixed_effects.py"
 
 
-rule fig_cross_subject:
-    input:
-        "results/validation/cross_subject.csv",
-    output:
-        report(
-            "results/figures/cross_subject.png",
-            caption="../report/cross_subject.rst",
-            category="Chapter 7: validation",
-            labels={"figure": "cross-subject", "content": "laws on unseen trials"},
-        ),
-    params:
-        code=package_code("fig_validation.py"),
-        synthetic=validation_synthetic(),
-        kind="cross",
-    threads: 1
-    resources:
-        mem_mb=500,
-        runtime=5,
-    conda:
-        "../envs/humanjoint.yaml"
-    log:
-        "results/logs/figures/cross_subject.log",
-    benchmark:
-        "results/benchmarks/figures/cross_subject.tsv"
-    script:
-        "../scripts/fig_validation.py"
+for fig, table, kind, content in (
+    ("cross_subject", "cross_subject", "cross", "laws on unseen trials"),
+    ("mixed_effects", "mixed_effects", "mixed", "general vs subject-specific terms"),
+):
 
-
-rule fig_mixed_effects:
-    input:
-        "results/validation/mixed_effects.csv",
-    output:
-        report(
-            "results/figures/mixed_effects.png",
-            caption="../report/mixed_effects.rst",
-            category="Chapter 7: validation",
-            labels={"figure": "mixed model", "content": "general vs subject-specific terms"},
-        ),
-    params:
-        code=package_code("fig_validation.py"),
-        synthetic=validation_synthetic(),
-        kind="mixed",
-    threads: 1
-    resources:
-        mem_mb=500,
-        runtime=5,
-    conda:
-        "../envs/humanjoint.yaml"
-    log:
-        "results/logs/figures/mixed_effects.log",
-    benchmark:
-        "results/benchmarks/figures/mixed_effects.tsv"
-    script:
-        "../scripts/fig_validation.py"
+    rule:
+        name:
+            f"fig_{fig}"
+        input:
+            f"results/validation/{table}.csv",
+        output:
+            report(
+                PLAN.figure(fig),
+                caption=f"../report/{fig}.rst",
+                category="Chapter 7: validation",
+                labels={"figure": fig.replace("_", "-"), "content": content},
+            ),
+        params:
+            code=code("fig_validation.py"),
+            synthetic=PLAN.validation_synthetic(),
+            kind=kind,
+        resources:
+            **JOB["short"],
+        conda:
+            ENV
+        log:
+            f"results/logs/figures/{fig}.log",
+        benchmark:
+            f"results/benchmarks/figures/{fig}.tsv"
+        script:
+            "../scripts/fig_validation.py"

@@ -1,0 +1,430 @@
+"""What a configuration builds: every result path, and the inputs and parameters of every rule.
+
+:class:`Plan` reads a checked configuration (:func:`humanjoint.workflow.config.validate_schema`,
+then :func:`humanjoint.workflow.config.check_config`) once: its subjects and
+their trials, the models and their roles, the figures' data. Its methods are
+the rule files' input functions (they take Snakemake's ``wildcards``) and the
+lists of outputs; ``workflow/rules/common.smk`` makes one ``PLAN``. Kept free
+of Snakemake, so that tests and tools see the same plan as the workflow.
+
+Result paths (docs/results.md) are written once, in :data:`PATHS`.
+"""
+
+from __future__ import annotations
+
+from . import config as hj
+from .provenance import ROOT
+
+#: Result path templates (relative to the working directory).
+PATHS = {
+    "trial": "results/trials/{subject}/{task}/trial{nn}.parquet",
+    "constants": "results/constant/{subject}.csv",
+    "subject_nmm": "results/constant/{subject}_nmm.json",
+    "sweep": "results/sensitivity/{subject}_trial{nn}.csv",
+    "profile": "results/profiles/{subject}/trial{nn}.{method}.parquet",
+    "profile_row": "results/profiles/rows/{subject}_trial{nn}.{method}.json",
+    "model": "results/models/{model}/{name}",
+    "validation_rows": "results/validation/rows/{model}_{subject}.csv",
+    "figure": "results/figures/{name}.png",
+    "table": "results/tables/{name}",
+}
+#: The thesis's model roles and the numbers of their tables and figures (Tables/Figs 5.2-5.4).
+ROLE_NUMBER = {"model1": 2, "model2": 3, "combined": 4}
+#: The Chapter 5 figures: how each is drawn and labelled in the report.
+LAW_FIGURES = {
+    "fig5_2": {"title": "Model performance, predictive Model 1 (Table 5.2)", "columns": 1, "subject_nmm": False,
+               "content": "Model 1 on its training trial"},
+    "fig5_3": {"title": "Model performance, predictive Model 2 (Table 5.3)", "columns": 1, "subject_nmm": False,
+               "content": "Model 2 on its training trial"},
+    "fig5_4": {"title": "Model performance, combined predictive model (Table 5.4)", "columns": 1,
+               "subject_nmm": False, "content": "Combined model on its training trials"},
+    "fig5_5": {"title": "Step response with the combined predictive law (Section 5.3.3) and with constant stiffness",
+               "columns": 2, "subject_nmm": True, "content": "step response, combined law vs constant"},
+    "fig5_6": {"title": "Disturbance rejection of another subject under the combined predictive law", "columns": 1,
+               "subject_nmm": False, "content": "other subject under the combined law"},
+}
+
+
+class Plan:
+    """The jobs and result paths of one checked configuration."""
+
+    def __init__(self, config: dict):
+        self.config = config
+        self.subjects = config["subjects"]
+        self.trials = {name: hj.subject_trials(name, entry) for name, entry in self.subjects.items()}
+        self.synthetic = [name for name, entry in self.subjects.items()
+                          if hj.is_synthetic(entry) and "raw_dir" not in entry]
+        self.sweep_trials = hj.sensitivity_trials(config)
+        self.profile_methods = config["profiles"]["methods"]
+        #: name -> training trials [{subject, trial}]; each trial checked to exist
+        self.models = {name: [{"subject": r.subject, "trial": r.trial} for r in refs]
+                       for name, refs in hj.law_models(config).items()}
+        self.roles = hj.law_roles(config)  # thesis role (model1, model2, combined) -> model name
+        self.law_profile = config["laws"]["screen"]["profile_method"]
+        self.validation = config["validation"]
+        self.figure_data = hj.figure_choices(config)
+        self.other_trial = hj.other_subject_trial(config)  # Fig. 5.6
+        self.recovery_models = [m for m in self.models if self.recovery_subjects(m)]
+        self.recovery_subject_names = list(dict.fromkeys(s for m in self.recovery_models
+                                                         for s in self.recovery_subjects(m)))
+
+    # ---- package code: a rule's jobs re-run when the code its script imports changes ----
+
+    @staticmethod
+    def code(script: str) -> str:
+        """Hash of the package modules ``workflow/scripts/<script>`` imports (:mod:`.provenance`)."""
+        from .provenance import code_hash
+
+        return code_hash(ROOT.parent / "workflow" / "scripts" / script)
+
+    # ---- trials (synth.smk, ingest.smk) ------------------------------------------
+
+    def synth_runtime(self, wildcards) -> int:
+        """Minutes for one synth_subject job: ~0.3-1 s per trial measured, so 2 + 1 per 20 trials."""
+        return 2 + sum(len(n) for n in self.trials[wildcards.subject].values()) // 20
+
+    def raw_trial(self, wildcards) -> str:
+        """Path of one trial's raw file."""
+        entry = self.subjects[wildcards.subject]
+        return str(hj.raw_trial_path(wildcards.subject, entry, wildcards.task, int(wildcards.nn)))
+
+    def ingest_input(self, wildcards) -> str:
+        """The raw file of a real trial, or the folder rule synth_subject writes it into."""
+        if wildcards.subject in self.synthetic:
+            return f"{hj.SYNTHETIC_ROOT}/{wildcards.subject}"
+        return self.raw_trial(wildcards)
+
+    def trial_metadata(self, wildcards) -> dict:
+        """Provenance stored in the analysis trial's Parquet: per subject, never the ground truth."""
+        entry = self.subjects[wildcards.subject]
+        return {"subject": wildcards.subject, "task": wildcards.task, "trial": int(wildcards.nn),
+                "synthetic": hj.is_synthetic(entry), "height_m": entry["height_m"], "mass_kg": entry["mass_kg"]}
+
+    @staticmethod
+    def trial_file(subject: str, task: str, n: int) -> str:
+        return PATHS["trial"].format(subject=subject, task=task, nn=f"{int(n):02d}")
+
+    def trial_files(self, task: str | None = None, subjects=None) -> list[str]:
+        """Analysis-trial files of the given task (all tasks by default)."""
+        return [self.trial_file(name, t, n) for name in (subjects or self.subjects)
+                for t, numbers in self.trials[name].items() if task in (None, t) for n in numbers]
+
+    def disturbance_file(self, subject: str, n: int) -> str:
+        return self.trial_file(subject, "disturbance", n)
+
+    # ---- Chapters 2-3: constant fits (constant.smk) -----------------------------
+
+    def subject_trial_files(self, wildcards) -> list[str]:
+        """All analysis trials of one subject (step trials feed its constants, every trial gets a K)."""
+        return self.trial_files(subjects=[wildcards.subject])
+
+    def subject_start(self, wildcards) -> dict:
+        """Where the subject-constant fit starts: the model's defaults at the subject's size (never its ground truth)."""
+        return hj.subject_nmm(self.subjects[wildcards.subject], wildcards.subject).to_dict()
+
+    @staticmethod
+    def nmm_file(subject: str) -> str:
+        return PATHS["subject_nmm"].format(subject=subject)
+
+    @staticmethod
+    def constants_file(subject: str) -> str:
+        return PATHS["constants"].format(subject=subject)
+
+    def constant_outputs(self) -> list[str]:
+        return [f for name in self.subjects for f in (self.constants_file(name), self.nmm_file(name))]
+
+    # ---- Chapter 3: sweeps (sensitivity.smk) --------------------------------------
+
+    def sensitivity_outputs(self) -> list[str]:
+        return [PATHS["sweep"].format(subject=ref.subject, nn=ref.nn) for ref in self.sweep_trials]
+
+    # ---- Chapter 4: profiles (profiles.smk) ----------------------------------------
+
+    def disturbance_refs(self, subjects=None) -> list[tuple[str, int]]:
+        """(subject, trial number) of every disturbance trial."""
+        return [(name, n) for name in (subjects or self.subjects) for n in self.trials[name].get("disturbance", [])]
+
+    @staticmethod
+    def profile_file(subject: str, n: int, method: str) -> str:
+        return PATHS["profile"].format(subject=subject, nn=f"{int(n):02d}", method=method)
+
+    def profile_params(self) -> dict:
+        """The profile problem's constants from config (thesis Eqs. 4.3-4.15)."""
+        p, dt = self.config["profiles"], self.config["analysis"]["dt"]
+        constraints = {"k_min": p["k_bounds"][0], "k_max": p["k_bounds"][1], "dk_max": p["dk_max"],
+                       "ddk_max": p["ddk_max"], "interval_steps": int(round(p["interval_s"] / dt)),
+                       "optimize_damping": p["optimize_damping"], "B_min": p["B_bounds"][0],
+                       "B_max": p["B_bounds"][1]}
+        return {"constraints": constraints, "solver": p["solver"], "regularization": p["regularization"]["method"],
+                "analysis_steps": int(round(p["analysis_s"] / dt))}
+
+    def profile_rows(self) -> list[str]:
+        return [PATHS["profile_row"].format(subject=s, nn=f"{n:02d}", method=m)
+                for s, n in self.disturbance_refs() for m in self.profile_methods]
+
+    def synthetic_disturbance_refs(self) -> list[tuple[str, int]]:
+        return self.disturbance_refs([s for s in self.synthetic if self.trials[s].get("disturbance")])
+
+    def recovery_inputs(self, wildcards) -> dict:
+        """Profiles of the synthetic subjects and the folders holding their ground truth."""
+        refs = self.synthetic_disturbance_refs()
+        return {"profiles": [self.profile_file(s, n, m) for s, n in refs for m in self.profile_methods],
+                "truth": sorted({f"{hj.SYNTHETIC_ROOT}/{s}" for s, _ in refs})}
+
+    def profile_outputs(self) -> list[str]:
+        if not self.disturbance_refs():
+            return []
+        files = ["results/profiles/summary.csv"]
+        files += [self.profile_file(s, n, m) for s, n in self.disturbance_refs() for m in self.profile_methods]
+        if self.synthetic_disturbance_refs():
+            files.append("results/profiles/recovery.csv")
+        return files
+
+    # ---- Chapter 5: laws (laws.smk) -------------------------------------------------
+
+    @staticmethod
+    def model_file(model: str, name: str) -> str:
+        return PATHS["model"].format(model=model, name=name)
+
+    def model_train_inputs(self, wildcards) -> dict:
+        """Aligned per training trial: the analysis trial, its Chapter 4 profile, its subject's constants and fits."""
+        refs = self.models[wildcards.model]
+        return {"trials": [self.disturbance_file(r["subject"], r["trial"]) for r in refs],
+                "profiles": [self.profile_file(r["subject"], r["trial"], self.law_profile) for r in refs],
+                "nmm": [self.nmm_file(r["subject"]) for r in refs],
+                "constant": [self.constants_file(r["subject"]) for r in refs]}
+
+    def model_runtime(self, wildcards) -> int:
+        """Minutes for one law_model job: ~10-30 s per training trial measured, so 5 + 5 per trial."""
+        return 5 + 5 * len(self.models[wildcards.model])
+
+    def performance_inputs(self, wildcards) -> dict:
+        """Every model's law; every trial of every subject with its subject's constants and per-trial fits."""
+        return {"laws": [self.model_file(m, "law.json") for m in self.models], "trials": self.trial_files(),
+                "nmm": [self.nmm_file(s) for s in self.subjects],
+                "constant": [self.constants_file(s) for s in self.subjects]}
+
+    def performance_outputs(self) -> list[str]:
+        """Per model, in this order: ``performance.csv``, ``step.csv`` (the law_performance script relies on it)."""
+        return [self.model_file(m, name) for m in self.models for name in ("performance.csv", "step.csv")]
+
+    def performance_runtime(self, wildcards) -> int:
+        """Minutes for the law_performance job: ~2 ms per law and trial, plus the start; 2 + 1 per 5000."""
+        return 2 + len(self.models) * len(self.trial_files()) // 5000
+
+    def recovery_subjects(self, model: str) -> list[str]:
+        """The synthetic subjects among a model's training trials (their ground truth can be compared)."""
+        return [s for s in dict.fromkeys(r["subject"] for r in self.models[model]) if s in self.synthetic]
+
+    def law_recovery_inputs(self, wildcards) -> dict:
+        """Laws and performance of the models trained on synthetic subjects; those subjects' truth and trials."""
+        subjects = self.recovery_subject_names
+        return {"laws": [self.model_file(m, "law.json") for m in self.recovery_models],
+                "performance": [self.model_file(m, "performance.csv") for m in self.recovery_models],
+                "truth": [f"{hj.SYNTHETIC_ROOT}/{s}" for s in subjects],
+                "trials": self.trial_files(task="disturbance", subjects=subjects),
+                "nmm": [self.nmm_file(s) for s in subjects], "constant": [self.constants_file(s) for s in subjects]}
+
+    def law_outputs(self) -> list[str]:
+        files = []
+        for model in self.models:
+            files += [self.model_file(model, n) for n in ("coefficients.csv", "law.json", "performance.csv", "step.csv")]
+            if model in self.recovery_models:
+                files.append(self.model_file(model, "recovery.csv"))
+        return files
+
+    def law_table_keys(self) -> list[str]:
+        """Tables 5.1-5.5 the models can fill: 5.1 with any model, 5.2-5.4 per thesis role, 5.5 with any role."""
+        if not self.models:
+            return []
+        keys = ["table5_1"] + [f"table5_{n}" for role, n in ROLE_NUMBER.items() if role in self.roles]
+        return keys + (["table5_5"] if self.roles else [])
+
+    def law_table_outputs(self) -> list[str]:
+        return [PATHS["table"].format(name=f"{key}.{ext}") for key in self.law_table_keys() for ext in ("csv", "md")]
+
+    def law_table_inputs(self, wildcards) -> dict:
+        return {kind: [self.model_file(m, name) for m in self.models]
+                for kind, name in (("coefficients", "coefficients.csv"), ("performance", "performance.csv"),
+                                   ("fit", "fit.json"))}
+
+    def law_tables_synthetic(self) -> bool:
+        return any(hj.is_synthetic(self.subjects[r["subject"]]) for refs in self.models.values() for r in refs)
+
+    # ---- Sections 5.4, 7.1, 7.3: validation (validation.smk) ------------------------
+
+    def validation_subjects(self) -> list[str]:
+        """Subjects with disturbance trials, each validated under every model."""
+        return [s for s in self.subjects if self.trials[s].get("disturbance")]
+
+    def validation_inputs(self, wildcards) -> dict:
+        """One model's law and one subject's disturbance trials, constants and per-trial fits."""
+        s = wildcards.subject
+        return {"law": self.model_file(wildcards.model, "law.json"),
+                "trials": [self.disturbance_file(s, n) for n in self.trials[s]["disturbance"]],
+                "nmm": self.nmm_file(s), "constant": self.constants_file(s)}
+
+    def validation_rows(self) -> list[str]:
+        return [PATHS["validation_rows"].format(model=m, subject=s) for m in self.models
+                for s in self.validation_subjects()]
+
+    def mixed_inputs(self, wildcards) -> dict:
+        """The mixed model's terms (a fitted model's coefficients) and every disturbance trial with its profile."""
+        refs = self.disturbance_refs()
+        files = {"coefficients": self.model_file(self.validation["mixed_model"], "coefficients.csv"),
+                 "trials": [self.disturbance_file(s, n) for s, n in refs],
+                 "profiles": [self.profile_file(s, n, self.law_profile) for s, n in refs]}
+        truth = sorted({f"{hj.SYNTHETIC_ROOT}/{s}" for s, _ in refs if s in self.synthetic})
+        if truth:
+            files["truth"] = truth
+        return files
+
+    def validation_synthetic(self) -> bool:
+        return any(s in self.synthetic for s in self.validation_subjects())
+
+    def validation_outputs(self) -> list[str]:
+        if not self.models or not self.validation_subjects():
+            return []
+        files = ["results/validation/cross_subject.csv", self.figure("cross_subject")]
+        if self.validation["mixed_model"] in self.models:
+            files += ["results/validation/mixed_effects.csv", self.figure("mixed_effects")]
+        return files
+
+    # ---- Chapter 6: bench (bench.smk) -----------------------------------------------
+
+    def bench_law(self) -> str | None:
+        """law.json of the model the bench runs, or None while no such model is configured."""
+        name = self.config["bench"]["law_model"]
+        return self.model_file(name, "law.json") if name in self.models else None
+
+    def bench_outputs(self) -> list[str]:
+        if self.bench_law() is None:
+            return []
+        return [f"results/bench/{name}.csv" for name in ("step", "rotation", "summary")]
+
+    # ---- figures (each chapter's rule file) ----------------------------------------
+
+    @staticmethod
+    def figure(name: str) -> str:
+        return PATHS["figure"].format(name=name)
+
+    def figure_params(self, kind: str) -> dict:
+        """Params of a figure rule, also read by its caption: subject, trial, synthetic.
+
+        ``kind``: ``step`` (Fig. 2.5: the step subject, trial 0 = all its step
+        trials), ``disturbance`` (Figs 2.6, 2.7), ``sweep`` (Figs 3.1-3.3),
+        ``profile`` (Figs 4.1, 4.2); ("", 0) when the cohort has no such data.
+        """
+        if kind == "step":
+            subject, trial = self.figure_data["step_subject"] or "", 0
+        else:
+            ref = {"disturbance": self.figure_data["disturbance_trial"], "profile": self.figure_data["profile_trial"],
+                   "sweep": (self.sweep_trials or [None])[0]}[kind]
+            subject, trial = (ref.subject, ref.trial) if ref else ("", 0)
+        return {"subject": subject, "trial": trial, "synthetic": bool(subject) and hj.is_synthetic(self.subjects[subject])}
+
+    def step_figure_inputs(self, wildcards) -> dict:
+        """Fig. 2.5: the representative subject's step trials and fitted constants."""
+        name = self.figure_data["step_subject"]
+        return {"trials": self.trial_files(task="step", subjects=[name]), "nmm": self.nmm_file(name)}
+
+    def disturbance_figure_inputs(self, wildcards) -> dict:
+        """Figs 2.6, 2.7: one disturbance trial, its subject's constants and per-trial fits."""
+        ref = self.figure_data["disturbance_trial"]
+        return {"trial": self.disturbance_file(ref.subject, ref.trial), "nmm": self.nmm_file(ref.subject),
+                "fits": self.constants_file(ref.subject)}
+
+    def sweep_figure_inputs(self, wildcards) -> dict:
+        """Figs 3.1-3.3: the first sweep of sensitivity.trials."""
+        ref = self.sweep_trials[0]
+        return {"sweep": PATHS["sweep"].format(subject=ref.subject, nn=ref.nn),
+                "trial": self.disturbance_file(ref.subject, ref.trial), "nmm": self.nmm_file(ref.subject)}
+
+    def profile_figure_inputs(self, wildcards) -> dict:
+        """Figs 4.1, 4.2: the profiles of one trial (and its ground truth when synthetic)."""
+        ref = self.figure_data["profile_trial"]
+        files = {m: self.profile_file(ref.subject, ref.trial, m) for m in self.profile_methods}
+        if ref.subject in self.synthetic:
+            files["truth"] = f"{hj.SYNTHETIC_ROOT}/{ref.subject}"
+        return files
+
+    def ch2_ch3_figures(self) -> list[str]:
+        """Figs 2.5-2.7 and 3.1-3.3, those whose data the cohort has."""
+        figures = ["fig2_5"] if self.figure_data["step_subject"] else []
+        figures += ["fig2_6", "fig2_7"] if self.figure_data["disturbance_trial"] else []
+        figures += ["fig3_1", "fig3_2", "fig3_3"] if self.sweep_trials else []
+        return [self.figure(f) for f in figures]
+
+    def ch4_figures(self) -> list[str]:
+        """Figs 4.1 and 4.2 when the cohort has a disturbance trial."""
+        return [self.figure(f) for f in ("fig4_1", "fig4_2")] if self.figure_data["profile_trial"] else []
+
+    def law_figures(self) -> dict[str, tuple[str, str]]:
+        """The Chapter 5 figures this config makes: name -> (thesis role whose law it shows, what data)."""
+        figures = {f"fig5_{n}": (role, "train") for role, n in ROLE_NUMBER.items() if role in self.roles}
+        if "combined" in self.roles and self.figure_data["step_subject"]:
+            figures["fig5_5"] = ("combined", "step")
+        if self.other_trial:
+            figures["fig5_6"] = ("combined", "other")
+        return figures
+
+    def law_figure_params(self, role: str, kind: str = "train") -> dict:
+        """Params of a Chapter 5 figure (also read by its caption): the model, its role, what data it shows."""
+        model = self.roles.get(role, "")
+        if kind == "step":
+            subjects = [self.figure_data["step_subject"] or ""]
+        elif kind == "other":
+            subjects = [self.other_trial.subject if self.other_trial else ""]
+        else:
+            subjects = list(dict.fromkeys(r["subject"] for r in self.models.get(model, [])))
+        synthetic = any(s and hj.is_synthetic(self.subjects[s]) for s in subjects)
+        trials = ([self.other_trial.trial] if kind == "other" and self.other_trial else
+                  [r["trial"] for r in self.models.get(model, [])] if kind == "train" else [])
+        return {"model": model, "role": role, "subjects": subjects, "trials": trials, "synthetic": synthetic}
+
+    def law_figure_inputs(self, role: str, kind: str = "train"):
+        """The input function of a Chapter 5 figure: the role's law, the trials shown, their subjects' files."""
+
+        def inputs(wildcards):
+            model = self.roles[role]
+            if kind == "step":
+                subject = self.figure_data["step_subject"]
+                subjects, trials = [subject], self.trial_files(task="step", subjects=[subject])
+            elif kind == "other":
+                subjects = [self.other_trial.subject]
+                trials = [self.disturbance_file(self.other_trial.subject, self.other_trial.trial)]
+            else:
+                refs = [(r["subject"], r["trial"]) for r in self.models[model]]
+                subjects = list(dict.fromkeys(s for s, _ in refs))
+                trials = [self.disturbance_file(s, n) for s, n in refs]
+            return {"law": self.model_file(model, "law.json"), "trials": trials,
+                    "nmm": [self.nmm_file(s) for s in subjects], "constant": [self.constants_file(s) for s in subjects]}
+
+        return inputs
+
+    def ch5_figures(self) -> list[str]:
+        return [self.figure(name) for name in self.law_figures()]
+
+    def ch6_figures(self) -> list[str]:
+        return [self.figure(f) for f in ("fig6_4", "fig6_5")] if self.bench_law() else []
+
+    def figure_outputs(self) -> list[str]:
+        return self.ch2_ch3_figures() + self.ch4_figures() + self.ch5_figures() + self.law_table_outputs() \
+            + self.ch6_figures()
+
+    # ---- everything -----------------------------------------------------------------
+
+    def all_outputs(self) -> list[str]:
+        return (self.trial_files() + self.constant_outputs() + self.sensitivity_outputs() + self.profile_outputs()
+                + self.law_outputs() + self.validation_outputs() + self.bench_outputs() + self.figure_outputs())
+
+
+def load(config: dict, schema_path) -> Plan:
+    """Check a raw configuration (schema once, defaults, cohort clones, checks across keys) and plan it."""
+    hj.validate_schema(config, schema_path)
+    config["subjects"] = hj.with_clones(config)  # `cohort:` adds virtual subjects (none by default)
+    hj.check_config(config)
+    return Plan(config)
+
+
+__all__ = ["LAW_FIGURES", "PATHS", "ROLE_NUMBER", "Plan", "load"]

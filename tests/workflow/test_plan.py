@@ -1,0 +1,54 @@
+"""The plan of a configuration: which results it builds, from which inputs (humanjoint/workflow/plan.py)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from types import SimpleNamespace
+
+import yaml
+
+from humanjoint.workflow import plan
+
+REPO = Path(__file__).resolve().parents[2]
+SCHEMA = REPO / "workflow" / "schemas" / "config.schema.yaml"
+
+
+def default_plan() -> plan.Plan:
+    return plan.load(yaml.safe_load((REPO / "config" / "config.yaml").read_text()), SCHEMA)
+
+
+def test_the_default_cohort_builds_every_stage():
+    p = default_plan()
+    outputs = p.all_outputs()
+    trials = [f for f in outputs if f.startswith("results/trials/")]
+    assert len(trials) == 12 * 6 + 2 * 10  # 12 subjects with 6 step trials, S1 and S2 with 10 disturbance trials
+    assert len([f for f in outputs if f.startswith("results/profiles/S")]) == 2 * 10 * 2  # two methods
+    assert "results/profiles/recovery.csv" in outputs  # S1 and S2 are synthetic
+    assert list(p.law_figures()) == ["fig5_2", "fig5_3", "fig5_4", "fig5_5", "fig5_6"]
+    assert p.recovery_models == ["model1", "model2", "combined"]
+    assert {"results/figures/fig6_4.png", "results/validation/mixed_effects.csv"} <= set(outputs)
+    assert len(outputs) == len(set(outputs))
+
+
+def test_input_functions_name_the_files_of_a_job():
+    p = default_plan()
+    inputs = p.model_train_inputs(SimpleNamespace(model="combined"))
+    assert inputs["trials"] == ["results/trials/S2/disturbance/trial01.parquet",
+                                "results/trials/S2/disturbance/trial02.parquet"]
+    assert inputs["profiles"] == ["results/profiles/S2/trial01.full.parquet", "results/profiles/S2/trial02.full.parquet"]
+    fig = p.law_figure_inputs("combined", "other")(SimpleNamespace())
+    assert fig["trials"] == ["results/trials/S1/disturbance/trial01.parquet"] and fig["nmm"] == [
+        "results/constant/S1_nmm.json"]
+    assert p.profile_params()["constraints"]["interval_steps"] == 50
+
+
+def test_a_real_subject_without_models_builds_no_law(tmp_path):
+    raw = tmp_path / "P1" / "step"
+    raw.mkdir(parents=True)
+    (raw / "trial01.csv").write_text("time_s,theta_rad,torque_nm,target_rad\n")
+    p = plan.load({"subjects": {"P1": {"raw_dir": str(tmp_path / "P1"), "height_m": 1.7, "mass_kg": 70}}}, SCHEMA)
+    outputs = p.all_outputs()
+    assert "results/trials/P1/step/trial01.parquet" in outputs
+    assert not p.models and not p.law_figures() and not p.bench_outputs()
+    assert not [f for f in outputs if "/models/" in f or "/validation/" in f or "/profiles/" in f]
+    assert p.ingest_input(SimpleNamespace(subject="P1", task="step", nn="01")).endswith("P1/step/trial01.csv")
