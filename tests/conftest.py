@@ -26,3 +26,10 @@ def multisine_20s():
     ddD = -(amps[:, None] * w**2 * np.sin(arg)).sum(0)
     scale = 1.2 / np.abs(D).max()  # 1.2 N m peak, as the synthetic cohort
     return t, D * scale, dD * scale, ddD * scale
+
+
+def pytest_collection_modifyitems(config, items):
+    """Every test not marked ``workflow`` or ``slow`` is a ``unit`` test."""
+    for item in items:
+        if not any(item.get_closest_marker(m) for m in ("workflow", "slow")):
+            item.add_marker(pytest.mark.unit)

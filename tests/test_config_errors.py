@@ -104,6 +104,7 @@ def test_other_files_beside_the_trials_are_fine(tmp_path):
     assert hj.subject_trials("P1", cfg["subjects"]["P1"]) == {"step": [1], "disturbance": []}
 
 
+@pytest.mark.workflow
 def test_snakemake_stops_before_any_job_and_names_every_bad_key(tmp_path):
     (tmp_path / "config").mkdir()
     bad = {"subjects": {"P1": {"height_m": 1.7, "mass_kg": -60, "synthetic": {"trials": {"walk": 1}}}},
@@ -119,6 +120,7 @@ def test_snakemake_stops_before_any_job_and_names_every_bad_key(tmp_path):
     assert not (tmp_path / "results").exists()
 
 
+@pytest.mark.workflow
 def test_snakemake_stops_on_a_missing_raw_dir(tmp_path):
     (tmp_path / "config").mkdir()
     cfg = {"subjects": {"P1": {"height_m": 1.7, "mass_kg": 60, "raw_dir": str(tmp_path / "no" / "such")}}}

@@ -15,6 +15,8 @@ import yaml
 from humanjoint.io import TRIAL_COLUMNS, read_trial
 from humanjoint.nmm import NMMParams
 
+pytestmark = pytest.mark.workflow
+
 REPO = Path(__file__).resolve().parents[2]
 SNAKEMAKE = [sys.executable, "-m", "snakemake", "-s", str(REPO / "Snakefile")]
 
