@@ -21,6 +21,7 @@ include: "workflow/rules/profiles.smk"  # Chapter 4: k(t) and B profiles, Figs 4
 include: "workflow/rules/laws.smk"  # Chapter 5: laws, Tables 5.1-5.5, Figs 5.2-5.6
 include: "workflow/rules/validation.smk"  # Sections 5.4, 7.1, 7.3: validation, mixed model
 include: "workflow/rules/bench.smk"  # Chapter 6: the simulated bench, Figs 6.4, 6.5
+include: "workflow/rules/summary.smk"  # the measured numbers on one page (results/summary.md)
 include: "workflow/rules/speed.smk"  # the workflow's own speed record
 
 

@@ -4,15 +4,15 @@
 # The default cohort below is SYNTHETIC: each subject's `synthetic:` block is
 # the written ground truth (true NMM constants, hidden stiffness law) from
 # which the workflow generates raw 1 kHz trials. No fitting stage reads it.
-# A real subject has `raw_dir:` instead (CONTRACT §3).
+# A real subject has `raw_dir:` instead (docs/data-formats.md, "Adding a subject").
 
 analysis:
   dt: 0.02                # analysis step [s] (thesis Section 4.2)
-  h: 0.001                # simulation step [s] (MODEL.md)
+  h: 0.001                # simulation step [s] (docs/model.md)
   filter:                 # anti-aliasing + derivative filter (humanjoint/signals.py)
     cutoff_hz: 10.0
     order: 4
-  limits:                 # raw-data validation (CONTRACT §2)
+  limits:                 # raw-data validation (docs/data-formats.md)
     min_rate_hz: 50.0
     uniform_tolerance: 0.01
     max_abs_theta_rad: 1.75
@@ -61,7 +61,7 @@ profiles:                 # optimized k(t) and B per disturbance trial (thesis C
   recovery_min_abs_theta_rad: 0.05  # k(t) is compared with the truth only where |theta| >= this
 
 validation:               # laws on trials and subjects they were not fitted on (thesis Sections 5.4, 7.1)
-  strategies: [as_is, refit_constants, refit_law, constants_only]   # README "Validation" explains each
+  strategies: [as_is, refit_constants, refit_law, constants_only]   # docs/methods/validation.md explains each
   max_train: 3            # each refit uses the subject's 3 nearest other trials (never the scored one)
   refit_constants_free: [G, B0]   # NMM constants re-fitted with the law kept (the thesis's hypothesis)
   mixed_model: combined   # whose kept terms the mixed model of Section 7.1 tests
@@ -87,13 +87,13 @@ bench:                    # the motor bench of Chapter 6, simulated (replaces th
     law_gain: 1.0
     h: 1.0e-4             # controller step [s] (Section 6.1.2)
 
-models:                   # predictive stiffness models (thesis Table 5.1; CONTRACT §3), each with its training trials
+models:                   # predictive stiffness models (thesis Table 5.1; docs/data-formats.md, "Adding a subject"), each with its training trials
   model1: {train: [{subject: S2, trial: 1}]}
   model2: {train: [{subject: S2, trial: 2}]}
   combined: {train: [{subject: S2, trial: 1}, {subject: S2, trial: 2}]}
 
 laws:                     # how a model's law is found (thesis Chapter 5)
-  library: {max_factors: 4, max_power: 3, max_degree: 4}   # candidate monomials (MODEL.md defaults)
+  library: {max_factors: 4, max_power: 3, max_degree: 4}   # candidate monomials (docs/model.md defaults)
   screen:                 # Eq. 5.1: the optimized k(t) on the library
     method: stepwise      # stepwise (OLS, bidirectional, by an information criterion) or lasso
     criterion: bic
@@ -148,7 +148,7 @@ subjects:
       trials: {step: 6, disturbance: 10}
       nmm: {K0: 1.5, B0: 0.25, G: 1.0}
       # the term structure of thesis Table 5.4, with coefficients that keep the
-      # loop stable (MODEL.md: the published ones diverge in this model); over
+      # loop stable (docs/model.md: the published ones diverge in this model); over
       # 80 random multisines max |theta| stays below 1.2 rad
       law: {"1": 1.8, "theta": 2.0, "omega": 0.25, "D": 0.7, "D*dD*theta": 1.0, "D*dD*omega": 0.15}
   # --- step-response subjects, ages 22-75 (thesis Section 2.2.1) ------------

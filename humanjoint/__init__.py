@@ -1,6 +1,6 @@
 """humanjoint: a predictive stiffness model of the human elbow, from recordings to law.
 
-Reproduces the method of Chapters 2-6 of the thesis (see README.md). The public
+Reproduces the method of Chapters 2-6 of the thesis (docs/index.md). The public
 names below load lazily, so that a rule script importing only
 ``humanjoint.io`` does not pay for the compiled simulator.
 """

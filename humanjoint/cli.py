@@ -1,4 +1,4 @@
-"""Command line: ``humanjoint simulate`` (CONTRACT §5)."""
+"""Command line: ``humanjoint simulate`` (docs/model.md, "Command line")."""
 
 from __future__ import annotations
 
@@ -26,7 +26,7 @@ class InputError(ValueError):
 
 
 def read_subject(path: Path):
-    """NMM constants from ``SUBJECT.json`` (any of CONTRACT §5's keys; others default)."""
+    """NMM constants from ``SUBJECT.json`` (any of the keys docs/model.md, "Command line", lists; others default)."""
     from .nmm import NMMParams
 
     try:
@@ -112,26 +112,26 @@ def run_simulate(args: argparse.Namespace) -> int:
 
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
-        prog="humanjoint", description="Predictive stiffness model of the human elbow (see README.md)."
+        prog="humanjoint", description="Predictive stiffness model of a human joint (docs/index.md)."
     )
     sub = parser.add_subparsers(dest="command", required=True)
     sim = sub.add_parser(
         "simulate",
         help="simulate the neuro-motor model on one trial's inputs",
         description=(
-            "Simulate the NMM of MODEL.md. Writes OUT.csv with columns time_s theta_rad k on the "
+            "Simulate the NMM of docs/model.md. Writes OUT.csv with columns time_s theta_rad k on the "
             "analysis grid (every --dt seconds). Exit status: 0 ok, 1 bad input, 2 usage, "
             "3 the simulation diverged (OUT.csv is written, NaN from the divergence on)."
         ),
     )
     sim.add_argument("--subject", required=True, metavar="SUBJECT.json",
                      help="NMM constants: any of height_m mass_kg K0 B0 Kp Ki Kd G tau_p tau_v w_p w_v; "
-                          "the rest take MODEL.md defaults")
+                          "the rest take docs/model.md defaults")
     sim.add_argument("--inputs", required=True, metavar="INPUTS.csv",
                      help="uniform table with columns time_s torque_nm target_rad (SI)")
     sim.add_argument("--out", required=True, metavar="OUT.csv", help="output table: time_s theta_rad k")
     sim.add_argument("--law", metavar="LAW.json",
-                     help='stiffness law {"term": coefficient, ...} in SI units (terms as in MODEL.md, '
+                     help='stiffness law {"term": coefficient, ...} in SI units (terms as in docs/model.md, '
                           'e.g. "1", "theta", "D*dD*theta", "alpha^3"); without it K0 is used')
     sim.add_argument("--dt", type=float, default=0.02,
                      help="analysis step [s]: K held, law evaluated, theta reported (default 0.02)")

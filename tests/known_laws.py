@@ -7,7 +7,7 @@ import numpy as np
 from humanjoint.io.trial import Trial
 from humanjoint.nmm import NMMParams, StiffnessLaw, simulate
 
-#: A stable law of three MODEL.md terms (SI units), in the range of the synthetic S2's.
+#: A stable law of three docs/model.md terms (SI units), in the range of the synthetic S2's.
 KNOWN_LAW = {"1": 1.6, "theta": 2.0, "D*dD*omega": 0.3}
 
 

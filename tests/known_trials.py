@@ -10,7 +10,7 @@ from humanjoint.io.trial import Trial
 from humanjoint.nmm import NMMParams, simulate
 from humanjoint.workflow.atomic import write_trial
 
-#: Body of the synthetic S2 (config/config.yaml); the fits start from MODEL.md defaults at this size.
+#: Body of the synthetic S2 (config/config.yaml); the fits start from docs/model.md defaults at this size.
 BODY = {"height_m": 1.76, "mass_kg": 72.0}
 
 

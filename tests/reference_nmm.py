@@ -1,8 +1,8 @@
-"""A literal, slow reading of MODEL.md, used only to check the compiled simulator.
+"""A literal, slow reading of docs/model.md, used only to check the compiled simulator.
 
 At every simulation step each channel's internal model starts from the
 *delayed* measured state and is driven forward, step by step, by the efference
-copy of the controller torque (MODEL.md, first form of the prediction). It
+copy of the controller torque (docs/model.md, first form of the prediction). It
 shares no code with :mod:`humanjoint.nmm.kernel`: it discretizes with
 ``scipy.linalg.expm`` and keeps the whole state and torque history.
 """

@@ -1,4 +1,4 @@
-"""The `humanjoint simulate` command (CONTRACT §5)."""
+"""The `humanjoint simulate` command (docs/model.md, "Command line")."""
 
 from __future__ import annotations
 

@@ -76,7 +76,7 @@ def test_ambiguous_trial_files(tmp_path):
 def test_fitting_stages_never_see_the_ground_truth():
     entry = load_default()["subjects"]["S1"]
     params = hj.subject_nmm(entry, "S1")
-    assert params.K0 == 1.2 and params.G == 1.0  # MODEL.md defaults, not S1's true constants
+    assert params.K0 == 1.2 and params.G == 1.0  # docs/model.md defaults, not S1's true constants
     assert params.height_m == entry["height_m"]
 
 

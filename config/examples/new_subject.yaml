@@ -1,5 +1,5 @@
-# A subject the project never saw, added by config (CONTRACT §3), and a model trained on
-# three of its six disturbance trials (issue 5, "done when"):
+# A subject the project never saw, added by config (docs/data-formats.md, "Adding a subject"), and a model trained on
+# three of its six disturbance trials:
 #
 #   snakemake --cores 2 --configfile config/config.yaml config/examples/new_subject.yaml
 #

@@ -27,7 +27,7 @@ import numpy as np
 
 from ..nmm import StiffnessLaw
 
-#: The NMM's proportional gain the bench's gain block reproduces [N m/rad] (MODEL.md).
+#: The NMM's proportional gain the bench's gain block reproduces [N m/rad] (docs/model.md).
 NMM_KP = 6.0
 
 

@@ -30,7 +30,7 @@ print(json.dumps({"import_s": imported - start, "ingest_s": done - imported, "ro
 
 
 def write_long_trial(path, duration_s: float = 600.0, rate_hz: float = 1000.0, seed: int = 0) -> int:
-    """A raw disturbance trial of ``duration_s`` at ``rate_hz`` (CONTRACT §2 CSV); returns its sample count.
+    """A raw disturbance trial of ``duration_s`` at ``rate_hz`` (docs/data-formats.md CSV); returns its sample count.
 
     A multisine torque and a plausible angle, written as the synthetic
     generator writes (``%.9g``), so that parsing costs what a real file costs.

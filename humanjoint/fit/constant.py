@@ -1,4 +1,4 @@
-"""Constant-parameter fits of the NMM to trials (thesis Sections 2.6, 3.2; MODEL.md "Scoring").
+"""Constant-parameter fits of the NMM to trials (thesis Sections 2.6, 3.2; docs/model.md, "Scores").
 
 Two fits share one solver:
 
@@ -258,7 +258,7 @@ def fit_constant(params: NMMParams, trial: Trial, *, free: Sequence[str] = ("K0"
     -------
     ConstantFit
         ``sse`` is the trial's SSE at the fitted constants [rad^2] (the
-        ``sse_const`` of CONTRACT §4), NaN unless the fit is ``ok``.
+        ``sse_const`` of docs/results.md), NaN unless the fit is ``ok``.
     """
     return fit_trials(params, [trial], free=free, bounds=bounds)
 

@@ -10,7 +10,7 @@ __all__ = ["ConfigError", "RawDataError"]
 
 
 class RawDataError(ValueError):
-    """A raw trial file breaks a rule of the raw data format (CONTRACT.md section 2).
+    """A raw trial file breaks a rule of the raw data format (docs/data-formats.md).
 
     Parameters
     ----------

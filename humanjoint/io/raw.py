@@ -1,4 +1,4 @@
-"""Reading and validating raw trial recordings (CONTRACT.md section 2).
+"""Reading and validating raw trial recordings (docs/data-formats.md).
 
 A raw trial is one ``.csv`` file (or a MATLAB v5-v7.2 ``.mat`` file holding
 vectors of the same names) with the columns

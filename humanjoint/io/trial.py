@@ -12,7 +12,7 @@ from ..nmm.params import ANALYSIS_DT
 
 @dataclass(frozen=True)
 class Trial:
-    """One 50 Hz trial (CONTRACT §4 columns, SI units).
+    """One 50 Hz trial (docs/results.md columns, SI units).
 
     Attributes
     ----------

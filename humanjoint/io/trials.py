@@ -1,7 +1,7 @@
 """The 50 Hz analysis trial: gridding raw trials and storing them as Parquet.
 
 The table written to ``results/trials/{subject}/{task}/trial{NN}.parquet``
-(CONTRACT.md section 4) has one row per analysis sample and the float64
+(docs/results.md) has one row per analysis sample and the float64
 columns of :data:`TRIAL_COLUMNS`, all SI:
 
 - ``t`` [s]: time since the first raw sample, ``i * dt``;

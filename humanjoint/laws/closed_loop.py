@@ -1,7 +1,7 @@
 """Closed-loop refit of a law's coefficients (thesis Section 5.3.3, the ``nlinfit`` on stacked errors).
 
 The coefficients minimize the NMM's SSE (Eq. 2.1) summed over the training
-trials, with the law running inside the simulation as MODEL.md says: it reads
+trials, with the law running inside the simulation as docs/model.md says: it reads
 the model's own theta, omega, alpha and the measured D, D', D'' one analysis
 step old, and its output is clipped to the stiffness bounds. The solver is
 :func:`scipy.optimize.least_squares` (trust-region reflective) on the stacked

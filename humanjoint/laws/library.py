@@ -1,6 +1,6 @@
 """The candidate terms of a predictive stiffness law and their values on a trial (thesis Section 5.2).
 
-A law is ``k(i) = sum_j c_j phi_j(z(i - 1))`` (MODEL.md "Predictive stiffness
+A law is ``k(i) = sum_j c_j phi_j(z(i - 1))`` (docs/model.md "Predictive stiffness
 law"): the constant and monomials of the seven signals
 ``z = (theta, omega, alpha, D, dD, ddD, err)`` read one analysis step old. The
 library holds every monomial with at most ``max_factors`` distinct signals,
@@ -25,7 +25,7 @@ import numpy as np
 from ..io.trial import Trial
 from ..nmm.law import SIGNALS, design_matrix, parse_term, term_name
 
-#: Defaults of MODEL.md: up to 4 factors, each power <= 3, total degree <= 4.
+#: Defaults of docs/model.md: up to 4 factors, each power <= 3, total degree <= 4.
 MAX_FACTORS = 4
 MAX_POWER = 3
 MAX_DEGREE = 4
@@ -38,7 +38,7 @@ class Library:
     Parameters
     ----------
     signals : sequence of str
-        Signals the terms may use (MODEL.md names; default all seven).
+        Signals the terms may use (docs/model.md names; default all seven).
     max_factors : int
         Most distinct signals in one term.
     max_power : int
@@ -97,7 +97,7 @@ def trial_signals(trial: Trial) -> np.ndarray:
 def lagged(values: np.ndarray, signals: np.ndarray, delay: int = 1) -> tuple[np.ndarray, np.ndarray]:
     """Align a target series with the signals a law reads ``delay`` steps earlier.
 
-    The closed-loop law sets k(i) from z(i - delay) (MODEL.md; thesis Section
+    The closed-loop law sets k(i) from z(i - delay) (docs/model.md; thesis Section
     7.3), so the regression pairs ``values[i]`` with ``signals[i - delay]``.
 
     Parameters

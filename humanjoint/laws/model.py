@@ -156,7 +156,7 @@ def fit_law(training: Sequence[TrainingTrial], *, library: Library | None = None
     ----------
     training : sequence of TrainingTrial
     library : Library, optional
-        Candidate terms (MODEL.md defaults).
+        Candidate terms (docs/model.md defaults).
     screen : ScreenSettings, optional
     threshold : float
         Eq. 5.2's threshold (0.03).

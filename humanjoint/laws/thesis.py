@@ -1,7 +1,7 @@
 """The thesis's published predictive stiffness models (Chapter 5), written once.
 
 Coefficients and units as printed in thesis Table 5.5 (= Tables 5.2-5.4);
-a 0 there means the term is not in that model. MODEL.md ("Units"): the size
+a 0 there means the term is not in that model. docs/model.md ("Units"): the size
 of the alpha^3 coefficient only makes sense with angles in degrees, so the
 pipeline reads these tables as **degree-based** (theta, omega, alpha in deg,
 deg/s, deg/s^2) and converts them to SI with

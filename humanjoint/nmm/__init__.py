@@ -1,4 +1,4 @@
-"""The neuro-motor model (NMM) of the elbow: constants, simulator, stiffness laws (MODEL.md).
+"""The neuro-motor model (NMM) of the elbow: constants, simulator, stiffness laws (docs/model.md).
 
 Names load lazily: ``NMMParams`` and the law module do not pull in numba.
 """

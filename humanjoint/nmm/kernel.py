@@ -1,4 +1,4 @@
-"""Compiled core of the NMM simulator (MODEL.md; thesis Section 2.4).
+"""Compiled core of the NMM simulator (docs/model.md; thesis Section 2.4).
 
 Discrete model on the simulation step ``h`` (substep ``n``, analysis step
 ``i = n // S`` with ``S = dt / h``):
@@ -40,7 +40,7 @@ STATUS_DIVERGED = 1
 def zoh_plant(K, B, J, h):
     """Exact zero-order-hold discretization of the plant over ``h`` seconds.
 
-    Plant (MODEL.md): ``J alpha = u + D - K theta - B omega``. Returns the
+    Plant (docs/model.md): ``J alpha = u + D - K theta - B omega``. Returns the
     transition ``F = expm(A h)`` (as four scalars, row major) and the input
     vector ``Gam = int_0^h expm(A s) ds b`` with ``b = (0, 1/J)``.
     Scaling and squaring with a degree-16 Taylor series; no division by K, so

@@ -1,4 +1,4 @@
-"""Predictive stiffness laws: term names, parsing and evaluation (MODEL.md, thesis Ch. 5).
+"""Predictive stiffness laws: term names, parsing and evaluation (docs/model.md, thesis Ch. 5).
 
 A law is ``k = sum_j c_j * phi_j(z)`` with ``phi_0 = 1`` and the other ``phi_j``
 monomials of the seven signals ``z = (theta, omega, alpha, D, dD, ddD, err)``.
@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-#: Signal order of the exponent matrix (MODEL.md "Predictive stiffness law").
+#: Signal order of the exponent matrix (docs/model.md, "The predictive stiffness law").
 SIGNALS: tuple[str, ...] = ("theta", "omega", "alpha", "D", "dD", "ddD", "err")
 #: SI unit of each signal.
 SIGNAL_UNITS: dict[str, str] = {
@@ -259,7 +259,7 @@ class StiffnessLaw:
 
         A coefficient multiplying ``prod z_s^p_s`` scales by
         ``(pi/180)^(sum of angular powers)``; this is how the thesis's tables are
-        read (MODEL.md "Units").
+        read (docs/model.md, "Degree and SI regressors").
         """
         return self._scaled(math.pi / 180.0)
 

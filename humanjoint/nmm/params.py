@@ -1,6 +1,6 @@
 """Subject constants of the neuro-motor model (NMM).
 
-Every default below is the value fixed by ``MODEL.md`` (the project's reading of
+Every default below is the value fixed by ``docs/model.md`` (the project's reading of
 thesis Section 2.4); each appears here once.
 """
 
@@ -11,7 +11,7 @@ import math
 from dataclasses import dataclass
 
 #: Forearm + hand inertia about the elbow of a 1.75 m, 75 kg body [kg m^2]
-#: (Chandler et al. averages; thesis Section 2.4.4, MODEL.md "Plant").
+#: (Chandler et al. averages; thesis Section 2.4.4, docs/model.md, "Plant").
 J0_KG_M2 = 0.065
 #: Reference body of ``J0_KG_M2``.
 REFERENCE_HEIGHT_M = 1.75
@@ -24,15 +24,15 @@ K_MAX = 100.0
 
 #: Analysis step of data, k(i), laws and scores [s] (thesis Section 4.2).
 ANALYSIS_DT = 0.02
-#: Default simulation step of plant, controller and forward model [s] (MODEL.md).
+#: Default simulation step of plant, controller and forward model [s] (docs/model.md).
 SIMULATION_DT = 0.001
-#: Largest simulation step MODEL.md allows [s].
+#: Largest simulation step docs/model.md allows [s].
 SIMULATION_DT_MAX = 0.005
 
 
 @dataclass(frozen=True)
 class NMMParams:
-    """Constants of one subject's NMM (MODEL.md; thesis Section 2.4).
+    """Constants of one subject's NMM (docs/model.md; thesis Section 2.4).
 
     Parameters
     ----------
@@ -83,7 +83,7 @@ class NMMParams:
 
     @property
     def J(self) -> float:
-        """Forearm + hand inertia about the elbow [kg m^2] (MODEL.md "Plant")."""
+        """Forearm + hand inertia about the elbow [kg m^2] (docs/model.md, "Plant")."""
         length_scale = self.height_m / REFERENCE_HEIGHT_M
         mass_scale = self.mass_kg / REFERENCE_MASS_KG
         return self.J0 * mass_scale * length_scale**2

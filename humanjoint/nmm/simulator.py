@@ -1,4 +1,4 @@
-"""Python interface to the NMM simulator (MODEL.md).
+"""Python interface to the NMM simulator (docs/model.md).
 
 Inputs live on a uniform grid of period ``input_dt`` (by default the analysis
 grid). On the simulation step ``h`` the torque is interpolated linearly and
@@ -77,7 +77,7 @@ class SimResult:
 def substeps_per_step(dt: float, h: float) -> int:
     """Number of simulation steps per analysis step; ``dt`` must be a multiple of ``h``."""
     if not (0 < h <= SIMULATION_DT_MAX + 1e-12):
-        raise SimulationError(f"simulation step h={h} s must lie in (0, {SIMULATION_DT_MAX}] s (MODEL.md)")
+        raise SimulationError(f"simulation step h={h} s must lie in (0, {SIMULATION_DT_MAX}] s (docs/model.md)")
     if not dt > 0:
         raise SimulationError(f"analysis step dt must be > 0, got {dt}")
     ratio = dt / h
@@ -124,7 +124,7 @@ def simulate(
     k_bounds: tuple[float, float] = (K_MIN, K_MAX),
     theta_limit: float = THETA_LIMIT,
 ) -> SimResult:
-    """Simulate the NMM of MODEL.md on one trial.
+    """Simulate the NMM of docs/model.md on one trial.
 
     Parameters
     ----------
@@ -137,7 +137,7 @@ def simulate(
     dt : float
         Analysis step [s]: K held, law evaluated, theta reported.
     h : float
-        Simulation step [s] (MODEL.md default 1 ms, at most 5 ms).
+        Simulation step [s] (docs/model.md default 1 ms, at most 5 ms).
     input_dt : float, optional
         Sample period of the inputs [s]; defaults to ``dt``.
     stiffness : float or array_like, shape (N,), optional
@@ -150,7 +150,7 @@ def simulate(
         Stiffness law read ``law_delay`` seconds old and clipped to ``k_bounds``.
     law_delay : float, optional
         Age of the signals the law reads [s]; one analysis step ``dt`` by
-        default (MODEL.md, thesis Section 7.3).
+        default (docs/model.md, thesis Section 7.3).
     law_signals : array_like, shape (N, 3), optional
         Measured D, D', D'' on the analysis grid [N m, N m/s, N m/s^2] for the
         law; estimated from ``disturbance`` with :func:`humanjoint.signals.derivatives`

@@ -13,7 +13,7 @@ stiffness     K0         Section 3.2.3, Fig. 3.3          -1-20 N m/rad, linear
 ============  =========  ===============================  ==================
 
 Damping and stiffness change in the plant and in the internal forward model
-alike (the forward model is perfect, MODEL.md), as in the thesis.
+alike (the forward model is perfect, docs/model.md), as in the thesis.
 
 A setting whose closed loop is unstable is recorded as such, never scored:
 ``status`` is ``unstable`` when the loop is not asymptotically stable
@@ -33,7 +33,7 @@ from ..fit.simulate import simulate_trial, sse
 from ..io.trial import Trial
 from ..nmm import NMMParams
 
-#: Swept parameter (CONTRACT §4 ``parameter`` column) -> NMMParams constant.
+#: Swept parameter (docs/results.md ``parameter`` column) -> NMMParams constant.
 PARAMETERS: dict[str, str] = {"gain": "G", "damping": "B0", "stiffness": "K0"}
 #: Units of the swept values, for tables and axes.
 UNITS: dict[str, str] = {"gain": "-", "damping": "N m s/rad", "stiffness": "N m/rad"}
@@ -71,7 +71,7 @@ def closed_loop_stable(params: NMMParams, stiffness: float | None = None, dampin
     """Whether the NMM loop with constant stiffness and damping is asymptotically stable.
 
     With a perfect forward model the fused estimate is
-    ``xhat = (w_p + w_v) x - (terms in the disturbance only)`` (MODEL.md), so
+    ``xhat = (w_p + w_v) x - (terms in the disturbance only)`` (docs/model.md), so
     the feedback itself carries no delay and the loop's characteristic
     polynomial is the cubic::
 

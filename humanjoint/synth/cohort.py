@@ -1,7 +1,7 @@
-"""Synthetic subjects: a written ground truth turned into raw 1 kHz trials (CONTRACT §2).
+"""Synthetic subjects: a written ground truth turned into raw 1 kHz trials (docs/data-formats.md).
 
-A virtual subject is an NMM (MODEL.md) whose stiffness follows a hidden law of
-MODEL.md terms, plus an early high-magnitude transient (thesis Fig. 4.1),
+A virtual subject is an NMM (docs/model.md) whose stiffness follows a hidden law of
+docs/model.md terms, plus an early high-magnitude transient (thesis Fig. 4.1),
 driven by a multisine disturbance (0.1-2 Hz, new phases each trial) or a
 visual step, with band-limited motor noise on the plant torque (unknown to the
 subject's forward model), sensor noise and encoder quantization on the
@@ -112,7 +112,7 @@ def generate_trial(subject: SyntheticSubject, task: str, trial: int, settings: S
     Returns
     -------
     raw : DataFrame
-        CONTRACT §2 columns at ``settings.rate_hz``: ``time_s``,
+        docs/data-formats.md columns at ``settings.rate_hz``: ``time_s``,
         ``theta_rad`` (or ``theta_deg``), ``torque_nm``, ``target_rad`` (or ``target_deg``).
     truth : DataFrame
         At the raw rate: ``t``, noise-free ``theta``, true ``k`` and its

@@ -1,4 +1,4 @@
-"""Reading the workflow configuration: subjects, their trials, their NMM (CONTRACT §3).
+"""Reading the workflow configuration: subjects, their trials, their NMM (docs/data-formats.md, "Adding a subject").
 
 Kept free of Snakemake so that tests and command-line tools share it.
 """
@@ -45,7 +45,7 @@ def raw_dir(name: str, entry: dict) -> Path:
 
 
 def subject_nmm(entry: dict, name: str = "subject") -> NMMParams:
-    """The NMM the fitting stages start from: MODEL.md defaults at the subject's size.
+    """The NMM the fitting stages start from: docs/model.md defaults at the subject's size.
 
     Reads only ``height_m`` and ``mass_kg`` (and an optional ``nmm`` mapping of
     constants known for a real subject), never the ``synthetic`` ground truth.
@@ -59,7 +59,7 @@ def subject_nmm(entry: dict, name: str = "subject") -> NMMParams:
 
 def subject_trials(name: str, entry: dict) -> dict[str, list[int]]:
     """Trial numbers per task: from the ground truth for a synthetic subject, else
-    from the files found under ``raw_dir`` (CONTRACT §3)."""
+    from the files found under ``raw_dir`` (docs/data-formats.md, "Adding a subject")."""
     if is_synthetic(entry) and "raw_dir" not in entry:
         counts = entry["synthetic"].get("trials", {})
         return {task: list(range(1, int(counts.get(task, 0)) + 1)) for task in TASKS}
@@ -313,7 +313,7 @@ def with_clones(config: dict) -> dict:
 
 
 def law_models(config: dict) -> dict[str, list[TrialRef]]:
-    """The predictive models of config ``models`` (CONTRACT §3): name -> its training disturbance trials.
+    """The predictive models of config ``models`` (docs/data-formats.md, "Adding a subject"): name -> its training disturbance trials.
 
     Every training trial must exist; the error names the key (``models.<name>.train[i]``).
     """

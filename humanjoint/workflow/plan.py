@@ -412,11 +412,34 @@ class Plan:
         return self.ch2_ch3_figures() + self.ch4_figures() + self.ch5_figures() + self.law_table_outputs() \
             + self.ch6_figures()
 
+    # ---- the build's measured numbers on one page (summary.smk) ------------------
+
+    def summary_inputs(self, wildcards) -> dict:
+        """The result tables ``results/summary.md`` reads, those this config builds."""
+        files = {}
+        if self.disturbance_refs():
+            files["profile_summary"] = "results/profiles/summary.csv"
+            if self.synthetic_disturbance_refs():
+                files["profile_recovery"] = "results/profiles/recovery.csv"
+        if self.models:
+            files["performance"] = [self.model_file(m, "performance.csv") for m in self.models]
+            files["fits"] = [self.model_file(m, "fit.json") for m in self.models]
+            files["recovery"] = [self.model_file(m, "recovery.csv") for m in self.recovery_models]
+        validation = self.validation_outputs()
+        if validation:
+            files["cross"] = "results/validation/cross_subject.csv"
+            if "results/validation/mixed_effects.csv" in validation:
+                files["mixed"] = "results/validation/mixed_effects.csv"
+        if self.bench_outputs():
+            files["bench"] = "results/bench/summary.csv"
+        return files
+
     # ---- everything -----------------------------------------------------------------
 
     def all_outputs(self) -> list[str]:
         return (self.trial_files() + self.constant_outputs() + self.sensitivity_outputs() + self.profile_outputs()
-                + self.law_outputs() + self.validation_outputs() + self.bench_outputs() + self.figure_outputs())
+                + self.law_outputs() + self.validation_outputs() + self.bench_outputs() + self.figure_outputs()
+                + ["results/summary.md"])
 
 
 def load(config: dict, schema_path) -> Plan:

@@ -10,5 +10,5 @@ from humanjoint.nmm import NMMParams
 
 @pytest.fixture
 def start():
-    """Where the fitting stages start: MODEL.md defaults at the subject's size."""
+    """Where the fitting stages start: docs/model.md defaults at the subject's size."""
     return NMMParams(**BODY)

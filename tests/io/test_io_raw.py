@@ -1,4 +1,4 @@
-"""Reading and validating raw trials: every rule of CONTRACT.md section 2."""
+"""Reading and validating raw trials: every rule of docs/data-formats.md."""
 
 from __future__ import annotations
 

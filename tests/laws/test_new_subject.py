@@ -1,4 +1,4 @@
-"""Issue 5, "done when": a subject added by config with a hidden law the project never saw
+"""A subject added by config with a hidden law the project never saw
 (config/examples/new_subject.yaml); a model trained on three of its trials finds the law's
 dominant term and improves the SSE on its other trials by at least half (median).
 

@@ -75,7 +75,7 @@ def test_prune_logic_with_stub_refits():
 
 
 def test_the_thesis_combined_law_diverges_and_is_flagged(known_trial, params):
-    """MODEL.md: Table 5.4 read as degree-based diverges in this model within a second."""
+    """docs/model.md: Table 5.4 read as degree-based diverges in this model within a second."""
     trial, _ = known_trial
     law = thesis_law("combined")
     score = score_law(law, [(params, trial)])

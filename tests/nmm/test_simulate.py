@@ -1,4 +1,4 @@
-"""Known-answer checks of the NMM simulator (MODEL.md)."""
+"""Known-answer checks of the NMM simulator (docs/model.md)."""
 
 from __future__ import annotations
 
@@ -138,7 +138,7 @@ def test_law_matches_literal_reference(multisine_20s):
 
 
 def test_fidelity_against_continuously_updated_law(multisine_20s):
-    """MODEL.md: K held per 20 ms step vs the law updated every 1 ms, on a 20 s trial."""
+    """docs/model.md: K held per 20 ms step vs the law updated every 1 ms, on a 20 s trial."""
     t, D, dD, ddD = multisine_20s
     p = NMMParams()
     law = StiffnessLaw.from_dict({"1": 1.5, "theta": 3.0, "omega": 0.3, "D": 0.8, "D*dD*theta": 1.0, "D*dD*omega": 0.2})

@@ -1,4 +1,4 @@
-"""Reliability of the whole workflow on a small cohort (issue 7), each build in a scratch directory.
+"""Reliability of the whole workflow on a small cohort, each build in a scratch directory.
 
 * determinism: two clean builds give identical numbers in every table;
 * isolation: with ``--keep-going`` a broken raw trial fails its own jobs only,

@@ -91,7 +91,7 @@ def test_builds_a_law_its_tables_and_figure(built, tmp_path):
         assert (built / f"results/tables/table5_{n}.csv").exists() and (built / f"results/tables/table5_{n}.md").exists()
     assert not (built / "results/tables/table5_4.csv").exists()  # no combined model in this config
     assert (built / "results/figures/fig5_2.png").stat().st_size > 10_000
-    # law.json is what `humanjoint simulate --law` reads (CONTRACT §5)
+    # law.json is what `humanjoint simulate --law` reads (docs/model.md, "Command line")
     inputs = tmp_path / "inputs.csv"
     frame, _ = read_trial(built / "results/trials/T1/disturbance/trial01.parquet")
     pd.DataFrame({"time_s": frame.t, "torque_nm": frame.D, "target_rad": frame.target}).to_csv(inputs, index=False)

@@ -30,7 +30,7 @@ $defs:
     minItems: 2
     maxItems: 2
   nmm_constants:
-    description: NMM constants (MODEL.md names and units); missing ones take MODEL.md defaults.
+    description: NMM constants (docs/model.md names and units); missing ones take docs/model.md defaults.
     type: object
     additionalProperties: false
     properties:
@@ -72,7 +72,7 @@ $defs:
       n: {type: integer, minimum: 2, maximum: 10000, description: "number of values"}
       spacing: {enum: [log, linear], default: linear, description: "log needs min > 0"}
   law:
-    description: A stiffness law, term name -> coefficient in SI units (MODEL.md term names).
+    description: A stiffness law, term name -> coefficient in SI units (docs/model.md term names).
     type: object
     minProperties: 1
     additionalProperties: {type: number}
@@ -91,7 +91,7 @@ properties:
         exclusiveMinimum: 0
         maximum: 0.005
         default: 0.001
-        description: "simulation step [s], at most 5 ms (MODEL.md)"
+        description: "simulation step [s], at most 5 ms (docs/model.md)"
       filter:
         description: Zero-phase Butterworth low-pass used for anti-aliasing and derivatives.
         type: object
@@ -101,7 +101,7 @@ properties:
           cutoff_hz: {$ref: "#/$defs/positive", default: 10.0}
           order: {type: integer, minimum: 1, maximum: 8, default: 4}
       limits:
-        description: Raw-data validation limits (CONTRACT §2).
+        description: Raw-data validation limits (docs/data-formats.md).
         type: object
         default: {}
         additionalProperties: false
@@ -300,7 +300,7 @@ properties:
 
   models:
     description: >
-      Predictive stiffness models to fit (CONTRACT §3, thesis Table 5.1), each with its
+      Predictive stiffness models to fit (docs/data-formats.md, "Adding a subject", thesis Table 5.1), each with its
       training disturbance trials. Every model is evaluated on every disturbance trial of
       every subject. config/config.yaml names the thesis's three; none when absent.
     type: object
@@ -325,7 +325,7 @@ properties:
     additionalProperties: false
     properties:
       library:
-        description: Candidate terms (MODEL.md "Predictive stiffness law").
+        description: Candidate terms (docs/model.md, "The predictive stiffness law").
         type: object
         default: {}
         additionalProperties: false
@@ -441,7 +441,7 @@ properties:
 
   subjects:
     description: >
-      One entry per subject (CONTRACT §3). A real subject names its raw_dir;
+      One entry per subject (docs/data-formats.md, "Adding a subject"). A real subject names its raw_dir;
       a synthetic one carries its ground truth under `synthetic`.
     type: object
     minProperties: 1

@@ -35,7 +35,7 @@ from .qp import QPError
 
 @dataclass(frozen=True)
 class ProfileConstraints:
-    """Bounds of the profile problem (thesis Sections 4.2-4.5; defaults from MODEL.md).
+    """Bounds of the profile problem (thesis Sections 4.2-4.5; defaults from docs/model.md).
 
     Parameters
     ----------

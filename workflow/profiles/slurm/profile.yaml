@@ -7,7 +7,7 @@
 # with the compute nodes). Site settings -- partition, account -- live here
 # and nowhere else; the rules declare only what one job needs (threads, mem_mb,
 # runtime; see the resource convention in workflow/rules/common.smk and the
-# README, "Running on a SLURM cluster").
+# docs/cluster.md).
 
 executor: slurm
 jobs: 50                 # SLURM jobs queued or running at once
@@ -32,7 +32,7 @@ default-resources:
 # constant_subject and constant_trials, ~3-10 s, four subjects a job) and the
 # per-trial profiles (profile_trial, ~2-6 s, ten a job). The per-model and
 # cross-subject jobs (laws, validation, figures) are few and stay ungrouped;
-# see the README.
+# see docs/cluster.md.
 groups:
   synth_subject: trials
   ingest_trial: trials

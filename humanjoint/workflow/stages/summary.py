@@ -1,0 +1,120 @@
+"""Stage ``summary``: ``results/summary.md``, the build's measured numbers in one page (a report item).
+
+Every number here is read from a result table of the same build; the docs
+explain them and quote none. Results on synthetic subjects (what the method
+recovers of a written ground truth) and on measured ones (what it finds in
+people) are reported in separate sections and never pooled.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+
+import pandas as pd
+
+from ...laws.tables import markdown
+from ..atomic import write_text
+
+
+def _section(title: str, body: list[str]) -> list[str]:
+    return [f"## {title}", "", *body, ""] if body else []
+
+
+def _table(frame: pd.DataFrame, title: str, notes: Sequence[str] = ()) -> list[str]:
+    return [markdown(frame.reset_index(drop=True), title, notes)]
+
+
+def profile_part(summary_csv, recovery_csv=None, synthetic: Sequence[str] = ()) -> list[str]:
+    """Chapter 4: solve status and fit per method; recovery of the hidden k(t) (synthetic subjects)."""
+    table = pd.read_csv(summary_csv)
+    per_method = table.groupby("method").agg(trials=("trial", "size"), ok=("status", lambda s: int((s == "ok").sum())),
+                                             median_ratio=("ratio", "median"))
+    lines = _table(per_method.reset_index(), "Profiles: per method",
+                   ("`median_ratio`: profile SSE / constant-stiffness SSE, medians over trials (results/profiles/"
+                    "summary.csv).",))
+    if recovery_csv is not None:
+        rec = pd.read_csv(recovery_csv)
+        rec = rec[rec.subject.isin(synthetic)]
+        med = rec.groupby("method")[["corr", "rmse", "rmse_rel"]].median().reset_index()
+        lines += _table(med, "Profiles: recovery of the hidden k(t), synthetic subjects (medians)",
+                        ("Where |theta| >= the recovery threshold, after results/profiles/recovery.csv.",))
+    return lines
+
+
+def law_part(performance: Mapping[str, str], recovery: Mapping[str, str], fits: Mapping[str, str],
+             synthetic: Sequence[str]) -> tuple[list[str], list[str]]:
+    """Chapter 5: per model its terms and median improvements, split by synthetic / measured subjects."""
+    parts = {True: [], False: []}
+    for model, path in performance.items():
+        table = pd.read_csv(path)
+        fit = json.loads(Path(fits[model]).read_text())
+        for is_synthetic in (True, False):
+            mine = table[table.subject.isin(synthetic) == is_synthetic]
+            if mine.empty:
+                continue
+            rows = mine.groupby(["subject", "train"]).improvement.agg(["median", "min", "max", "size"]).reset_index()
+            notes = [f"Terms: {', '.join(fit['terms'])} (status {fit['status']}); from {path}."]
+            if is_synthetic and model in recovery:
+                rec = pd.read_csv(recovery[model])
+                for subject, group in rec.groupby("subject"):
+                    roles = group.groupby("role").term.apply(list).to_dict()
+                    notes.append(f"Against {subject}'s hidden law: found {roles.get('found', [])}, missed "
+                                 f"{roles.get('missed', [])}, extra {roles.get('extra', [])}; the hidden law itself "
+                                 f"improves the other trials by {group.hidden_improvement_other.iloc[0]:.3f}.")
+            parts[is_synthetic] += _table(rows, f"Model `{model}`: improvement 1 - SSE_law/SSE_const", notes)
+    return parts[True], parts[False]
+
+
+def validation_part(cross_csv, mixed_csv=None, synthetic: Sequence[str] = ()) -> tuple[list[str], list[str]]:
+    """Sections 5.4, 7.1, 7.3: median improvement per model, subject and strategy; the mixed model's verdicts."""
+    table = pd.read_csv(cross_csv)
+    parts = {True: [], False: []}
+    for is_synthetic in (True, False):
+        mine = table[table.subject.isin(synthetic) == is_synthetic]
+        if len(mine):
+            med = mine.pivot_table(index=["model", "subject"], columns="strategy", values="improvement",
+                                   aggfunc="median").reset_index()
+            parts[is_synthetic] += _table(med, "Validation: median improvement on unseen trials",
+                                          (f"Per strategy (docs/methods/validation.md), from {cross_csv}.",))
+    if mixed_csv is not None:
+        mixed = pd.read_csv(mixed_csv)
+        columns = [c for c in ("term", "subject", "coefficient", "verdict", "true_verdict", "agrees") if c in mixed]
+        is_synthetic = bool(mixed.subject.isin(synthetic).all())
+        parts[is_synthetic] += _table(mixed[columns], "Mixed model: general or subject-specific terms",
+                                      (f"From {mixed_csv}.",))
+    return parts[True], parts[False]
+
+
+def bench_part(bench_csv) -> list[str]:
+    table = pd.read_csv(bench_csv)
+    return _table(table, "Simulated motor bench (Chapter 6)",
+                  (f"A simulation of the bench, not a measurement; from {bench_csv}.",))
+
+
+def write_summary(out_md, *, synthetic: Sequence[str], profiles: Mapping | None = None,
+                  laws: Mapping | None = None, validation: Mapping | None = None, bench_csv=None,
+                  benchmarks_csv=None) -> str:
+    """Rule ``results_summary``: write ``results/summary.md`` from the build's tables (those that exist)."""
+    synthetic = list(synthetic)
+    lines = ["# What this build measured", "",
+             "Every number below was read from the result tables of this build (the path under each table). "
+             "Synthetic subjects (" + (", ".join(synthetic) or "none") + ") come from a written ground truth: "
+             "their numbers say what the method recovers, not what people do.", ""]
+    synth_laws, real_laws, synth_val, real_val = [], [], [], []
+    if laws:
+        synth_laws, real_laws = law_part(laws["performance"], laws.get("recovery", {}), laws["fits"], synthetic)
+    if validation:
+        synth_val, real_val = validation_part(validation["cross"], validation.get("mixed"), synthetic)
+    body = []
+    if profiles:
+        body += profile_part(profiles["summary"], profiles.get("recovery"), synthetic)
+    lines += _section("Chapter 4: optimized stiffness profiles", body)
+    lines += _section("Chapter 5 and validation: synthetic subjects (recovery of a known law)", synth_laws + synth_val)
+    lines += _section("Chapter 5 and validation: measured subjects", real_laws + real_val)
+    if bench_csv is not None:
+        lines += _section("Chapter 6", bench_part(bench_csv))
+    text = "\n".join(lines).rstrip() + "\n"
+    write_text(text, out_md)
+    return text
