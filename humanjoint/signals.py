@@ -15,7 +15,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import signal as _signal
 
 
 @dataclass(frozen=True)
@@ -43,6 +42,8 @@ class FilterSpec:
 
 def lowpass(x: np.ndarray, fs: float, spec: FilterSpec = FilterSpec()) -> np.ndarray:
     """Zero-phase Butterworth low-pass of ``x`` sampled at ``fs`` Hz."""
+    from scipy import signal as _signal  # here: importing scipy.signal costs most of a short job's start-up
+
     x = np.asarray(x, dtype=float)
     nyquist = 0.5 * fs
     if spec.cutoff_hz >= nyquist:

@@ -30,7 +30,6 @@ from abc import ABC, abstractmethod
 from collections.abc import Sequence
 
 import numpy as np
-import statsmodels.api as sm
 
 
 class Screen(ABC):
@@ -55,6 +54,8 @@ class Screen(ABC):
 
     def _finish(self, terms: Sequence[str], X: np.ndarray, y: np.ndarray, w: np.ndarray, chosen: Sequence[int]):
         """Final statsmodels fit on the chosen columns (SI units) and the fitted attributes."""
+        import statsmodels.api as sm  # here, not at import: the jobs that only read laws do not pay for it
+
         chosen = sorted(int(j) for j in chosen)
         result = sm.WLS(y, X[:, chosen], weights=w).fit()
         self.terms_ = [terms[j] for j in chosen]
