@@ -18,6 +18,17 @@ NOT_CONVERGED = "not_converged"
 PINNED = "pinned"
 #: The job could not produce a result (message in the log).
 FAILED = "failed"
+#: A fitted constant ended on a bound of its search range: the value is the
+#: range's, not the data's (e.g. a gain run to 40, a stiffness pinned at 100).
+AT_BOUND = "at_bound"
+#: The data do not determine the free constants separately: the correlation
+#: of two estimates is beyond :data:`humanjoint.fit.identify.MAX_CORRELATION`,
+#: or the fit's Jacobian is rank-deficient.
+NOT_IDENTIFIABLE = "not_identifiable"
+#: A law that is no law of the data: it does no better than a constant
+#: stiffness on its own training trials, or rests on constant fits of its
+#: subjects that are not ``ok``.
+DEGENERATE = "degenerate"
 
-ALL = (OK, DIVERGED, UNSTABLE, NOT_CONVERGED, PINNED, FAILED)
+ALL = (OK, DIVERGED, UNSTABLE, NOT_CONVERGED, PINNED, FAILED, AT_BOUND, NOT_IDENTIFIABLE, DEGENERATE)
 

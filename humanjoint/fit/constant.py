@@ -18,7 +18,28 @@ taken by central differences.
 Failure is reported, never hidden: :attr:`ConstantFit.status` is
 ``not_converged`` when the solver hit its evaluation limit, ``diverged`` when
 the model at the returned constants leaves the plausible angle range,
-``failed`` when the solver could not run; only ``ok`` fits carry an SSE.
+``at_bound`` when a constant ended on a bound of its search range (the value
+is the range's, not the data's), ``not_identifiable`` when the data do not
+separate the free constants, ``failed`` when the solver could not run; only
+``ok`` fits carry an SSE.
+
+Delays: the simulator rounds ``tau_p`` and ``tau_v`` to whole simulation
+steps (1 ms), so the SSE is piecewise constant in them and a gradient solver
+cannot move them. A delay that is free is fitted by a **1-D profile search**
+over the step grid -- every 10 ms across its range, then every 1 ms around the
+best -- with the other constants held, alternating with the gradient fit of
+the continuous constants until the delays stop moving (at most
+:data:`DELAY_ROUNDS` rounds). Its standard error and its column of the
+identifiability check come from a central difference of the residual over
+:data:`DELAY_STEP_S` on each side.
+
+Identifiability (:func:`identifiability`): the correlation matrix of the
+estimates, ``cov / sqrt(diag cov diag cov')`` with ``cov = (J'J)^-1`` of the
+residual's Jacobian at the fit. A pair correlated beyond
+:data:`MAX_CORRELATION`, or a singular ``J'J``, means the data determine only
+a combination of those constants: the fit is ``not_identifiable``.
+:func:`choose_free` uses the same test to decide which constants a subject's
+data can identify, adding candidates one at a time.
 
 Uncertainty: the standard errors are the usual Gauss-Newton ones at the
 optimum, ``cov = s^2 (J^T J)^-1`` with ``s^2 = SSE / (n - p)`` and ``J`` the
@@ -41,7 +62,7 @@ import pandas as pd
 from .. import status as st
 from ..io.trial import Trial
 from ..nmm import NMMParams
-from ..nmm.params import K_MAX, K_MIN
+from ..nmm.params import K_MAX, K_MIN, SIMULATION_DT
 from ..nmm.simulator import THETA_LIMIT
 from .lsq import least_squares_fit, standard_errors
 from .simulate import simulate_trial
@@ -59,11 +80,29 @@ DEFAULT_BOUNDS: dict[str, tuple[float, float]] = {
     "w_p": (0.0, 1.0),
     "w_v": (0.0, 1.0),
     "J0": (0.005, 1.0),
+    # delays [s]: the proprioceptive and visual ranges of thesis Section 2.4.3 (140-200 ms,
+    # 300-450 ms), widened by half on each side
+    "tau_p": (0.07, 0.30),
+    "tau_v": (0.15, 0.60),
 }
-#: Constants a fit can free. The delays are rounded to whole simulation steps,
-#: so the SSE is piecewise constant in them and a gradient solver cannot fit
-#: them; body height and mass are measured, not fitted.
+#: Delays: rounded to whole simulation steps, fitted by a 1-D profile search (module docstring).
+DELAYS = ("tau_p", "tau_v")
+#: Constants a fit can free (body height and mass are measured, not fitted).
 FITTABLE = tuple(DEFAULT_BOUNDS)
+#: Largest |correlation| of two estimates that still counts as identified: r^2 = 0.99, a variance
+#: inflation of 100, i.e. each standard error ten times what it would be were the other known.
+MAX_CORRELATION = 0.995
+#: Alternations of the gradient fit and the delay search at most (they stop when the delays do not move).
+DELAY_ROUNDS = 3
+#: Half-width of the central difference of the residual in a delay [s] (a few simulation steps).
+DELAY_STEP_S = 0.005
+#: Grids of the delay search [s]: coarse across the range, then fine around the best.
+DELAY_COARSE_S = 0.010
+#: Candidates :func:`choose_free` tries for a subject's step trials, in order: the thesis's three,
+#: then what a step response can show besides (docs/methods/chapter2-3.md): the integral gain, the
+#: visual delay (the target is seen late), the channel weights' sum (the steady state is 1/W), the
+#: proportional gain. Kd acts with B0 as a sum on step trials; G with Kp, Ki, Kd as a product.
+STEP_CANDIDATES = ("K0", "B0", "G", "Ki", "tau_v", "w_p", "Kp", "Kd")
 #: Evaluation limit per free constant (the solver's ``max_nfev`` is this times p).
 NFEV_PER_PARAMETER = 100
 
@@ -107,6 +146,8 @@ class ConstantFit:
     message: str
     at_bound: tuple[str, ...] = field(default=())
     n_samples: int = 0
+    #: |correlation| matrix of the free constants' estimates (order of ``values``); NaN when singular
+    correlation: np.ndarray | None = None
 
     @property
     def ok(self) -> bool:
@@ -172,13 +213,19 @@ def _residual_function(params: NMMParams, trials: Sequence[Trial], free: Sequenc
     return residual
 
 
+def _delay_steps(value: float, h: float) -> int:
+    return int(round(value / h))
+
+
 def fit_trials(params: NMMParams, trials: Sequence[Trial], *, free: Sequence[str] = ("K0",),
-               bounds: Mapping | None = None, max_nfev: int | None = None, law=None) -> ConstantFit:
+               bounds: Mapping | None = None, max_nfev: int | None = None, law=None,
+               max_correlation: float = MAX_CORRELATION) -> ConstantFit:
     """Fit constants ``free`` of ``params`` jointly to ``trials`` (Eq. 2.1 summed over them).
 
     With ``law`` the stiffness law runs in the loop (it replaces ``K0``); the
     other constants are fitted around it (cross-subject validation, thesis
-    Section 5.4).
+    Section 5.4). Delays among ``free`` are fitted by the profile search of the
+    module docstring, alternating with the gradient fit of the others.
 
     Parameters
     ----------
@@ -192,8 +239,12 @@ def fit_trials(params: NMMParams, trials: Sequence[Trial], *, free: Sequence[str
     bounds : mapping, optional
         Name -> (lower, upper) search range; :data:`DEFAULT_BOUNDS` otherwise.
     max_nfev : int, optional
-        Evaluation limit; ``NFEV_PER_PARAMETER * len(free)`` by default
-        (a finite-difference Jacobian costs ``2 p`` evaluations on top).
+        Evaluation limit of each gradient fit; ``NFEV_PER_PARAMETER`` times the
+        continuous constants by default (a finite-difference Jacobian costs
+        ``2 p`` evaluations on top).
+    law : StiffnessLaw, optional
+    max_correlation : float
+        Identifiability limit (:data:`MAX_CORRELATION`).
 
     Returns
     -------
@@ -204,25 +255,67 @@ def fit_trials(params: NMMParams, trials: Sequence[Trial], *, free: Sequence[str
     if not trials:
         raise ValueError("fit: no trials to fit")
     lo, hi = resolve_bounds(free, bounds)
-    x0 = _start(params, free, lo, hi)
-    residual = _residual_function(params, trials, free, law)
     n = sum(trial.n for trial in trials)
-    max_nfev = max_nfev or NFEV_PER_PARAMETER * len(free)
-    fit = least_squares_fit(residual, x0, bounds=(lo, hi), jac="3-point", x_scale="jac", max_nfev=max_nfev)
-    if fit.status == st.FAILED and fit.jac is None:
-        return ConstantFit(params=params, values={k: float("nan") for k in free},
-                           stderr={k: float("nan") for k in free}, sse=float("nan"), status=st.FAILED,
-                           nfev=fit.calls, message=fit.message, n_samples=n)
-    values = {name: float(v) for name, v in zip(free, fit.x)}
-    fitted = params.replace(**values)
-    at_bound = tuple(name for name, a in zip(free, fit.active) if a)
+    continuous = tuple(f for f in free if f not in DELAYS)
+    delays = tuple(f for f in free if f in DELAYS)
+    current = params.replace(**dict(zip(free, _start(params, free, lo, hi))))
+    ranges = dict(zip(free, zip(lo, hi)))
+    calls, message, fit = 0, "", None
+    moved = True
+    for _ in range(DELAY_ROUNDS if delays else 1):
+        if continuous:
+            c_lo = np.array([ranges[k][0] for k in continuous])
+            c_hi = np.array([ranges[k][1] for k in continuous])
+            x0 = _start(current, continuous, c_lo, c_hi)
+            residual = _residual_function(current, trials, continuous, law)
+            fit = least_squares_fit(residual, x0, bounds=(c_lo, c_hi), jac="3-point", x_scale="jac",
+                                    max_nfev=max_nfev or NFEV_PER_PARAMETER * len(continuous))
+            calls += fit.calls
+            if fit.status == st.FAILED and fit.jac is None:
+                return ConstantFit(params=params, values={k: float("nan") for k in free},
+                                   stderr={k: float("nan") for k in free}, sse=float("nan"), status=st.FAILED,
+                                   nfev=calls, message=fit.message, n_samples=n)
+            current = current.replace(**dict(zip(continuous, map(float, fit.x))))
+            message = fit.message
+        if not delays:
+            break
+        moved = False
+        for name in delays:
+            value, used = _delay_search(current, trials, name, ranges[name], law)
+            calls += used
+            if _delay_steps(value, SIMULATION_DT) != _delay_steps(getattr(current, name), SIMULATION_DT):
+                moved = True
+            current = current.replace(**{name: value})
+        if not moved:
+            break
+    if delays:
+        message = (message + "; " if message else "") + (
+            "delays by profile search" + ("" if not moved else f", still moving after {DELAY_ROUNDS} rounds"))
+    values = {name: float(getattr(current, name)) for name in free}
+    fitted = current
+    jac, r = _jacobian(fitted, trials, free, law, ranges)
+    calls += 2 * len(free) + 1
+    sse = float(r @ r)
+    tol = 1e-6 * (hi - lo)
+    at_bound = tuple(name for name in free if values[name] <= ranges[name][0] + max(tol[free.index(name)], 1e-9)
+                     or values[name] >= ranges[name][1] - max(tol[free.index(name)], 1e-9))
+    if fit is not None:  # the solver's own verdict on the continuous constants
+        at_bound = tuple(dict.fromkeys([*at_bound, *(k for k, a in zip(continuous, fit.active) if a)]))
     diverged = any(not simulate_trial(fitted, trial, law=law).ok for trial in trials)
-    sse = float(2.0 * fit.cost)
-    status = st.DIVERGED if diverged else fit.status
-    stderr = standard_errors(fit.jac, sse, n, fit.active) if status == st.OK else np.full(len(free), np.nan)
-    message = fit.message
+    corr = identifiability(jac)
+    worst = float(np.nanmax(np.where(np.eye(len(free), dtype=bool), 0.0, corr))) if len(free) > 1 else 0.0
+    singular = len(free) > 0 and not np.all(np.isfinite(corr))
+    status = st.DIVERGED if diverged else (fit.status if fit is not None else st.OK)
+    if status == st.OK and at_bound:
+        status = st.AT_BOUND
+    if status == st.OK and (singular or worst > max_correlation):
+        status = st.NOT_IDENTIFIABLE
+    active = np.array([name in at_bound for name in free])
+    stderr = standard_errors(jac, sse, n, active) if status == st.OK else np.full(len(free), np.nan)
     if at_bound:
         message += f"; ended on a bound: {', '.join(at_bound)}"
+    if status == st.NOT_IDENTIFIABLE:
+        message += f"; not identifiable: {_correlated_pairs(free, corr, max_correlation)}"
     if diverged:
         message += "; the model diverges at the returned constants"
     return ConstantFit(
@@ -231,11 +324,123 @@ def fit_trials(params: NMMParams, trials: Sequence[Trial], *, free: Sequence[str
         stderr={name: float(v) for name, v in zip(free, stderr)},
         sse=sse if status == st.OK else float("nan"),
         status=status,
-        nfev=fit.calls,
-        message=message,
+        nfev=calls,
+        message=message.strip("; "),
         at_bound=at_bound,
         n_samples=n,
+        correlation=corr,
     )
+
+
+def _sse(params: NMMParams, trials: Sequence[Trial], law=None) -> float:
+    total = 0.0
+    for trial in trials:
+        result = simulate_trial(params, trial, law=law)
+        if not result.ok:
+            return float("inf")
+        total += result.sse(trial.theta)
+    return total
+
+
+def _delay_search(params: NMMParams, trials: Sequence[Trial], name: str, bounds, law=None,
+                  h: float = SIMULATION_DT) -> tuple[float, int]:
+    """Best delay on the simulation-step grid: every :data:`DELAY_COARSE_S` across ``bounds``, then every step
+    within one coarse step of the best. Returns the delay [s] and the simulations-of-all-trials used."""
+    lo, hi = (float(v) for v in bounds)
+    coarse = np.arange(_delay_steps(lo, h), _delay_steps(hi, h) + 1, max(1, _delay_steps(DELAY_COARSE_S, h)))
+    here = _delay_steps(getattr(params, name), h)
+    grid = sorted({*coarse.tolist(), here})
+    cost = {k: _sse(params.replace(**{name: k * h}), trials, law) for k in grid}
+    best = min(cost, key=lambda k: (cost[k], abs(k - here)))
+    width = max(1, _delay_steps(DELAY_COARSE_S, h))
+    for k in range(max(_delay_steps(lo, h), best - width), min(_delay_steps(hi, h), best + width) + 1):
+        if k not in cost:
+            cost[k] = _sse(params.replace(**{name: k * h}), trials, law)
+    best = min(cost, key=lambda k: (cost[k], abs(k - here)))
+    return best * h, len(cost)
+
+
+def _jacobian(params: NMMParams, trials: Sequence[Trial], free: Sequence[str], law, ranges) -> tuple[np.ndarray, np.ndarray]:
+    """Residual at ``params`` and its Jacobian in the free constants by central differences.
+
+    A delay's difference spans :data:`DELAY_STEP_S` on each side (whole simulation steps); a continuous
+    constant's a relative step of 1e-4 of its range, kept inside the range.
+    """
+    base = _residual_function(params, trials, (), law)(np.zeros(0))
+    cols = []
+    for name in free:
+        value = float(getattr(params, name))
+        lo, hi = ranges[name]
+        step = DELAY_STEP_S if name in DELAYS else 1e-4 * (hi - lo)
+        a, b = max(lo, value - step), min(hi, value + step)
+        if name in DELAYS:
+            a, b = _delay_steps(a, SIMULATION_DT) * SIMULATION_DT, _delay_steps(b, SIMULATION_DT) * SIMULATION_DT
+        if not b > a:
+            cols.append(np.zeros_like(base))
+            continue
+        up = _residual_function(params.replace(**{name: b}), trials, (), law)(np.zeros(0))
+        down = _residual_function(params.replace(**{name: a}), trials, (), law)(np.zeros(0))
+        cols.append((up - down) / (b - a))
+    jac = np.column_stack(cols) if cols else np.zeros((base.size, 0))
+    return jac, base
+
+
+def identifiability(jac: np.ndarray) -> np.ndarray:
+    """|correlation| matrix of the estimates from a residual Jacobian, ``cov = (J'J)^-1``; all NaN when singular."""
+    p = jac.shape[1]
+    if p == 0:
+        return np.zeros((0, 0))
+    if not np.all(np.isfinite(jac)):
+        return np.full((p, p), np.nan)
+    norms = np.linalg.norm(jac, axis=0)
+    if np.any(norms == 0):
+        return np.full((p, p), np.nan)
+    _, s, vt = np.linalg.svd(jac / norms, full_matrices=False)
+    if s[-1] <= s[0] * 1e-10:
+        return np.full((p, p), np.nan)
+    cov = (vt.T / s**2) @ vt
+    d = np.sqrt(np.diag(cov))
+    return np.abs(cov / np.outer(d, d))
+
+
+def _correlated_pairs(free: Sequence[str], corr: np.ndarray, limit: float) -> str:
+    if not np.all(np.isfinite(corr)):
+        return f"the Jacobian in {', '.join(free)} is singular"
+    pairs = [f"{free[i]}~{free[j]} {corr[i, j]:.4f}" for i in range(len(free)) for j in range(i + 1, len(free))
+             if corr[i, j] > limit]
+    return ", ".join(pairs)
+
+
+def choose_free(params: NMMParams, trials: Sequence[Trial], candidates: Sequence[str] = STEP_CANDIDATES, *,
+                bounds: Mapping | None = None, law=None, max_correlation: float = MAX_CORRELATION,
+                always: Sequence[str] = ()) -> tuple[tuple[str, ...], list[dict]]:
+    """The constants these trials can identify, decided by the correlation of their estimates.
+
+    From the Jacobian of the residual in every candidate at ``params`` (one
+    evaluation per candidate and side), the candidates are taken in order and
+    each is kept when, with the ones kept before it, ``J'J`` stays regular
+    and no two estimates are correlated beyond ``max_correlation``. Returns the
+    chosen constants and one row per candidate: ``constant chosen
+    max_correlation with`` (the kept constant it is most correlated with).
+    """
+    candidates = tuple(dict.fromkeys([*always, *candidates]))
+    lo, hi = resolve_bounds(candidates, bounds)
+    ranges = dict(zip(candidates, zip(lo, hi)))
+    jac, _ = _jacobian(params, trials, candidates, law, ranges)
+    chosen: list[int] = []
+    rows = []
+    for j, name in enumerate(candidates):
+        trial_set = [*chosen, j]
+        corr = identifiability(jac[:, trial_set])
+        off = np.where(np.eye(len(trial_set), dtype=bool), 0.0, corr)
+        worst = float(np.nanmax(off[-1])) if len(trial_set) > 1 else 0.0
+        ok = bool(np.all(np.isfinite(corr))) and (worst <= max_correlation or name in always)
+        partner = candidates[trial_set[int(np.nanargmax(off[-1]))]] if len(trial_set) > 1 and np.all(np.isfinite(corr)) else ""
+        rows.append({"constant": name, "chosen": ok, "max_correlation": worst if np.all(np.isfinite(corr)) else 1.0,
+                     "with": partner})
+        if ok:
+            chosen.append(j)
+    return tuple(candidates[j] for j in chosen), rows
 
 
 def fit_constant(params: NMMParams, trial: Trial, *, free: Sequence[str] = ("K0",),

@@ -22,6 +22,31 @@ Fitted state lives in attributes ending in ``_`` (after :meth:`Screen.fit`):
     The final OLS/WLS fit on the kept terms (SI columns).
 ``history_`` : list of dict
     One entry per step of the search (what was added or removed, criterion).
+``path_`` : list of dict
+    Screens that build a path of candidate supports (:class:`PathScreen`):
+    one entry per support weighed by the size rule (its terms, RSS, the rule's
+    score), with ``chosen`` marking the one kept.
+
+How large a screened law is, is decided by the data (:func:`choose_support`),
+not by a cap: a path screen proposes nested or not nested supports of
+growing size, and one **size rule** shared by every method picks one:
+
+``bic`` / ``aic``
+    ``n log(RSS/n) + c p`` with ``c = log n`` or 2, ``n`` the samples.
+``bic_ess``
+    The same with the **effective sample size** ``n_eff`` of the
+    autocorrelated samples in place of ``n`` (``n_eff = n (1 - rho)/(1 + rho)``,
+    ``rho`` the lag-1 autocorrelation of the residual of the largest support,
+    pooled over the contiguous runs of samples): neighbouring k(i) of a 50 Hz
+    profile are nearly the same number, and BIC with ``n`` counts them as
+    independent evidence.
+``cv``
+    **Blocked cross-validation over time**: the samples (in time order, trial
+    by trial) are cut into ``n_folds`` contiguous blocks; each support is
+    refitted without a block and the samples next to it (a gap of the
+    residual's decorrelation length) and scored on the block; the smallest
+    support whose mean held-out error is within one standard error of the
+    best is kept (the one-standard-error rule).
 """
 
 from __future__ import annotations
@@ -31,12 +56,18 @@ from collections.abc import Sequence
 
 import numpy as np
 
+#: Size rules shared by every path screen (module docstring).
+SIZE_RULES = ("bic", "aic", "bic_ess", "cv")
+#: Blocks of the blocked cross-validation (``cv``): five contiguous stretches of the samples.
+N_FOLDS = 5
+
 
 class Screen(ABC):
     """Common contract of the selection methods; ``fit`` returns self."""
 
     @abstractmethod
-    def fit(self, terms: Sequence[str], X: np.ndarray, y: np.ndarray, weights: np.ndarray | None = None) -> Screen:
+    def fit(self, terms: Sequence[str], X: np.ndarray, y: np.ndarray, weights: np.ndarray | None = None,
+            segments: np.ndarray | None = None) -> Screen:
         """Select terms.
 
         Parameters
@@ -50,6 +81,12 @@ class Screen(ABC):
             Optimized stiffness k(i) [N m/rad].
         weights : ndarray, shape (n,), optional
             Sample weights (WLS); all ones when omitted.
+        segments : ndarray of int, shape (n,), optional
+            Label of the contiguous run of time each sample belongs to (a new
+            label where the sample filter left a gap or a new trial starts);
+            the rows are in time order within a run. Used by the size rules
+            that account for autocorrelation (``bic_ess``, ``cv``); one run
+            when omitted.
         """
 
     def _finish(self, terms: Sequence[str], X: np.ndarray, y: np.ndarray, w: np.ndarray, chosen: Sequence[int]):
@@ -75,3 +112,176 @@ def as_weights(weights, n: int) -> np.ndarray:
     if w.shape != (n,) or not np.all(np.isfinite(w)) or np.any(w < 0) or not w.sum() > 0:
         raise ValueError(f"weights must be {n} finite non-negative numbers, not all zero")
     return w * (n / w.sum())  # mean 1: the criterion counts samples as n
+
+
+# ---- the size rules (module docstring) -------------------------------------------------
+
+def _runs(segments: np.ndarray | None, n: int) -> np.ndarray:
+    return np.zeros(n, dtype=np.int64) if segments is None else np.asarray(segments, dtype=np.int64)
+
+
+def lag1_autocorrelation(residual: np.ndarray, segments: np.ndarray | None = None) -> float:
+    """Lag-1 autocorrelation of a residual, pooled over the contiguous runs (pairs inside one run only)."""
+    r = np.asarray(residual, dtype=float)
+    seg = _runs(segments, r.size)
+    same = seg[1:] == seg[:-1]
+    if not same.any():
+        return 0.0
+    r = r - r.mean()
+    num = float(np.sum(r[1:][same] * r[:-1][same]))
+    den = float(np.sum(r**2))
+    return float(np.clip(num / den, -0.99, 0.9999)) if den > 0 else 0.0
+
+
+def effective_sample_size(residual: np.ndarray, segments: np.ndarray | None = None) -> float:
+    """``n (1 - rho) / (1 + rho)`` with ``rho`` the pooled lag-1 autocorrelation (an AR(1) residual); at least 2."""
+    rho = max(lag1_autocorrelation(residual, segments), 0.0)
+    return max(2.0, residual.size * (1.0 - rho) / (1.0 + rho))
+
+
+def cv_folds(n: int, segments: np.ndarray | None, residual: np.ndarray, n_folds: int = N_FOLDS):
+    """Blocked folds: ``n_folds`` contiguous stretches of the rows, each with a gap on its sides.
+
+    The gap is the residual's decorrelation length ``n / n_eff`` rows (at most
+    a tenth of the samples), left out of the training rows next to the held-out
+    block so that the nearly equal neighbours of its samples do not leak into the fit.
+    Returns a list of ``(train_mask, test_mask)``.
+    """
+    gap = int(min(n // 10, np.ceil(n / effective_sample_size(residual, segments))))
+    edges = np.linspace(0, n, n_folds + 1).round().astype(int)
+    folds = []
+    for a, b in zip(edges[:-1], edges[1:]):
+        test = np.zeros(n, dtype=bool)
+        test[a:b] = True
+        train = np.ones(n, dtype=bool)
+        train[max(0, a - gap):min(n, b + gap)] = False
+        if train.sum() > 0 and test.sum() > 0:
+            folds.append((train, test))
+    return folds
+
+
+def _rss(A: np.ndarray, b: np.ndarray, cols: Sequence[int]) -> float:
+    if not len(cols):
+        return float(b @ b)
+    coef, *_ = np.linalg.lstsq(A[:, list(cols)], b, rcond=None)
+    r = b - A[:, list(cols)] @ coef
+    return float(r @ r)
+
+
+def choose_support(supports: Sequence[Sequence[int]], A: np.ndarray, b: np.ndarray, rule: str,
+                   segments: np.ndarray | None = None, n_folds: int = N_FOLDS) -> tuple[int, list[dict]]:
+    """Index of the support a size rule keeps, and one row per support (``n_terms rss score``).
+
+    ``A``, ``b``: the (weighted, standardized) columns and target the supports
+    index. Supports are weighed in the order given; ties go to the smaller one.
+    """
+    if rule not in SIZE_RULES:
+        raise ValueError(f"size rule {rule!r}: choose one of {', '.join(SIZE_RULES)}")
+    supports = [list(s) for s in supports]
+    if not supports:
+        raise ValueError("choose_support: no candidate support")
+    n = b.size
+    rss = np.array([_rss(A, b, s) for s in supports])
+    floor = 1e-14 * float(b @ b) + 1e-300
+    sizes = np.array([len(s) for s in supports])
+    biggest = supports[int(np.argmax(sizes))]
+    coef, *_ = np.linalg.lstsq(A[:, biggest], b, rcond=None) if biggest else (np.zeros(0),)
+    residual = b - (A[:, biggest] @ coef if biggest else 0.0)
+    spread = np.full(len(supports), np.nan)
+    if rule in ("bic", "aic"):
+        score = n * np.log(np.maximum(rss, floor) / n) + (np.log(n) if rule == "bic" else 2.0) * sizes
+    elif rule == "bic_ess":
+        n_eff = effective_sample_size(residual, segments)
+        score = n_eff * np.log(np.maximum(rss, floor) / n) + np.log(n_eff) * sizes
+    else:
+        folds = cv_folds(n, segments, residual, n_folds)
+        errors = np.empty((len(supports), len(folds)))
+        for i, s in enumerate(supports):
+            for f, (train, test) in enumerate(folds):
+                if s:
+                    c, *_ = np.linalg.lstsq(A[train][:, s], b[train], rcond=None)
+                    r = b[test] - A[test][:, s] @ c
+                else:
+                    r = b[test]
+                errors[i, f] = float(np.mean(r**2))
+        score = errors.mean(axis=1)
+        spread = errors.std(axis=1, ddof=1) / np.sqrt(len(folds)) if len(folds) > 1 else np.zeros(len(supports))
+    order = np.lexsort((sizes, score))
+    best = int(order[0])
+    chosen = best
+    if rule == "cv":  # one-standard-error rule: the smallest support within one SE of the best
+        within = np.flatnonzero(score <= score[best] + spread[best])
+        chosen = int(within[np.lexsort((score[within], sizes[within]))[0]])
+    rows = [{"n_terms": int(sizes[i]), "rss": float(rss[i]), "score": float(score[i]),
+             "score_se": float(spread[i]), "chosen": i == chosen} for i in range(len(supports))]
+    return chosen, rows
+
+
+class PathScreen(Screen):
+    """A screen that proposes a path of supports and lets the shared size rule pick one.
+
+    Subclasses implement :meth:`path` on the standardized, weighted columns.
+    The constant (when kept) is in every support and is not penalized.
+
+    Parameters
+    ----------
+    rule : {"bic", "aic", "bic_ess", "cv"}
+        The size rule (module docstring).
+    max_terms : int or None
+        Supports larger than this are not weighed (None: the path decides).
+    keep_constant : bool
+        The constant ``1`` is in every support.
+    """
+
+    def __init__(self, rule: str = "cv", max_terms: int | None = None, keep_constant: bool = True) -> None:
+        if rule not in SIZE_RULES:
+            raise ValueError(f"rule {rule!r}: choose one of {', '.join(SIZE_RULES)}")
+        if max_terms is not None and (isinstance(max_terms, bool) or not isinstance(max_terms, int) or max_terms < 1):
+            raise ValueError(f"max_terms must be an integer >= 1 or unset, got {max_terms!r}")
+        self.rule = rule
+        self.max_terms = max_terms
+        self.keep_constant = bool(keep_constant)
+
+    @abstractmethod
+    def path(self, A: np.ndarray, b: np.ndarray, const: int | None, limit: int) -> list[list[int]]:
+        """Candidate supports (column indices of ``A``, the constant excluded), at most ``limit`` terms each."""
+
+    def fit(self, terms, X, y, weights=None, segments=None):
+        from .library import Standardizer
+
+        terms = list(terms)
+        X = np.asarray(X, dtype=float)
+        y = np.asarray(y, dtype=float)
+        n, m = X.shape
+        w = as_weights(weights, n)
+        sw = np.sqrt(w)
+        const = terms.index("1") if "1" in terms and self.keep_constant else None
+        A = Standardizer.fit(terms, X, w).transform(X) * sw[:, None]
+        b = y * sw
+        forced = [const] if const is not None else []
+        # at most one coefficient per ten samples, whatever the cap: beyond that no rule can judge a support
+        limit = min(m, n // 10, self.max_terms if self.max_terms is not None else m) - len(forced)
+        raw = self.path(A, b, const, max(limit, 0))
+        supports, seen = [list(forced)], {tuple(forced)}
+        for s in raw:
+            full = sorted(set(forced) | {int(j) for j in s})
+            if len(full) - len(forced) <= limit and tuple(full) not in seen:
+                seen.add(tuple(full))
+                supports.append(full)
+        chosen, rows = choose_support(supports, A, b, self.rule, segments)
+        self.path_ = [{**row, "terms": " ".join(terms[j] for j in s)} for row, s in zip(rows, supports)]
+        self.history_ = [{"step": i, "move": "support", "term": row["terms"], "n_terms": row["n_terms"],
+                          "rss": row["rss"], self.rule: row["score"]} for i, row in enumerate(self.path_)]
+        best = supports[chosen] or [int(np.argmax(np.einsum("ij,ij->j", X, X)))]
+        return self._finish(terms, X, y, w, best)
+
+
+def reduced_system(A: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """An m-row system with the least-squares solutions of ``(A, b)`` (``R`` and ``Q'b`` of A's QR).
+
+    Any estimator whose objective is ``|A c - b|^2`` plus a penalty on ``c``
+    (ridge, L0, L1) has the same minimizers on it; solvers that work row by row
+    then cost m instead of n rows.
+    """
+    Q, R = np.linalg.qr(A)
+    return R, Q.T @ b

@@ -26,6 +26,7 @@ from ..nmm.law import parse_term, term_unit
 from ..nmm.params import K_MAX, K_MIN
 from .closed_loop import law_status
 from .library import Library
+from .methods import screen_options
 from .model import LawFit, ScreenSettings
 
 COEFFICIENT_COLUMNS = ("term", "coefficient", "stderr", "unit", "drop_cost", "screen_coefficient", "screen_stderr",
@@ -63,13 +64,15 @@ def settings_from_config(laws_cfg: Mapping | None) -> dict:
     method = screen_cfg.pop("method", "stepwise")
     min_abs = float(screen_cfg.pop("min_abs_theta_rad", 0.05))
     skip = float(screen_cfg.pop("skip_s", 3.0))
+    profile_filter = str(screen_cfg.pop("profile_filter", "none"))
     screen_cfg.pop("profile_method", None)
-    options = {"criterion": "bic", "max_terms": 12, **screen_cfg}
+    options = screen_options(method, screen_cfg)
     prune_cfg = dict(cfg.get("prune") or {})
     refit_cfg = dict(cfg.get("refit") or {})
     return {
         "library": Library.from_config(cfg.get("library")),
-        "screen": ScreenSettings(method=method, min_abs_theta_rad=min_abs, skip_s=skip, options=options),
+        "screen": ScreenSettings(method=method, min_abs_theta_rad=min_abs, skip_s=skip, options=options,
+                                 profile_filter=profile_filter),
         "threshold": float(prune_cfg.get("threshold", 0.03)),
         "selector": str(prune_cfg.get("method", "three_percent")),
         "keep_constant": bool(prune_cfg.get("keep_constant", True)),

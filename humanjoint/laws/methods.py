@@ -18,6 +18,19 @@ SCREENS.register("stepwise", "humanjoint.laws.screen:StepwiseScreen", default=Tr
                  description="bidirectional stepwise least squares by an information criterion")
 SCREENS.register("lasso", "humanjoint.laws.screen:LassoScreen",
                  description="an L1 path, OLS on each penalty's survivors, the best by the criterion")
+# path screens: each proposes supports of growing size, the shared size rule (laws.screen.rule) picks one
+SCREENS.register("forward", "humanjoint.laws.screen:ForwardPathScreen",
+                 description="forward stepwise least squares along the whole path, the size by the size rule")
+SCREENS.register("lasso_path", "humanjoint.laws.screen:LassoPathScreen",
+                 description="the lasso's survivor sets, the size by the size rule")
+SCREENS.register("stlsq", "humanjoint.laws.sparse:STLSQScreen",
+                 description="PySINDy's STLSQ over a threshold grid, the size by the size rule")
+SCREENS.register("sr3", "humanjoint.laws.sparse:SR3Screen",
+                 description="PySINDy's SR3 (L0) over a threshold grid, the size by the size rule")
+SCREENS.register("ssr", "humanjoint.laws.sparse:SSRScreen",
+                 description="PySINDy's SSR (backward elimination), the size by the size rule")
+SCREENS.register("frols", "humanjoint.laws.sparse:FROLSScreen",
+                 description="SysIdentPy's FROLS (terms by error reduction ratio), the size by the size rule")
 
 #: name -> selector class (``select(start, refit_without)`` returns a PruneResult; :mod:`.selectors`).
 SELECTORS = Registry("selector")
@@ -28,3 +41,16 @@ SELECTORS.register("three_percent", "humanjoint.laws.selectors:ThresholdSelector
 def make_screen(method: str = "stepwise", **settings):
     """A screen by name with its settings (``criterion``, ``max_terms``, ...)."""
     return SCREENS.create(method, **settings)
+
+
+def screen_options(method: str, settings: dict) -> dict:
+    """The entries of ``settings`` (config ``laws.screen``) that screen ``method`` takes.
+
+    The configuration holds the settings of every screen (``criterion`` for the
+    stepwise and lasso screens, ``rule`` for the path screens, ...); each
+    method gets the ones its constructor names.
+    """
+    import inspect
+
+    accepted = set(inspect.signature(SCREENS.get(method).__init__).parameters) - {"self"}
+    return {k: v for k, v in settings.items() if k in accepted}

@@ -48,6 +48,8 @@ log = logging.getLogger(__name__)
 #: seconds skipped at the start of each trial (the early swing of thesis Fig. 4.1).
 MIN_ABS_THETA_RAD = 0.05
 SKIP_S = 3.0
+#: How a profile's own uncertainty columns, when it has them, enter the screen (:class:`ScreenSettings`).
+PROFILE_FILTERS = ("none", "identifiable", "band")
 
 
 @dataclass(frozen=True)
@@ -70,6 +72,10 @@ class TrainingTrial:
     trial: Trial
     k: np.ndarray
     K_const: float
+    #: the profile's own per-sample uncertainty, when its table has it: ``identifiable``
+    #: (bool), ``k_lo`` and ``k_hi`` (a 95 % band [N m/rad]); None otherwise
+    identifiable: np.ndarray | None = None
+    k_band: np.ndarray | None = None
 
 
 @dataclass(frozen=True)
@@ -84,12 +90,19 @@ class ScreenSettings:
     min_abs_theta_rad: float = MIN_ABS_THETA_RAD
     skip_s: float = SKIP_S
     options: dict = field(default_factory=lambda: {"criterion": "bic", "max_terms": 12})
+    #: ``"identifiable"``: screen only samples a profile marks identifiable (its ``identifiable``
+    #: column), on top of the |theta| and time filter; ``"band"``: weight each sample by the
+    #: inverse square width of the profile's 95 % band (``k_lo``, ``k_hi``); ``"none"``: neither.
+    #: Profiles without those columns are screened by the |theta| and time filter alone.
+    profile_filter: str = "none"
 
     def __post_init__(self) -> None:
         if not self.min_abs_theta_rad >= 0:
             raise ValueError(f"min_abs_theta_rad must be >= 0, got {self.min_abs_theta_rad!r}")
         if not self.skip_s >= 0:
             raise ValueError(f"skip_s must be >= 0, got {self.skip_s!r}")
+        if self.profile_filter not in PROFILE_FILTERS:
+            raise ValueError(f"profile_filter {self.profile_filter!r}: choose one of {', '.join(PROFILE_FILTERS)}")
         make_screen(self.method, **self.options)  # checks the method and its settings
 
 
@@ -123,20 +136,42 @@ class LawFit:
         return self.final.status
 
 
-def screen_samples(training: Sequence[TrainingTrial], settings: ScreenSettings, delay: int = 1):
+def screen_samples(training: Sequence[TrainingTrial], settings: ScreenSettings, delay: int = 1,
+                   with_segments: bool = False):
     """Eq. 5.1's data: k(i) of every training trial against the signals at i - delay.
 
     Returns ``(y, z)``: ``y`` shape (n,) [N m/rad], ``z`` shape (n, 7) SI, the
-    rows where ``|theta(i - delay)| >= min_abs_theta_rad`` and ``t(i) >= skip_s``.
+    rows where ``|theta(i - delay)| >= min_abs_theta_rad`` and ``t(i) >= skip_s``
+    (and, with ``settings.profile_filter == "identifiable"``, where the profile
+    marks k(i) identifiable). With ``with_segments``, also ``weights`` (ones,
+    or the inverse squared band widths with ``profile_filter == "band"``) and
+    ``segments``, shape (n,): the label of the contiguous run of samples each
+    row belongs to (a new run after every gap the filter leaves and at every new trial).
     """
-    ys, zs = [], []
+    ys, zs, ws, segs = [], [], [], []
+    label = 0
     for item in training:
         trial = item.trial
         n = min(trial.n, item.k.size)
         y, z = lagged(item.k[:n], trial_signals(trial.head(n)), delay)
         keep = (np.abs(z[:, 0]) >= settings.min_abs_theta_rad) & (trial.t[delay:n] >= settings.skip_s - 1e-9)
+        w = np.ones(y.size)
+        if settings.profile_filter == "identifiable" and item.identifiable is not None:
+            keep &= np.asarray(item.identifiable[delay:n], dtype=bool)
+        if settings.profile_filter == "band" and item.k_band is not None:
+            width = np.asarray(item.k_band[delay:n, 1] - item.k_band[delay:n, 0], dtype=float)
+            good = np.isfinite(width) & (width > 0)
+            keep &= good
+            w = np.where(good, 1.0 / np.where(good, width, 1.0) ** 2, 0.0)
+        idx = np.flatnonzero(keep)
+        run = np.concatenate([[0], np.cumsum(np.diff(idx) > 1)]) if idx.size else np.zeros(0, dtype=int)
+        segs.append(run + label)
+        label += int(run.max()) + 1 if idx.size else 0
         ys.append(y[keep])
         zs.append(z[keep])
+        ws.append(w[keep])
+    if with_segments:
+        return np.concatenate(ys), np.vstack(zs), np.concatenate(ws), np.concatenate(segs).astype(np.int64)
     return np.concatenate(ys), np.vstack(zs)
 
 
@@ -180,14 +215,14 @@ def fit_law(training: Sequence[TrainingTrial], *, library: Library | None = None
     screen = screen or ScreenSettings()
     seconds = {}
     t0 = time.perf_counter()
-    y, z = screen_samples(training, screen)
+    y, z, weights, segments = screen_samples(training, screen, with_segments=True)
     if y.size < 10:
         raise ValueError(f"only {y.size} samples pass the screen's selection (|theta| >= "
                          f"{screen.min_abs_theta_rad} rad after {screen.skip_s} s); lower laws.screen.min_abs_theta_rad")
     terms, X, aliases = drop_aliases(list(library.terms), design(library.terms, z))
     options = dict(screen.options)
     options.setdefault("keep_constant", keep_constant)
-    fitted = make_screen(screen.method, **options).fit(terms, X, y)
+    fitted = make_screen(screen.method, **options).fit(terms, X, y, weights, segments)
     seconds["screen"] = time.perf_counter() - t0
     log.info("screen (%s) on %d samples, %d candidate terms (%d aliases left out): %s", screen.method, y.size,
              len(terms), len(aliases), ", ".join(f"{t} {c:.4g}" for t, c in zip(fitted.terms_, fitted.coef_)))

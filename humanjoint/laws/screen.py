@@ -13,12 +13,20 @@
   OLS, and the penalty whose survivors give the lowest criterion wins; the
   winners are fitted with statsmodels as above.
 
+* :class:`ForwardPathScreen` -- forward stepwise least squares along the
+  whole path (one term added at a time, the exact RSS drop), the size chosen
+  by a size rule of :mod:`humanjoint.laws.base` (effective-sample-size BIC or
+  blocked cross-validation), not by a cap.
+* :class:`LassoPathScreen` -- the lasso's path of survivor sets, the size
+  chosen by the same rules.
+
 The criterion of a least-squares fit with ``p`` coefficients on ``n``
 samples is ``n log(RSS/n) + c p`` with ``c = log n`` (BIC) or ``2`` (AIC),
 statsmodels' ``bic``/``aic`` up to a constant. The samples of one trial are
 strongly autocorrelated, so either criterion admits more terms than the data
-really support; ``max_terms`` caps the screen, and the closed-loop 3 % rule
-(:mod:`humanjoint.laws.selectors`) makes the final cut.
+really support; ``max_terms`` caps those two screens, and the closed-loop 3 % rule
+(:mod:`humanjoint.laws.selectors`) makes the final cut. The path screens
+replace the cap by a size rule that accounts for the autocorrelation.
 """
 
 from __future__ import annotations
@@ -28,7 +36,7 @@ from collections.abc import Sequence
 import numpy as np
 from numba import njit
 
-from .base import Screen, as_weights
+from .base import PathScreen, Screen, as_weights
 from .library import Standardizer
 
 CRITERIA = ("bic", "aic")
@@ -42,8 +50,8 @@ def _set_common(screen: Screen, criterion: str, max_terms: int, keep_constant: b
     """Check and set the settings both screens share."""
     if criterion not in CRITERIA:
         raise ValueError(f"criterion {criterion!r}: choose one of {', '.join(CRITERIA)}")
-    if isinstance(max_terms, bool) or not isinstance(max_terms, int) or max_terms < 1:
-        raise ValueError(f"max_terms must be an integer >= 1, got {max_terms!r}")
+    if max_terms is not None and (isinstance(max_terms, bool) or not isinstance(max_terms, int) or max_terms < 1):
+        raise ValueError(f"max_terms must be an integer >= 1 or unset, got {max_terms!r}")
     screen.criterion = criterion
     screen.max_terms = max_terms
     screen.keep_constant = bool(keep_constant)
@@ -55,16 +63,16 @@ class StepwiseScreen(Screen):
     Parameters
     ----------
     criterion : {"bic", "aic"}
-    max_terms : int
-        Most terms kept, the constant included.
+    max_terms : int or None
+        Most terms kept, the constant included (None: no cap).
     keep_constant : bool
         The constant ``1`` is in from the start and never removed.
     """
 
-    def __init__(self, criterion: str = "bic", max_terms: int = 12, keep_constant: bool = True) -> None:
+    def __init__(self, criterion: str = "bic", max_terms: int | None = 12, keep_constant: bool = True) -> None:
         _set_common(self, criterion, max_terms, keep_constant)
 
-    def fit(self, terms: Sequence[str], X: np.ndarray, y: np.ndarray, weights=None) -> StepwiseScreen:
+    def fit(self, terms: Sequence[str], X: np.ndarray, y: np.ndarray, weights=None, segments=None) -> StepwiseScreen:
         terms = list(terms)
         X = np.asarray(X, dtype=float)
         y = np.asarray(y, dtype=float)
@@ -93,7 +101,7 @@ class StepwiseScreen(Screen):
         best = crit(rss, len(chosen))
         self.history_ = [{"step": 0, "move": "start", "term": "1" if forced else "", "n_terms": len(chosen),
                           "rss": rss, self.criterion: best}]
-        while len(chosen) < min(self.max_terms, m):
+        while len(chosen) < min(self.max_terms or m, m):
             # forward: the exact RSS drop of adding each column, from the residual of the current fit
             if chosen:
                 Q, _ = np.linalg.qr(A[:, chosen])
@@ -149,7 +157,7 @@ class LassoScreen(Screen):
         The constant is always kept (and not penalized).
     """
 
-    def __init__(self, criterion: str = "bic", max_terms: int = 12, n_alphas: int = 20,
+    def __init__(self, criterion: str = "bic", max_terms: int | None = 12, n_alphas: int = 20,
                  alpha_min_ratio: float = 1e-3, keep_constant: bool = True) -> None:
         _set_common(self, criterion, max_terms, keep_constant)
         if not isinstance(n_alphas, int) or n_alphas < 2:
@@ -159,7 +167,7 @@ class LassoScreen(Screen):
         self.n_alphas = n_alphas
         self.alpha_min_ratio = alpha_min_ratio
 
-    def fit(self, terms: Sequence[str], X: np.ndarray, y: np.ndarray, weights=None) -> LassoScreen:
+    def fit(self, terms: Sequence[str], X: np.ndarray, y: np.ndarray, weights=None, segments=None) -> LassoScreen:
         terms = list(terms)
         X = np.asarray(X, dtype=float)
         y = np.asarray(y, dtype=float)
@@ -185,7 +193,7 @@ class LassoScreen(Screen):
             beta = _lasso_cd(gram, corr, alpha, beta.copy())
             survivors = [others[i] for i in np.flatnonzero(np.abs(beta) > 1e-12)]
             chosen = ([const] if const is not None and self.keep_constant else []) + survivors
-            if not chosen or len(chosen) > self.max_terms:
+            if not chosen or len(chosen) > (self.max_terms or m):
                 continue
             coef, *_ = np.linalg.lstsq(Z[:, chosen] * sw[:, None], y * sw, rcond=None)
             r = y * sw - (Z[:, chosen] * sw[:, None]) @ coef
@@ -196,6 +204,88 @@ class LassoScreen(Screen):
                 best = (value, chosen)
         chosen = best[1] or [int(np.argmax(np.einsum("ij,ij->j", X, X)))]
         return self._finish(terms, X, y, w, chosen)
+
+
+def forward_path(A: np.ndarray, b: np.ndarray, forced: Sequence[int], limit: int) -> list[list[int]]:
+    """Forward selection: the supports after each addition of the column that lowers the RSS most (exact)."""
+    n, m = A.shape
+    chosen = list(forced)
+    col2 = np.einsum("ij,ij->j", A, A)
+    out = []
+    while len(chosen) - len(forced) < limit:
+        if chosen:
+            Q, _ = np.linalg.qr(A[:, chosen])
+            r = b - Q @ (Q.T @ b)
+            QA = Q.T @ A
+            proj = np.einsum("ij,ij->j", QA, QA)
+        else:
+            r, proj = b, np.zeros(m)
+        denom = col2 - proj
+        ok = denom > 1e-8 * np.maximum(col2, 1e-300)
+        gain = np.where(ok, (A.T @ r) ** 2 / np.where(ok, denom, 1.0), 0.0)
+        gain[chosen] = 0.0
+        j = int(np.argmax(gain))
+        if not gain[j] > 0:
+            break
+        chosen.append(j)
+        out.append([c for c in chosen if c not in forced])
+    return out
+
+
+class ForwardPathScreen(PathScreen):
+    """Forward stepwise least squares along the whole path; the size rule picks the support.
+
+    Parameters
+    ----------
+    rule : {"cv", "bic_ess", "bic", "aic"}
+        Size rule (:mod:`humanjoint.laws.base`): blocked cross-validation with
+        the one-standard-error rule (default), or an information criterion.
+    max_terms : int or None
+        Longest support weighed (None: the path, up to one term per ten samples).
+    keep_constant : bool
+    """
+
+    def path(self, A, b, const, limit):
+        return forward_path(A, b, [const] if const is not None else [], limit)
+
+
+class LassoPathScreen(PathScreen):
+    """The survivor sets along a lasso path (as :class:`LassoScreen`); the size rule picks one.
+
+    Parameters
+    ----------
+    rule, max_terms, keep_constant : as :class:`ForwardPathScreen`
+    n_alphas : int
+        Penalties on the path, geometric from the one that keeps only the constant.
+    alpha_min_ratio : float
+        Smallest penalty over the largest.
+    """
+
+    def __init__(self, rule: str = "cv", max_terms: int | None = None, keep_constant: bool = True,
+                 n_alphas: int = 30, alpha_min_ratio: float = 1e-3) -> None:
+        super().__init__(rule, max_terms, keep_constant)
+        if not isinstance(n_alphas, int) or n_alphas < 2:
+            raise ValueError(f"n_alphas must be an integer >= 2, got {n_alphas!r}")
+        if not 0 < alpha_min_ratio < 1:
+            raise ValueError(f"alpha_min_ratio must lie in (0, 1), got {alpha_min_ratio!r}")
+        self.n_alphas, self.alpha_min_ratio = n_alphas, alpha_min_ratio
+
+    def path(self, A, b, const, limit):
+        n, m = A.shape
+        others = [j for j in range(m) if j != const]
+        bc = b - (A[:, const] * (A[:, const] @ b) / (A[:, const] @ A[:, const]) if const is not None else 0.0)
+        Ao = A[:, others]
+        gram, corr = Ao.T @ Ao / n, Ao.T @ bc / n
+        alpha_max = float(np.max(np.abs(corr))) if others else 0.0
+        beta = np.zeros(len(others))
+        out = []
+        for alpha in alpha_max * np.geomspace(1.0, self.alpha_min_ratio, self.n_alphas):
+            beta = _lasso_cd(gram, corr, alpha, beta.copy())
+            support = [others[i] for i in np.flatnonzero(np.abs(beta) > 1e-12)]
+            if len(support) > limit:
+                break
+            out.append(support)
+        return out
 
 
 @njit(cache=True)

@@ -1,10 +1,12 @@
 """The 3 % rule (thesis Eq. 5.2): drop the terms that do not pay for themselves in closed loop.
 
 A term stays in a law only if dropping it (and refitting the rest in closed
-loop) raises the SSE, averaged over the training trials, by at least
-``threshold`` (3 %)::
+loop) changes the SSE, averaged over the training trials, by at least
+``threshold`` (3 %) of the SSE without it (Eq. 5.2, docs/model.md "Scores")::
 
-    cost_j = mean_t [ SSE_t(law without j) - SSE_t(law) ] / SSE_t(law)
+    cost_j = mean_t [ SSE_t(law without j) - SSE_t(law) ] / SSE_t(law without j)
+
+(Eq. 5.2 as printed has the numerator's sign flipped; the magnitude is meant.)
 
 One pass: compute ``cost_j`` for every droppable term, each reduced law
 refitted from the current coefficients; if the cheapest is below the
@@ -30,11 +32,15 @@ THRESHOLD = 0.03
 
 
 def drop_cost(full: RefitResult, reduced: RefitResult) -> float:
-    """Mean relative SSE increase over the training trials when going from ``full`` to ``reduced``."""
+    """Eq. 5.2: mean over the training trials of (SSE_without - SSE_with) / SSE_without.
+
+    ``full`` is the law with the term (SSE_with), ``reduced`` the law refitted
+    without it (SSE_without). A reduced law that diverges costs ``inf``.
+    """
     a, b = full.score.sse, reduced.score.sse
     if not (np.all(np.isfinite(a)) and np.all(np.isfinite(b))) or reduced.status == st.DIVERGED:
         return float("inf")
-    return float(np.mean((b - a) / np.maximum(a, 1e-300)))
+    return float(np.mean((b - a) / np.maximum(b, 1e-300)))
 
 
 @dataclass
@@ -46,8 +52,9 @@ class PruneResult:
     final : RefitResult
         The law left by the rule.
     costs : dict
-        Term of the final law -> its drop cost (the mean relative SSE
-        increase of Eq. 5.2) [-]; the kept terms all cost at least the threshold.
+        Term of the final law -> its drop cost (Eq. 5.2: the mean over the
+        training trials of the SSE change on dropping it, relative to the SSE
+        without it) [-]; the kept terms all cost at least the threshold.
     history : list of dict
         One row per evaluated drop: ``round term cost status dropped sse``.
     """

@@ -10,6 +10,7 @@ from known_trials import model_trial, save_trial, step_target
 from humanjoint import status as st
 from humanjoint.fit.constant import (
     TRIAL_COLUMNS,
+    choose_free,
     ConstantFit,
     fit_constant,
     fit_subject_constants,
@@ -103,7 +104,7 @@ def test_a_diverging_model_is_reported_not_scored(start, multisine_20s):
 
 
 @pytest.mark.parametrize("free,bounds,match", [
-    (("tau_p",), None, "cannot fit"),
+    (("height_m",), None, "cannot fit"),
     ((), None, "at least one"),
     (("K0",), {"K0": (3.0, 1.0)}, "empty"),
     (("K0",), {"K0": (-80.0, 10.0)}, "stiffness bounds"),
@@ -150,3 +151,27 @@ def test_a_subject_without_step_trials_keeps_its_starting_constants(tmp_path, st
     assert write_subject_constants([path], start, tmp_path / "X_nmm.json") is None
     assert NMMParams.load(tmp_path / "X_nmm.json") == start
     assert "no step trials" in caplog.text
+
+
+def test_delays_are_found_by_the_profile_search_and_bounds_and_collinear_constants_are_flagged(start, multisine_20s):
+    """A disturbance trial of a subject with its own delays and weight: the search finds the delays
+    (whole 1 ms steps, which a gradient fit cannot move); a fit run to a bound is at_bound, not ok;
+    B0 and Kd together on a step trial are not identifiable (they act as a sum there)."""
+    _, D, _, _ = multisine_20s
+    truth = start.replace(tau_p=0.118, tau_v=0.407, w_p=0.6)
+    trial = model_trial(truth, D)
+    fit = fit_trials(start.replace(w_p=0.6), [trial], free=("tau_p", "tau_v"))
+    assert fit.status == st.OK, fit.message
+    assert fit.values["tau_p"] == pytest.approx(0.118, abs=1.5e-3)
+    assert fit.values["tau_v"] == pytest.approx(0.407, abs=1.5e-3)
+    assert np.isfinite(fit.stderr["tau_p"]) and fit.correlation.shape == (2, 2)
+
+    bounded = fit_trials(start, [model_trial(start.replace(K0=4.0), D)], free=("K0",), bounds={"K0": (0.0, 2.0)})
+    assert bounded.status == st.AT_BOUND and bounded.at_bound == ("K0",) and np.isnan(bounded.sse)
+
+    step = model_trial(start, np.zeros(200), step_target(200, 0.8, 0.3), task="step")
+    both = fit_trials(start.replace(B0=0.4), [step], free=("B0", "Kd"))
+    assert both.status == st.NOT_IDENTIFIABLE and "B0~Kd" in both.message
+    chosen, rows = choose_free(start, [step], ("K0", "B0", "Kd", "G", "tau_v"))
+    assert "Kd" not in chosen and {"K0", "B0", "G", "tau_v"} <= set(chosen)
+    assert next(r for r in rows if r["constant"] == "Kd")["with"] == "B0"

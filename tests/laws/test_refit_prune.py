@@ -67,11 +67,17 @@ def test_prune_logic_with_stub_refits():
         return result([t for t in current.law.terms if t != term])
 
     out = prune(result(["1", a, b, c]), without)
-    # round 1 drops c (+1 %); round 2: dropping a costs 1.03/1.01 - 1 = 2 % -> dropped; then b costs > 3 %
+    # Eq. 5.2: (SSE_without - SSE_with) / SSE_without. Round 1 drops c (0.01/1.01 = 1 %); round 2:
+    # dropping a costs (1.03 - 1.01)/1.03 = 1.9 % -> dropped; then b costs (10 - 1.03)/10 > 3 %
     assert out.final.law.terms == ("1", b)
     assert [h["term"] for h in out.history if h["dropped"]] == [c, a]
-    assert drop_cost(result(["1", a, b]), result(["1", b])) == pytest.approx(1.03 / 1.01 - 1)
-    assert out.costs[b] == pytest.approx(10.0 / 1.03 - 1) and np.isnan(out.costs["1"])
+    assert drop_cost(result(["1", a, b]), result(["1", b])) == pytest.approx((1.03 - 1.01) / 1.03)
+    assert out.costs[b] == pytest.approx((10.0 - 1.03) / 10.0) and np.isnan(out.costs["1"])
+    # where the two readings part: dividing by SSE_with (3.09 %) would keep the term, Eq. 5.2 (3.0 % - ) drops it
+    sse_of[("1", b)] = 1.0309
+    sse_of[("1", a, b)] = 1.0
+    cost = drop_cost(result(["1", a, b]), result(["1", b]))
+    assert cost == pytest.approx(0.0309 / 1.0309) and cost < 0.03 < 0.0309
 
 
 def test_the_thesis_combined_law_diverges_and_is_flagged(known_trial, params):

@@ -7,6 +7,7 @@ import pytest
 from known_laws import KNOWN_LAW
 
 from humanjoint.laws import SCREENS, Screen, make_screen
+from humanjoint.laws.methods import screen_options
 from humanjoint.laws.library import Library, design, drop_aliases, lagged, trial_signals
 
 
@@ -20,7 +21,8 @@ def library_data(trial, k):
 @pytest.mark.parametrize("method", sorted(SCREENS))
 def test_screen_finds_the_terms_of_an_exact_law(method, known_trial):
     kept, X, y = library_data(*known_trial)
-    screen = make_screen(method, criterion="bic", max_terms=8).fit(kept, X, y)
+    screen = make_screen(method, **screen_options(method, {"criterion": "bic", "rule": "bic", "max_terms": 8})).fit(
+        kept, X, y)
     assert isinstance(screen, Screen)
     found = dict(zip(screen.terms_, screen.coef_))
     assert set(KNOWN_LAW) <= set(found)
@@ -55,4 +57,4 @@ def test_bad_settings_are_refused(bad):
     with pytest.raises(ValueError):
         make_screen("stepwise", **bad)
     with pytest.raises(ValueError, match="unknown screen method"):
-        make_screen("forward")
+        make_screen("backward")

@@ -79,7 +79,7 @@ def test_model_config_errors_name_the_key(patch, message):
 @pytest.mark.parametrize("patch,message", [
     ({"models": {"m": {"train": []}}}, r"models\.m\.train: \[\] has 0 item\(s\); it needs at least 1"),
     ({"models": {"m": {"trials": [{"subject": "S2", "trial": 1}]}}}, r"models\.m: unknown key\(s\) trials"),
-    ({"laws": {"screen": {"method": "forward"}}}, r"laws\.screen\.method: 'forward' is not allowed"),
+    ({"laws": {"screen": {"method": "backward"}}}, r"laws\.screen\.method: 'backward' is not allowed"),
     ({"laws": {"prune": {"threshold": 1.5}}}, r"laws\.prune\.threshold"),
 ])
 def test_model_schema_errors_name_the_key(patch, message):

@@ -61,8 +61,11 @@ def load_training(trial_paths: Sequence, profile_paths: Sequence, nmm_paths: Seq
                                                 profile_path, meta.get("status"))
         params = NMMParams.load(nmm_path)
         row = constant_row(pd.read_csv(constant_path), "disturbance", trial.number)
+        # a profile that says where its k(t) is identified (or gives its 95 % band) lets the screen use it
+        identifiable = profile["identifiable"].to_numpy(dtype=bool) if "identifiable" in profile else None
+        band = profile[["k_lo", "k_hi"]].to_numpy(dtype=float) if {"k_lo", "k_hi"} <= set(profile) else None
         out.append(TrainingTrial(params, trial, profile.k.to_numpy(dtype=float),
-                                 row["K"] if np.isfinite(row["K"]) else params.K0))
+                                 row["K"] if np.isfinite(row["K"]) else params.K0, identifiable, band))
     return out
 
 
