@@ -95,14 +95,15 @@ models:                   # predictive stiffness models (thesis Table 5.1; docs/
 laws:                     # how a model's law is found (thesis Chapter 5)
   library: {max_factors: 4, max_power: 3, max_degree: 4}   # candidate monomials (docs/model.md defaults)
   screen:                 # Eq. 5.1: the optimized k(t) on the library
-    method: stepwise      # stepwise (OLS, bidirectional, by an information criterion) or lasso
-    criterion: bic
-    max_terms: 12         # at most this many terms (the constant included) leave the screen
+    method: forward       # forward stepwise along the whole path; others: stepwise, lasso, lasso_path, stlsq, sr3, ssr, frols
+    rule: cv              # the path's size by blocked cross-validation (one-SE rule); or bic_ess, bic, aic
+    max_terms: null       # no cap: the size rule decides (results/laws/sensitivity.csv shows caps do not matter)
     profile_method: full  # which Chapter 4 profile is the k_optimized of Eq. 5.1
     min_abs_theta_rad: 0.05   # screen only samples where k is identifiable (|theta| >= this) ...
     skip_s: 3.0               # ... after the early stiffness swing of thesis Fig. 4.1
   prune: {threshold: 0.03, keep_constant: true}   # Eq. 5.2: the 3 % rule
   refit: {nfev_per_term: 40}
+  controller: {free: auto}   # the law refitted with the controller constants the data identify (B0, G, w_p, tau_p)
   thesis_models: {model1: model1, model2: model2, combined: combined}  # Tables/Figs 5.2, 5.3, 5.4 (5.5, 5.6: combined)
   other_subject_trial: {subject: S1, trial: 1}   # Fig. 5.6: the other subject under the combined law
 

@@ -46,7 +46,7 @@ def patched(path: str, value):
     ("analysis.dt", 0, r"analysis\.dt: 0 is less than or equal to the minimum of 0"),
     ("analysis.limits.min_rate_hz", 20, r"analysis\.limits\.min_rate_hz: 20 is less than the minimum of 50"),
     ("sensitivity.trials", [{"subject": "S2", "trial": "two"}], r"sensitivity\.trials\.0\.trial: 'two' is not of type"),
-    ("constant.bounds", {"tau_p": [0, 1]}, r"constant\.bounds: 'tau_p' is not allowed; allowed values: K0, B0, G"),
+    ("constant.bounds", {"height_m": [0, 1]}, r"constant\.bounds: 'height_m' is not allowed; allowed values: K0, B0, G"),
     ("synthetic.seed", 1.5, r"synthetic\.seed: 1\.5 is not of type 'integer'"),
 ])
 def test_schema_errors_name_the_key_and_what_is_allowed(path, value, message):

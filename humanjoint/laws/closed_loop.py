@@ -213,3 +213,161 @@ def refit(terms: Sequence[str], start: Sequence[float], cases: Sequence[tuple[NM
     status = score.status if score.status != st.OK else fit.status
     stderr = standard_errors(fit.jac, score.total, n) / scale if np.isfinite(score.total) else np.full(p, np.nan)
     return RefitResult(law, stderr, score, status, fit.nfev, fit.message)
+
+
+@dataclass(frozen=True)
+class JointResult:
+    """A law refitted together with controller constants of its subject (:func:`refit_with_controller`).
+
+    Attributes
+    ----------
+    refit : RefitResult
+        The law (SI coefficients, their standard errors) and its score on the
+        disturbance trials it was fitted on, at the fitted constants.
+    params : NMMParams
+        The subject's constants with the free ones at their fitted values.
+    values, stderr : dict
+        Free constant -> fitted value, standard error (SI units; NaN at a bound).
+    correlation : ndarray
+        |correlation| of all estimates (law coefficients first, then the constants).
+    status : str
+        ``ok``, ``at_bound``, ``not_identifiable``, ``diverged``, ``not_converged`` or ``failed``.
+    message : str
+    """
+
+    refit: RefitResult
+    params: NMMParams
+    values: dict
+    stderr: dict
+    correlation: np.ndarray
+    status: str
+    message: str = ""
+
+
+def refit_with_controller(terms: Sequence[str], start: Sequence[float], params: NMMParams,
+                          disturbance: Sequence[Trial], steps: Sequence[Trial] = (), *, free: Sequence[str] = (),
+                          bounds=None, k_bounds: tuple[float, float] = (K_MIN, K_MAX), max_nfev: int | None = None,
+                          max_correlation: float | None = None, skip_s: float = 0.0) -> JointResult:
+    """A law's coefficients and some of its subject's controller constants, fitted together in closed loop.
+
+    The SSE (Eq. 2.1) is summed over the subject's ``disturbance`` trials and
+    its ``steps`` (where the law runs too; its D terms vanish there), one
+    trust-region least-squares fit over the scaled coefficients and the
+    continuous constants of ``free``; a delay among ``free`` is fitted by the
+    1-D profile search of :mod:`humanjoint.fit.constant`, alternating with it.
+    Standard errors, the correlation of the estimates, ``at_bound`` and
+    ``not_identifiable`` as in :func:`humanjoint.fit.constant.fit_trials`.
+    ``skip_s`` leaves the first seconds of each disturbance trial out of the
+    fitted SSE (the early stiffness swing of thesis Fig. 4.1 is no law's).
+    """
+    from ..fit import constant as cf
+
+    terms, free = list(terms), tuple(free)
+    limit = cf.MAX_CORRELATION if max_correlation is None else max_correlation
+    trials = [*disturbance, *steps]
+    if not disturbance:
+        raise ValueError("refit_with_controller: no disturbance trials")
+    continuous = tuple(f for f in free if f not in cf.DELAYS)
+    delays = tuple(f for f in free if f in cf.DELAYS)
+    lo_c, hi_c = cf.resolve_bounds(free, bounds) if free else (np.zeros(0), np.zeros(0))
+    ranges = dict(zip(free, zip(lo_c, hi_c)))
+    loops = [ClosedLoop(params, t, k_bounds=k_bounds) for t in trials]
+    masks = [(t.t >= skip_s - 1e-9) if i < len(disturbance) else np.ones(t.n, dtype=bool)
+             for i, t in enumerate(trials)]
+    scale = term_scales(terms, [(params, t) for t in disturbance])
+    p = len(terms)
+    lo, hi = k_bounds
+    n = int(sum(m.sum() for m in masks))
+
+    def law_of(x) -> StiffnessLaw:
+        return StiffnessLaw(tuple(terms), tuple(np.asarray(x[:p]) / scale), lo, hi)
+
+    def constants_of(x, base):
+        return base.replace(**dict(zip(continuous, map(float, x[p:])))) if continuous else base
+
+    def set_params(q: NMMParams) -> None:
+        for loop in loops:
+            loop.params = q
+            loop.B_steps[:] = q.B0
+
+    current = params
+    x = np.concatenate([np.asarray(start, dtype=float) * scale,
+                        [float(np.clip(getattr(params, k), ranges[k][0], ranges[k][1])) for k in continuous]])
+    fit = None
+    message = ""
+    for _ in range(cf.DELAY_ROUNDS if delays else 1):
+        base = current
+
+        def residual(v, base=base):
+            set_params(constants_of(v, base))
+            law = law_of(v)
+            parts = []
+            for loop, mask in zip(loops, masks):
+                r = loop.run(law)[0] - loop.trial.theta
+                parts.append(np.where(np.isfinite(r), r, THETA_LIMIT)[mask])
+            return np.concatenate(parts)
+
+        lo_x = np.concatenate([np.full(p, -np.inf), [ranges[k][0] for k in continuous]])
+        hi_x = np.concatenate([np.full(p, np.inf), [ranges[k][1] for k in continuous]])
+        margin = np.where(np.isfinite(lo_x) & np.isfinite(hi_x), 1e-6 * (hi_x - lo_x), 0.0)
+        x = np.clip(x, lo_x + margin, hi_x - margin)
+        fit = least_squares_fit(residual, x, bounds=(lo_x, hi_x), jac="2-point", x_scale=1.0,
+                                max_nfev=max_nfev or NFEV_PER_COEFFICIENT * max(len(x), 1))
+        if fit.jac is None:
+            law = law_of(x)
+            set_params(current)
+            return JointResult(RefitResult(law, np.full(p, np.nan), score_law(law, loops[:len(disturbance)]),
+                                           st.FAILED, 0, fit.message), current, {}, {}, np.zeros((0, 0)),
+                               st.FAILED, fit.message)
+        x = fit.x
+        current = constants_of(x, base)
+        message = fit.message
+        if not delays:
+            break
+        moved = False
+        law = law_of(x)
+        for name in delays:
+            value, _ = cf._delay_search(current, trials, name, ranges[name], law)
+            moved |= int(round(value / SIMULATION_DT)) != int(round(getattr(current, name) / SIMULATION_DT))
+            current = current.replace(**{name: value})
+        if not moved:
+            break
+    law = law_of(x)
+    set_params(current)
+    score = score_law(law, loops[:len(disturbance)])
+    full = score_law(law, loops)
+    # the Jacobian in every estimate: the solver's in the coefficients and continuous constants, a central
+    # difference in each delay
+    jac = fit.jac
+    if delays:
+        cols = []
+        for name in delays:
+            v = getattr(current, name)
+            a, b = max(ranges[name][0], v - cf.DELAY_STEP_S), min(ranges[name][1], v + cf.DELAY_STEP_S)
+            res = []
+            for value in (b, a):
+                set_params(current.replace(**{name: value}))
+                res.append(np.concatenate([np.nan_to_num(loop.run(law)[0] - loop.trial.theta, nan=THETA_LIMIT)[m]
+                                           for loop, m in zip(loops, masks)]))
+            cols.append((res[0] - res[1]) / (b - a) if b > a else np.zeros_like(res[0]))
+        set_params(current)
+        jac = np.column_stack([jac, *cols])
+    corr = cf.identifiability(jac)
+    names = [*terms, *continuous, *delays]
+    off = np.where(np.eye(len(names), dtype=bool), 0.0, corr) if len(names) > 1 else np.zeros((1, 1))
+    worst = float(np.nanmax(off)) if np.all(np.isfinite(corr)) else np.inf
+    values = {k: float(getattr(current, k)) for k in (*continuous, *delays)}
+    at_bound = [k for k in values if not ranges[k][0] + 1e-6 * (ranges[k][1] - ranges[k][0]) < values[k]
+                < ranges[k][1] - 1e-6 * (ranges[k][1] - ranges[k][0])]
+    status = full.status if full.status != st.OK else fit.status
+    if status == st.OK and at_bound:
+        status, message = st.AT_BOUND, message + f"; ended on a bound: {', '.join(at_bound)}"
+    if status == st.OK and worst > limit:
+        status = st.NOT_IDENTIFIABLE
+        message += "; not identifiable: " + cf._correlated_pairs(names, corr, limit)
+    active = np.array([False] * p + [k in at_bound for k in (*continuous, *delays)])
+    se = standard_errors(jac, full.total, n, active) if np.isfinite(full.total) else np.full(len(names), np.nan)
+    se[:p] = se[:p] / scale
+    result = RefitResult(law, se[:p], score, status, fit.nfev, message)
+    return JointResult(result, current, values, dict(zip((*continuous, *delays), map(float, se[p:]))), corr, status,
+                       message)

@@ -27,7 +27,7 @@ from ..nmm.params import K_MAX, K_MIN
 from .closed_loop import law_status
 from .library import Library
 from .methods import screen_options
-from .model import LawFit, ScreenSettings
+from .model import ControllerSettings, LawFit, ScreenSettings
 
 COEFFICIENT_COLUMNS = ("term", "coefficient", "stderr", "unit", "drop_cost", "screen_coefficient", "screen_stderr",
                        "status")
@@ -64,12 +64,18 @@ def settings_from_config(laws_cfg: Mapping | None) -> dict:
     method = screen_cfg.pop("method", "stepwise")
     min_abs = float(screen_cfg.pop("min_abs_theta_rad", 0.05))
     skip = float(screen_cfg.pop("skip_s", 3.0))
-    profile_filter = str(screen_cfg.pop("profile_filter", "none"))
+    profile_filter = str(screen_cfg.pop("profile_filter", "identifiable"))
     screen_cfg.pop("profile_method", None)
     options = screen_options(method, screen_cfg)
     prune_cfg = dict(cfg.get("prune") or {})
     refit_cfg = dict(cfg.get("refit") or {})
+    controller_cfg = dict(cfg.get("controller") or {})
+    free = controller_cfg.get("free", "auto")
+    controller = ControllerSettings(free=free if free == "auto" else tuple(free),
+                                    skip_s=float(controller_cfg.get("skip_s", skip)),
+                                    bounds=dict(controller_cfg.get("bounds") or {}))
     return {
+        "controller": controller,
         "library": Library.from_config(cfg.get("library")),
         "screen": ScreenSettings(method=method, min_abs_theta_rad=min_abs, skip_s=skip, options=options,
                                  profile_filter=profile_filter),
@@ -128,16 +134,51 @@ def model_summary(name: str, train: Sequence[Mapping], fit: LawFit, settings: Ma
                    "n_aliases": len(fit.aliases), "terms": list(fit.screen.terms_)},
         "refit_start": {"status": fit.start.status, "sse": fit.start.sse, "terms": list(fit.start.law.terms)},
         "threshold": settings["threshold"],
+        "verdict": fit.verdict_reason,
+        "controller": controller_summary(fit),
         "seconds": fit.seconds,
     }
+
+
+CONTROLLER_COLUMNS = ("subject", "constant", "value", "stderr", "chosen", "status", "start")
+
+
+def controller_summary(fit: LawFit) -> dict:
+    """``fit.json``'s ``controller``: the joint refit's status and its subject's constants (all of them)."""
+    joint = fit.joint
+    if joint is None:
+        return {"status": "", "subject": "", "params": {}, "free": {}, "choice": fit.controller_rows}
+    return {"status": joint.status, "message": joint.message, "params": joint.params.to_dict(),
+            "free": {k: {"value": v, "stderr": joint.stderr.get(k, float("nan"))} for k, v in joint.values.items()},
+            "choice": fit.controller_rows}
+
+
+def controller_table(fit: LawFit, subject: str, start: NMMParams) -> pd.DataFrame:
+    """``controller.csv``: each candidate constant of the joint refit, its value, standard error, whether the
+    identifiability check freed it, and the joint fit's status (value and error only when ``ok``)."""
+    joint = fit.joint
+    rows = []
+    for row in fit.controller_rows:
+        name = row["constant"]
+        ok = joint is not None and joint.status == st.OK and name in joint.values
+        rows.append({"subject": subject, "constant": name, "value": joint.values[name] if ok else np.nan,
+                     "stderr": joint.stderr.get(name, np.nan) if ok else np.nan, "chosen": bool(row["chosen"]),
+                     "status": row["status"], "start": float(getattr(start, name))})
+    return pd.DataFrame(rows, columns=list(CONTROLLER_COLUMNS))
 
 
 # ---- a law on trials ----------------------------------------------------------------
 
 def evaluate_law(law: StiffnessLaw, params: NMMParams, trial: Trial, const: dict) -> dict:
-    """One law on one trial against the trial's optimized constant stiffness."""
+    """One law on one trial against the trial's optimized constant stiffness.
+
+    A trial whose constant fit is not ``ok`` (``at_bound``, ...) has no yardstick: its row carries that
+    status and no improvement.
+    """
     result = simulate_trial(params, trial, law=law)
     status = law_status(not result.ok, result.n_pinned)
+    if status == st.OK and const.get("status", st.OK) != st.OK:
+        status = const["status"]
     sse_law = result.sse(trial.theta) if result.ok else np.nan
     sse_const = const["sse"]
     scored = status == st.OK and np.isfinite(sse_law) and np.isfinite(sse_const)
@@ -147,11 +188,16 @@ def evaluate_law(law: StiffnessLaw, params: NMMParams, trial: Trial, const: dict
 
 
 def evaluate_subject(subject: str, models: Mapping[str, Sequence[Mapping]], laws: Mapping[str, StiffnessLaw],
-                     trials: Sequence[Trial], params: NMMParams, constants: pd.DataFrame) -> pd.DataFrame:
+                     trials: Sequence[Trial], params: NMMParams, constants: pd.DataFrame,
+                     fits: Mapping[str, Mapping] | None = None) -> pd.DataFrame:
     """Every model's law on every trial of one subject (rows of :data:`EVALUATION_COLUMNS`).
 
     ``params`` are the subject's fitted constants, ``constants`` its per-trial constant-fit table.
+    ``fits`` (model -> its ``fit.json``): a model whose law was refitted with this subject's
+    controller constants (its training subject) runs with them; a model whose status is not
+    ``ok`` (e.g. ``degenerate``) gives its rows that status and no score.
     """
+    fits = fits or {}
     rows = []
     for trial in trials:
         const = constant_row(constants, trial.task, trial.number)
@@ -159,9 +205,23 @@ def evaluate_subject(subject: str, models: Mapping[str, Sequence[Mapping]], laws
         for name, law in laws.items():
             train = trial.task == "disturbance" and any(
                 ref["subject"] == subject and int(ref["trial"]) == trial.number for ref in models[name])
+            row = evaluate_law(law, model_params(fits.get(name), subject, params, models[name]), trial, const)
+            model_status = (fits.get(name) or {}).get("status", st.OK)
+            if model_status != st.OK and row["status"] == st.OK:
+                row.update(status=model_status, improvement=np.nan)
             rows.append({"model": name, "subject": subject, "task": trial.task, "trial": trial.number,
-                         "train": train, **evaluate_law(law, params, trial, const), "sse_nmm": sse_nmm})
+                         "train": train, **row, "sse_nmm": sse_nmm})
     return pd.DataFrame(rows, columns=list(EVALUATION_COLUMNS))
+
+
+def model_params(fit: Mapping | None, subject: str, params: NMMParams, train: Sequence[Mapping]) -> NMMParams:
+    """The constants a model's law runs with on ``subject``: its joint refit's, when the model was trained on
+    that subject alone and the refit is ``ok``; the subject's own otherwise."""
+    controller = (fit or {}).get("controller") or {}
+    subjects = {ref["subject"] for ref in train}
+    if controller.get("status") == st.OK and subjects == {subject} and controller.get("params"):
+        return NMMParams.from_mapping(controller["params"], source=f"fit.json of a model of {subject}")
+    return params
 
 def performance_tables(table: pd.DataFrame, model: str) -> tuple[pd.DataFrame, pd.DataFrame]:
     """One model's ``performance.csv`` (disturbance trials) and ``step.csv`` from :func:`evaluate_subject` rows."""

@@ -14,12 +14,12 @@ from ..registry import Registry
 
 #: name -> Screen class (``fit(terms, X, y, weights)`` returns self; :mod:`.base`).
 SCREENS = Registry("screen method")
-SCREENS.register("stepwise", "humanjoint.laws.screen:StepwiseScreen", default=True,
+SCREENS.register("stepwise", "humanjoint.laws.screen:StepwiseScreen",
                  description="bidirectional stepwise least squares by an information criterion")
 SCREENS.register("lasso", "humanjoint.laws.screen:LassoScreen",
                  description="an L1 path, OLS on each penalty's survivors, the best by the criterion")
 # path screens: each proposes supports of growing size, the shared size rule (laws.screen.rule) picks one
-SCREENS.register("forward", "humanjoint.laws.screen:ForwardPathScreen",
+SCREENS.register("forward", "humanjoint.laws.screen:ForwardPathScreen", default=True,
                  description="forward stepwise least squares along the whole path, the size by the size rule")
 SCREENS.register("lasso_path", "humanjoint.laws.screen:LassoPathScreen",
                  description="the lasso's survivor sets, the size by the size rule")

@@ -34,7 +34,7 @@ import numpy as np
 
 from .. import status as st
 from ..io.trial import Trial
-from ..nmm import NMMParams
+from ..nmm import NMMParams, StiffnessLaw
 from ..nmm.params import K_MAX, K_MIN
 from .base import Screen
 from .closed_loop import NFEV_PER_COEFFICIENT, ClosedLoop, RefitResult, refit
@@ -76,6 +76,8 @@ class TrainingTrial:
     #: (bool), ``k_lo`` and ``k_hi`` (a 95 % band [N m/rad]); None otherwise
     identifiable: np.ndarray | None = None
     k_band: np.ndarray | None = None
+    #: status of the trial's constant fit (its SSE_const is the law's yardstick)
+    const_status: str = st.OK
 
 
 @dataclass(frozen=True)
@@ -94,7 +96,7 @@ class ScreenSettings:
     #: column), on top of the |theta| and time filter; ``"band"``: weight each sample by the
     #: inverse square width of the profile's 95 % band (``k_lo``, ``k_hi``); ``"none"``: neither.
     #: Profiles without those columns are screened by the |theta| and time filter alone.
-    profile_filter: str = "none"
+    profile_filter: str = "identifiable"
 
     def __post_init__(self) -> None:
         if not self.min_abs_theta_rad >= 0:
@@ -104,6 +106,29 @@ class ScreenSettings:
         if self.profile_filter not in PROFILE_FILTERS:
             raise ValueError(f"profile_filter {self.profile_filter!r}: choose one of {', '.join(PROFILE_FILTERS)}")
         make_screen(self.method, **self.options)  # checks the method and its settings
+
+
+#: Controller constants the joint refit tries to free, in order (docs/methods/chapter2-3.md): the damping
+#: and gain the step fit sets, then what only a disturbance shows (the proprioceptive weight and delay).
+CONTROLLER_CANDIDATES = ("B0", "G", "w_p", "tau_p")
+
+
+@dataclass(frozen=True)
+class ControllerSettings:
+    """The joint refit of the law and its subject's controller constants (config ``laws.controller``).
+
+    ``free``: the constants to fit with the law, or ``"auto"``: of
+    :data:`CONTROLLER_CANDIDATES` those the identifiability check admits (each
+    added in turn and kept when the joint fit stays ``ok``: identifiable, off its
+    bounds); ``()`` for none (the subject's step-fitted constants are kept).
+    ``skip_s``: seconds at the start of each disturbance trial left out of the
+    fitted SSE (the early stiffness swing no law explains).
+    """
+
+    free: tuple | str = "auto"
+    candidates: tuple = CONTROLLER_CANDIDATES
+    skip_s: float = SKIP_S
+    bounds: dict = field(default_factory=dict)
 
 
 @dataclass
@@ -126,14 +151,24 @@ class LawFit:
     start: RefitResult
     pruned: PruneResult
     seconds: dict
+    #: the joint refit of the law with its subject's controller constants (None when not run)
+    joint: object = None
+    #: rows of the controller choice: ``constant chosen status``
+    controller_rows: list = field(default_factory=list)
+    #: ``degenerate`` when the law is no law of the data (:func:`degenerate_reason`), else None
+    verdict: str | None = None
+    verdict_reason: str = ""
 
     @property
     def final(self) -> RefitResult:
+        joint = self.joint
+        if joint is not None and joint.status == st.OK:
+            return joint.refit
         return self.pruned.final
 
     @property
     def status(self) -> str:
-        return self.final.status
+        return self.verdict or self.final.status
 
 
 def screen_samples(training: Sequence[TrainingTrial], settings: ScreenSettings, delay: int = 1,
@@ -184,7 +219,8 @@ def _rank(result: RefitResult) -> tuple[int, float]:
 def fit_law(training: Sequence[TrainingTrial], *, library: Library | None = None,
             screen: ScreenSettings | None = None, threshold: float = THRESHOLD, keep_constant: bool = True,
             k_bounds: tuple[float, float] = (K_MIN, K_MAX), nfev_per_term: int = NFEV_PER_COEFFICIENT,
-            selector: str = "three_percent") -> LawFit:
+            selector: str = "three_percent", controller: ControllerSettings | None = None,
+            steps: Sequence[Trial] = ()) -> LawFit:
     """Screen, refit in closed loop and prune a law on the training trials (thesis Section 5.2).
 
     Parameters
@@ -203,6 +239,12 @@ def fit_law(training: Sequence[TrainingTrial], *, library: Library | None = None
         Closed-loop residual evaluations allowed per coefficient in each refit.
     selector : str
         How the refitted law is cut (:data:`humanjoint.laws.methods.SELECTORS`; the 3 % rule).
+    controller : ControllerSettings, optional
+        After the cut, the law's coefficients refitted together with its
+        subject's controller constants on the training trials and ``steps``
+        (:func:`humanjoint.laws.closed_loop.refit_with_controller`); None: not done.
+    steps : sequence of Trial
+        The training subject's step trials (the joint refit's other evidence).
 
     Returns
     -------
@@ -262,4 +304,66 @@ def fit_law(training: Sequence[TrainingTrial], *, library: Library | None = None
              final.status, final.sse, ", ".join(f"{t} {c:.4g}" for t, c in final.law.to_dict().items()))
     if final.status != st.OK:
         log.warning("the final law is %s on the training trials: %s", final.status, final.message)
-    return LawFit(screen=fitted, aliases=aliases, n_samples=int(y.size), start=start, pruned=pruned, seconds=seconds)
+    out = LawFit(screen=fitted, aliases=aliases, n_samples=int(y.size), start=start, pruned=pruned, seconds=seconds)
+    if controller is not None and controller.free != () and final.status == st.OK:
+        t0 = time.perf_counter()
+        out.joint, out.controller_rows = joint_controller(final.law, training, steps, controller, k_bounds,
+                                                          nfev_per_term)
+        seconds["controller"] = time.perf_counter() - t0
+    out.verdict_reason = degenerate_reason(out, training, k_bounds)
+    if out.verdict_reason:
+        out.verdict = st.DEGENERATE
+        log.warning("the law is degenerate: %s", out.verdict_reason)
+    return out
+
+
+def joint_controller(law, training: Sequence[TrainingTrial], steps: Sequence[Trial], settings: ControllerSettings,
+                     k_bounds, nfev_per_term: int):
+    """The law refitted with its subject's controller constants; returns (JointResult or None, choice rows)."""
+    from .closed_loop import refit_with_controller
+
+    subjects = {item.trial.subject for item in training}
+    if len(subjects) > 1:
+        log.info("controller refit skipped: the training trials belong to %d subjects", len(subjects))
+        return None, []
+    params = training[0].params
+    dist = [item.trial for item in training]
+
+    def run(free):
+        return refit_with_controller(law.terms, law.coefficients, params, dist, steps, free=free,
+                                     bounds=settings.bounds, k_bounds=k_bounds, skip_s=settings.skip_s,
+                                     max_nfev=nfev_per_term * (len(law.terms) + len(free)))
+
+    if settings.free != "auto":
+        result = run(tuple(settings.free))
+        rows = [{"constant": k, "chosen": True, "status": result.status} for k in settings.free]
+        return result, rows
+    chosen, rows, best = [], [], None
+    for name in settings.candidates:
+        trial = run((*chosen, name))
+        rows.append({"constant": name, "chosen": trial.status == st.OK, "status": trial.status})
+        if trial.status == st.OK:
+            chosen.append(name)
+            best = trial
+    log.info("controller constants the training data identify with the law: %s", chosen or "none")
+    return best, rows
+
+
+def degenerate_reason(fit: LawFit, training: Sequence[TrainingTrial], k_bounds) -> str:
+    """Why a law is no law of its data ('' when it is one): its trials' constant fits are not ok, or it does
+    no better than each training trial's own constant stiffness (median improvement <= 0)."""
+    from .closed_loop import score_law
+
+    bad = [f"trial {item.trial.number} {item.const_status}" for item in training if item.const_status != st.OK]
+    if bad:
+        return "the constant fits it is measured against are not ok: " + ", ".join(bad)
+    if fit.final.status not in (st.OK,):
+        return ""
+    gains = []
+    for item, sse in zip(training, fit.final.score.sse):
+        const = StiffnessLaw(("1",), (float(np.clip(item.K_const, *k_bounds)),), *k_bounds)
+        base = score_law(const, [(item.params, item.trial)]).sse[0]
+        gains.append(1.0 - sse / base if np.isfinite(base) and base > 0 else np.nan)
+    if np.all(np.isfinite(gains)) and np.median(gains) <= 0:
+        return f"no better than a constant stiffness on its training trials (median improvement {np.median(gains):.3g})"
+    return ""

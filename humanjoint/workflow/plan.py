@@ -189,10 +189,13 @@ class Plan:
     def model_train_inputs(self, wildcards) -> dict:
         """Aligned per training trial: the analysis trial, its Chapter 4 profile, its subject's constants and fits."""
         refs = self.models[wildcards.model]
+        subjects = list(dict.fromkeys(r["subject"] for r in refs))
         return {"trials": [self.disturbance_file(r["subject"], r["trial"]) for r in refs],
                 "profiles": [self.profile_file(r["subject"], r["trial"], self.law_profile) for r in refs],
                 "nmm": [self.nmm_file(r["subject"]) for r in refs],
-                "constant": [self.constants_file(r["subject"]) for r in refs]}
+                "constant": [self.constants_file(r["subject"]) for r in refs],
+                # the joint refit of the law with its subject's controller also fits the step trials
+                "steps": self.trial_files(task="step", subjects=subjects)}
 
     def model_runtime(self, wildcards) -> int:
         """Minutes for one law_model job: ~10-30 s per training trial measured, so 5 + 5 per trial."""
@@ -202,7 +205,8 @@ class Plan:
         """Every model's law; every trial of every subject with its subject's constants and per-trial fits."""
         return {"laws": [self.model_file(m, "law.json") for m in self.models], "trials": self.trial_files(),
                 "nmm": [self.nmm_file(s) for s in self.subjects],
-                "constant": [self.constants_file(s) for s in self.subjects]}
+                "constant": [self.constants_file(s) for s in self.subjects],
+                "fits": [self.model_file(m, "fit.json") for m in self.models]}
 
     def performance_outputs(self) -> list[str]:
         """Per model, in this order: ``performance.csv``, ``step.csv`` (the law_performance script relies on it)."""

@@ -22,6 +22,11 @@ STATUS_TABLES = {
     # status is that of each reduced law weighed (a diverging one costs inf: never dropped)
     "models/*/coefficients.csv": (),
     "models/*/prune.csv": (),
+    # the joint refit of a law with its subject's controller: a constant's value only when the fit is ok
+    "models/*/controller.csv": ("value", "stderr"),
+    # the sensitivity and method-comparison targets (not in the default build)
+    "laws/sensitivity.csv": ("improvement_train", "improvement_other"),
+    "laws/comparison.csv": ("improvement_other", "coefficient_error"),
     "tables/table5_1.csv": (),
     "validation/cross_subject.csv": ("improvement",),
     "validation/rows/*.csv": ("improvement",),

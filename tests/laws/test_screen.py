@@ -7,20 +7,22 @@ import pytest
 from known_laws import KNOWN_LAW
 
 from humanjoint.laws import SCREENS, Screen, make_screen
-from humanjoint.laws.methods import screen_options
 from humanjoint.laws.library import Library, design, drop_aliases, lagged, trial_signals
+from humanjoint.laws.methods import screen_options
 
 
-def library_data(trial, k):
+def library_data(trial, k, library=None):
     y, z = lagged(k, trial_signals(trial))
-    terms = list(Library().terms)
+    terms = list((library or Library()).terms)
     kept, X, _ = drop_aliases(terms, design(terms, z))
     return kept, X, y
 
 
 @pytest.mark.parametrize("method", sorted(SCREENS))
 def test_screen_finds_the_terms_of_an_exact_law(method, known_trial):
-    kept, X, y = library_data(*known_trial)
+    # PySINDy's estimators iterate over the whole library: the cubic one (119 terms) keeps this test short
+    library = Library(max_degree=3) if method in ("stlsq", "sr3", "ssr") else None
+    kept, X, y = library_data(*known_trial, library)
     screen = make_screen(method, **screen_options(method, {"criterion": "bic", "rule": "bic", "max_terms": 8})).fit(
         kept, X, y)
     assert isinstance(screen, Screen)

@@ -14,6 +14,7 @@ rule law_model:
         screen="results/models/{model}/screen.csv",
         prune="results/models/{model}/prune.csv",
         fit="results/models/{model}/fit.json",
+        controller="results/models/{model}/controller.csv",
     params:
         code=code("law_model.py"),
         train=lambda w: MODELS[w.model],

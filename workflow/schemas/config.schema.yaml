@@ -54,8 +54,8 @@ $defs:
       subject: {type: string, pattern: "^[A-Za-z0-9_-]+$"}
       trial: {type: integer, minimum: 1, maximum: 99}
   fittable:
-    description: An NMM constant a gradient fit can free (the delays cannot; height and mass are measured).
-    enum: [K0, B0, G, Kp, Ki, Kd, w_p, w_v, J0]
+    description: An NMM constant a fit can free (delays by a 1-D profile search; height and mass are measured).
+    enum: [K0, B0, G, Kp, Ki, Kd, w_p, w_v, J0, tau_p, tau_v]
   range:
     type: array
     items: {type: number}
@@ -346,11 +346,15 @@ properties:
         default: {}
         additionalProperties: false
         properties:
-          method: {x-registry: screen, x-registry-default: screen, description: "stepwise OLS by a criterion, or L1 path + OLS on the survivors"}
-          criterion: {enum: [bic, aic], default: bic}
-          max_terms: {type: integer, minimum: 1, maximum: 60, default: 12, description: "most terms kept, constant included"}
-          n_alphas: {type: integer, minimum: 2, maximum: 200, description: "lasso only: penalties on the path (default 20)"}
-          alpha_min_ratio: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, description: "lasso only: smallest penalty / largest (default 1e-3)"}
+          method: {x-registry: screen, x-registry-default: screen, description: "the selection method (docs/methods/chapter5.md: forward, stepwise, lasso, lasso_path, stlsq, sr3, ssr, frols)"}
+          rule: {enum: [cv, bic_ess, bic, aic], default: cv, description: "path screens: the size rule (blocked cross-validation with the one-SE rule, or an information criterion)"}
+          criterion: {enum: [bic, aic], default: bic, description: "stepwise and lasso: the criterion that stops them"}
+          max_terms: {type: [integer, "null"], minimum: 1, maximum: 60, default: null, description: "a cap on the terms weighed, constant included (null: the data decide)"}
+          n_alphas: {type: integer, minimum: 2, maximum: 200, description: "lasso, lasso_path: penalties on the path"}
+          alpha_min_ratio: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, description: "lasso, lasso_path: smallest penalty / largest"}
+          n_thresholds: {type: integer, minimum: 2, maximum: 200, description: "stlsq, sr3: thresholds on the grid"}
+          threshold_min_ratio: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, description: "stlsq, sr3: smallest threshold / largest"}
+          profile_filter: {enum: [none, identifiable, band], default: identifiable, description: "where the profile table has them: screen only samples it marks identifiable, or weight by its 95 % band; ignored otherwise"}
           profile_method: {x-registry: profile_method, default: full, description: "the Chapter 4 profile screened; must be in profiles.methods"}
           min_abs_theta_rad: {type: number, minimum: 0, default: 0.05, description: "screen only samples with |theta| >= this [rad]"}
           skip_s: {type: number, minimum: 0, default: 3.0, description: "and not the first seconds of a trial [s]"}
@@ -370,6 +374,55 @@ properties:
         additionalProperties: false
         properties:
           nfev_per_term: {type: integer, minimum: 1, default: 40, description: "residual evaluations allowed per coefficient"}
+      controller:
+        description: >
+          After the 3 % rule, the law refitted together with its subject's controller constants on the
+          training disturbance trials and the subject's step trials (docs/methods/chapter2-3.md).
+        type: object
+        default: {}
+        additionalProperties: false
+        properties:
+          free:
+            description: "auto: those of B0, G, w_p, tau_p the identifiability check admits; or a list; [] for none"
+            oneOf:
+              - {const: auto}
+              - {type: array, uniqueItems: true, items: {$ref: "#/$defs/fittable"}}
+            default: auto
+          skip_s: {type: number, minimum: 0, description: "seconds of each disturbance trial left out of the fitted SSE (default laws.screen.skip_s)"}
+          bounds:
+            type: object
+            default: {}
+            additionalProperties: false
+            propertyNames: {$ref: "#/$defs/fittable"}
+            patternProperties:
+              "^.*$": {$ref: "#/$defs/range"}
+      sensitivity:
+        description: The sensitivity target (results/laws/sensitivity.csv; not in the default build).
+        type: object
+        default: {}
+        additionalProperties: false
+        properties:
+          max_terms: {type: array, items: {type: [integer, "null"]}, default: [12, 16, 20, null]}
+          filters:
+            description: "[min_abs_theta_rad, skip_s] pairs tried"
+            type: array
+            items: {type: array, minItems: 2, maxItems: 2, items: {type: number, minimum: 0}}
+            default: [[0.05, 3.0], [0.0, 3.0], [0.1, 3.0], [0.05, 1.0], [0.05, 5.0]]
+      comparison:
+        description: The method-comparison target (results/laws/comparison.csv; not in the default build).
+        type: object
+        default: {}
+        additionalProperties: false
+        properties:
+          methods:
+            description: "method:rule pairs compared (rule ignored by stepwise and lasso)"
+            type: array
+            items: {type: string, pattern: "^[a-z_0-9]+(:[a-z_]+)?$"}
+            default: ["stepwise", "lasso", "forward:cv", "forward:bic_ess", "lasso_path:cv", "stlsq:cv", "sr3:cv", "ssr:cv", "frols:cv"]
+          models:
+            description: "models compared (default: every model trained on a synthetic subject)"
+            type: array
+            items: {type: string}
       thesis_models:
         description: >
           Which model plays each thesis role: model1 (Table/Fig 5.2), model2 (5.3), combined

@@ -8,4 +8,4 @@ with logged(snakemake.log[0]) as log:
     files = list(snakemake.output)
     outputs = {m: (files[2 * i], files[2 * i + 1]) for i, m in enumerate(models)}  # rule order: performance, step
     run_performance(models, snakemake.input.laws, snakemake.params.subjects, snakemake.input.trials,
-                    snakemake.input.nmm, snakemake.input.constant, outputs, log)
+                    snakemake.input.nmm, snakemake.input.constant, outputs, log, snakemake.input.fits)

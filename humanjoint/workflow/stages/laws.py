@@ -27,6 +27,7 @@ from ...laws.evaluate import (
     EVALUATION_COLUMNS,
     coefficient_table,
     constant_row,
+    controller_table,
     evaluate_subject,
     model_summary,
     performance_tables,
@@ -65,12 +66,14 @@ def load_training(trial_paths: Sequence, profile_paths: Sequence, nmm_paths: Seq
         identifiable = profile["identifiable"].to_numpy(dtype=bool) if "identifiable" in profile else None
         band = profile[["k_lo", "k_hi"]].to_numpy(dtype=float) if {"k_lo", "k_hi"} <= set(profile) else None
         out.append(TrainingTrial(params, trial, profile.k.to_numpy(dtype=float),
-                                 row["K"] if np.isfinite(row["K"]) else params.K0, identifiable, band))
+                                 row["K"] if np.isfinite(row["K"]) else params.K0, identifiable, band,
+                                 row["status"]))
     return out
 
 
 def run_model(name: str, train: Sequence[Mapping], trial_paths, profile_paths, nmm_paths, constant_paths,
-              laws_cfg: Mapping | None, outputs: Mapping, log: logging.Logger | None = None) -> LawFit:
+              laws_cfg: Mapping | None, outputs: Mapping, log: logging.Logger | None = None,
+              step_paths: Sequence = ()) -> LawFit:
     """Rule ``law_model``: fit one model and write its files.
 
     Parameters
@@ -85,12 +88,17 @@ def run_model(name: str, train: Sequence[Mapping], trial_paths, profile_paths, n
     laws_cfg : mapping
         Config ``laws``.
     outputs : mapping
-        Paths ``coefficients``, ``law``, ``screen``, ``prune``, ``fit``.
+        Paths ``coefficients``, ``law``, ``screen``, ``prune``, ``fit``, ``controller``.
+    step_paths : sequence of path
+        The training subjects' step trials (evidence of the joint refit with the controller).
     """
     log = log or logging.getLogger(__name__)
     training = load_training(trial_paths, profile_paths, nmm_paths, constant_paths)
     settings = settings_from_config(laws_cfg)
-    fit = fit_law(training, **settings)
+    steps = [Trial.load(p) for p in step_paths]
+    fit = fit_law(training, **settings, steps=steps)
+    if "controller" in outputs:
+        write_csv(controller_table(fit, training[0].trial.subject, training[0].params), outputs["controller"])
     write_csv(coefficient_table(fit), outputs["coefficients"])
     write_json(fit.final.law.to_dict(), outputs["law"])
     write_csv(screen_table(fit), outputs["screen"])
@@ -99,6 +107,9 @@ def run_model(name: str, train: Sequence[Mapping], trial_paths, profile_paths, n
                  for p, item in zip(constant_paths, training)]
     summary = model_summary(name, train, fit, settings, const_sse)
     write_json(summary, outputs["fit"])
+    if fit.joint is not None:
+        log.info("joint refit with the controller: %s, %s; free %s", fit.joint.status, fit.joint.message,
+                 {k: round(v, 4) for k, v in fit.joint.values.items()})
     log.info("model %s: %s, improvement on its training trials %s", name, fit.status,
              ", ".join(f"{v:.3f}" if v is not None else "n/a" for v in summary["improvement"]))
     return fit
@@ -106,7 +117,7 @@ def run_model(name: str, train: Sequence[Mapping], trial_paths, profile_paths, n
 
 def run_performance(models: Mapping[str, Sequence[Mapping]], law_paths: Sequence, subjects: Sequence[str],
                     trial_paths: Sequence, nmm_paths: Sequence, constant_paths: Sequence, outputs: Mapping,
-                    log: logging.Logger | None = None) -> pd.DataFrame:
+                    log: logging.Logger | None = None, fit_paths: Sequence = ()) -> pd.DataFrame:
     """Rule ``law_performance``: every model on every trial of every subject.
 
     ``law_paths`` is aligned with ``models``; ``nmm_paths`` and
@@ -117,8 +128,10 @@ def run_performance(models: Mapping[str, Sequence[Mapping]], law_paths: Sequence
     laws = {name: StiffnessLaw.load(path, k_min=K_MIN, k_max=K_MAX) for name, path in zip(models, law_paths,
                                                                                              strict=True)}
     files = by_subject(trial_paths, subjects)
+    fits = {name: json.loads(Path(path).read_text()) for name, path in zip(models, fit_paths, strict=True)} \
+        if fit_paths else {}
     frames = [evaluate_subject(s, models, laws, [Trial.load(p) for p in files[s]], NMMParams.load(nmm),
-                               pd.read_csv(const))
+                               pd.read_csv(const), fits)
               for s, nmm, const in zip(subjects, nmm_paths, constant_paths, strict=True)]
     table = pd.concat(frames, ignore_index=True) if frames else pd.DataFrame(columns=list(EVALUATION_COLUMNS))
     for model, (out_performance, out_step) in outputs.items():
