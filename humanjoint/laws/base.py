@@ -168,6 +168,56 @@ def _rss(A: np.ndarray, b: np.ndarray, cols: Sequence[int]) -> float:
     return float(r @ r)
 
 
+def _nested_order(supports: Sequence[Sequence[int]]) -> list[int] | None:
+    """The column order when every support extends the one before it by one column (a forward path), else None."""
+    order: list[int] = []
+    for s in supports:
+        extra = [j for j in s if j not in order]
+        if len(s) != len(order) + len(extra) or len(extra) > 1 or not set(order) <= set(s):
+            return None
+        order += extra
+    return order
+
+
+def _cv_errors(supports, A, b, folds) -> np.ndarray:
+    """Held-out mean squared error of every support on every fold, shape (supports, folds).
+
+    For a nested path (each support one column more than the last) one QR per
+    fold serves every prefix: the coefficients of the first p columns solve the
+    leading p x p block of R. Otherwise each support is refitted.
+    """
+    from scipy.linalg import solve_triangular
+
+    errors = np.empty((len(supports), len(folds)))
+    order = _nested_order(supports)
+    if order is not None and order:
+        sizes = [len(s) for s in supports]
+        for f, (train, test) in enumerate(folds):
+            Q, R = np.linalg.qr(A[train][:, order])
+            qb = Q.T @ b[train]
+            At, bt = A[test][:, order], b[test]
+            diag = np.abs(np.diag(R))
+            for i, p in enumerate(sizes):
+                if p == 0:
+                    errors[i, f] = float(np.mean(bt**2))
+                    continue
+                if diag[:p].min() <= 1e-10 * max(diag[:p].max(), 1e-300):
+                    c, *_ = np.linalg.lstsq(A[train][:, order[:p]], b[train], rcond=None)
+                else:
+                    c = solve_triangular(R[:p, :p], qb[:p])
+                errors[i, f] = float(np.mean((bt - At[:, :p] @ c) ** 2))
+        return errors
+    for i, s in enumerate(supports):
+        for f, (train, test) in enumerate(folds):
+            if s:
+                c, *_ = np.linalg.lstsq(A[train][:, s], b[train], rcond=None)
+                r = b[test] - A[test][:, s] @ c
+            else:
+                r = b[test]
+            errors[i, f] = float(np.mean(r**2))
+    return errors
+
+
 def choose_support(supports: Sequence[Sequence[int]], A: np.ndarray, b: np.ndarray, rule: str,
                    segments: np.ndarray | None = None, n_folds: int = N_FOLDS) -> tuple[int, list[dict]]:
     """Index of the support a size rule keeps, and one row per support (``n_terms rss score``).
@@ -195,15 +245,7 @@ def choose_support(supports: Sequence[Sequence[int]], A: np.ndarray, b: np.ndarr
         score = n_eff * np.log(np.maximum(rss, floor) / n) + np.log(n_eff) * sizes
     else:
         folds = cv_folds(n, segments, residual, n_folds)
-        errors = np.empty((len(supports), len(folds)))
-        for i, s in enumerate(supports):
-            for f, (train, test) in enumerate(folds):
-                if s:
-                    c, *_ = np.linalg.lstsq(A[train][:, s], b[train], rcond=None)
-                    r = b[test] - A[test][:, s] @ c
-                else:
-                    r = b[test]
-                errors[i, f] = float(np.mean(r**2))
+        errors = _cv_errors(supports, A, b, folds)
         score = errors.mean(axis=1)
         spread = errors.std(axis=1, ddof=1) / np.sqrt(len(folds)) if len(folds) > 1 else np.zeros(len(supports))
     order = np.lexsort((sizes, score))

@@ -371,3 +371,4 @@ def refit_with_controller(terms: Sequence[str], start: Sequence[float], params: 
     result = RefitResult(law, se[:p], score, status, fit.nfev, message)
     return JointResult(result, current, values, dict(zip((*continuous, *delays), map(float, se[p:]))), corr, status,
                        message)
+

@@ -109,8 +109,9 @@ class ScreenSettings:
 
 
 #: Controller constants the joint refit tries to free, in order (docs/methods/chapter2-3.md): the damping
-#: and gain the step fit sets, then what only a disturbance shows (the proprioceptive weight and delay).
-CONTROLLER_CANDIDATES = ("B0", "G", "w_p", "tau_p")
+#: and gain the step fit sets, then what only a disturbance shows (the proprioceptive weight and delay),
+#: then the visual delay (the step trials see the target late by it).
+CONTROLLER_CANDIDATES = ("B0", "G", "w_p", "tau_p", "tau_v")
 
 
 @dataclass(frozen=True)

@@ -16,6 +16,12 @@ stiffness (``1 - SSE_law / SSE_const``) under several strategies:
     The law's terms kept, its coefficients re-fitted in closed loop on the
     subject's other disturbance trials (leave-one-trial-out within the
     subject).
+``refit_subject``
+    The subject's own law and controller: the law's coefficients **and** the
+    controller constants the fold's data identify (of ``B0 G w_p tau_p``, by
+    the identifiability check, :func:`humanjoint.laws.model.joint_controller`)
+    fitted together in closed loop on the fold's disturbance trials and the
+    subject's step trials; the law's terms kept.
 ``constants_only``
     The control for ``refit_constants``: no law, a constant stiffness, with
     ``K0`` and the same constants re-fitted on the same trials. What
@@ -84,6 +90,11 @@ class Fold:
     train: tuple[Trial, ...]
     constants_free: tuple[str, ...]
     refit_law_fn: Callable
+    #: the subject's step trials (the joint refit of ``refit_subject`` fits them too)
+    steps: tuple[Trial, ...] = ()
+    #: shared between the folds of one subject: the controller constants ``refit_subject`` frees,
+    #: chosen on the first fold it runs
+    memo: dict | None = None
 
 
 def as_is(fold: Fold) -> tuple[float, str]:
@@ -113,21 +124,42 @@ def with_refit_law(fold: Fold) -> tuple[float, str]:
     return sse, scored if status == st.OK else status
 
 
+def with_refit_subject(fold: Fold) -> tuple[float, str]:
+    """The law's coefficients and the subject's identifiable controller constants, fitted together on the fold."""
+    from ..laws.model import CONTROLLER_CANDIDATES, ControllerSettings, TrainingTrial, joint_controller
+
+    memo = fold.memo if fold.memo is not None else {}
+    training = [TrainingTrial(fold.params, t, np.zeros(t.n), fold.params.K0) for t in fold.train]
+    free = memo.get("free", "auto")
+    settings = ControllerSettings(free=free, candidates=CONTROLLER_CANDIDATES)
+    joint, rows = joint_controller(fold.law, training, list(fold.steps), settings, (fold.law.k_min, fold.law.k_max),
+                                   40)
+    if joint is None:
+        return float("nan"), st.FAILED
+    if "free" not in memo:
+        memo["free"] = tuple(r["constant"] for r in rows if r["chosen"])
+    if joint.status != st.OK:
+        return float("nan"), joint.status
+    return score(joint.refit.law, joint.params, fold.trial)
+
+
 def validate_model(model: str, law: StiffnessLaw, train: set[tuple[str, int]], subject: str, params: NMMParams,
                    trials: Mapping[int, Trial], sse_const: Mapping[int, float], *, refit_law_fn,
                    max_train: int = 3, constants_free: Sequence[str] = ("G", "B0"),
-                   strategies: Sequence[str] | None = None) -> pd.DataFrame:
+                   strategies: Sequence[str] | None = None, steps: Sequence[Trial] = ()) -> pd.DataFrame:
     """One row per (held-out trial, strategy) of one subject under one model.
 
     ``refit_law_fn(terms, start, cases) -> (StiffnessLaw, status)`` re-fits a
     law's coefficients in closed loop (the law stage's refit). ``max_train``
     limits each fold's training trials to the nearest others (cost).
     ``strategies``: names of :data:`STRATEGIES` (default: every registered one).
+    ``steps``: the subject's step trials (used by ``refit_subject``).
     """
     strategies = list(STRATEGIES.defaults() if strategies is None else strategies)
     run = {name: STRATEGIES.get(name) for name in strategies}  # unknown names fail before any refit
     rows = []
     numbers = sorted(trials)
+    memo: dict = {}
     for n in numbers:
         if (subject, n) in train:
             continue  # a model is never scored on its own training trial
@@ -135,7 +167,7 @@ def validate_model(model: str, law: StiffnessLaw, train: set[tuple[str, int]], s
         base = {"model": model, "subject": subject, "trial": n, "sse_const": sse_const.get(n, np.nan)}
         fold_text = " ".join(f"{k:02d}" for k in fold_numbers)
         fold = Fold(law, params, trials[n], tuple(trials[k] for k in fold_numbers), tuple(constants_free),
-                    refit_law_fn)
+                    refit_law_fn, tuple(steps), memo)
         for strategy in strategies:
             sse, status = run[strategy](fold)
             # a law pinned at a bound or diverging is reported, never scored

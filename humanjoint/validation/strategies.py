@@ -19,5 +19,8 @@ STRATEGIES.register("refit_constants", f"{_CROSS}:with_refit_constants", default
                     description="the law kept, the subject's constants re-fitted with it on the fold")
 STRATEGIES.register("refit_law", f"{_CROSS}:with_refit_law", default=True,
                     description="the law's terms kept, its coefficients re-fitted in closed loop on the fold")
+STRATEGIES.register("refit_subject", f"{_CROSS}:with_refit_subject", default=True,
+                    description="the law's coefficients and the subject's identifiable controller constants "
+                                "re-fitted together on the fold and the subject's step trials")
 STRATEGIES.register("constants_only", f"{_CROSS}:constants_only", default=True,
                     description="control: constant stiffness, K0 and the same constants re-fitted on the fold")

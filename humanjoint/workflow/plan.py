@@ -237,6 +237,41 @@ class Plan:
                 files.append(self.model_file(model, "recovery.csv"))
         return files
 
+    def law_settings(self) -> dict:
+        """Config ``laws`` without the settings of the sensitivity and comparison targets, so that
+        changing those re-runs only those targets."""
+        return {k: v for k, v in self.config["laws"].items() if k not in ("sensitivity", "comparison")}
+
+    def _model_study_inputs(self, model: str) -> dict:
+        """One model's training inputs, its subjects' step trials and its training subjects' other trials."""
+        refs = self.models[model]
+        files = self.model_train_inputs(type("W", (), {"model": model})())
+        train = {(r["subject"], int(r["trial"])) for r in refs}
+        subjects = list(dict.fromkeys(r["subject"] for r in refs))
+        files["other"] = [self.disturbance_file(s, n) for s in subjects
+                          for n in self.trials[s].get("disturbance", []) if (s, n) not in train]
+        return files
+
+    def comparison_models(self) -> list[str]:
+        """Models the comparison weighs: ``laws.comparison.models``, else those trained on one synthetic subject."""
+        chosen = (self.config["laws"].get("comparison") or {}).get("models")
+        if chosen:
+            return [m for m in chosen if m in self.models]
+        return [m for m in self.models if len({r["subject"] for r in self.models[m]}) == 1
+                and self.recovery_subjects(m)]
+
+    def sensitivity_inputs(self, wildcards) -> dict:
+        """Flat lists of every model's study inputs (the rule's params give the grouping)."""
+        return {f"{m}__{k}": v for m in self.models for k, v in self._model_study_inputs(m).items()}
+
+    def comparison_inputs(self, wildcards) -> dict:
+        files = {}
+        for m in self.comparison_models():
+            for k, v in self._model_study_inputs(m).items():
+                files[f"{m}__{k}"] = v
+            files[f"{m}__truth"] = [f"{hj.SYNTHETIC_ROOT}/{self.recovery_subjects(m)[0]}"]
+        return files
+
     def law_table_keys(self) -> list[str]:
         """Tables 5.1-5.5 the models can fill: 5.1 with any model, 5.2-5.4 per thesis role, 5.5 with any role."""
         if not self.models:
@@ -266,7 +301,9 @@ class Plan:
         s = wildcards.subject
         return {"law": self.model_file(wildcards.model, "law.json"),
                 "trials": [self.disturbance_file(s, n) for n in self.trials[s]["disturbance"]],
-                "nmm": self.nmm_file(s), "constant": self.constants_file(s)}
+                "nmm": self.nmm_file(s), "constant": self.constants_file(s),
+                "steps": self.trial_files(task="step", subjects=[s]),
+                "fit": self.model_file(wildcards.model, "fit.json")}
 
     def validation_rows(self) -> list[str]:
         return [PATHS["validation_rows"].format(model=m, subject=s) for m in self.models

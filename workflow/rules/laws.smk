@@ -18,7 +18,7 @@ rule law_model:
     params:
         code=code("law_model.py"),
         train=lambda w: MODELS[w.model],
-        laws=config["laws"],
+        laws=PLAN.law_settings(),
     resources:
         mem_mb=1000,
         runtime=PLAN.model_runtime,
@@ -128,3 +128,49 @@ for fig, (role, shows) in PLAN.law_figures().items():
             f"results/benchmarks/figures/{fig}.tsv"
         script:
             "../scripts/fig5_law.py"
+
+
+# Not in the default build (`rule all` does not ask for them): how much a law rests on the
+# screen's cap and the sample filter, and the selection methods side by side
+# (docs/methods/chapter5.md). `snakemake --cores 2 results/laws/sensitivity.csv`,
+# `snakemake --cores 2 results/laws/comparison.csv`.
+rule law_sensitivity:
+    input:
+        unpack(PLAN.sensitivity_inputs),
+    output:
+        "results/laws/sensitivity.csv",
+    params:
+        code=code("law_sensitivity.py"),
+        laws=config["laws"],
+    resources:
+        mem_mb=1000,
+        runtime=30,
+    conda:
+        ENV
+    log:
+        "results/logs/laws/sensitivity.log",
+    benchmark:
+        "results/benchmarks/laws/sensitivity.tsv"
+    script:
+        "../scripts/law_sensitivity.py"
+
+
+rule law_comparison:
+    input:
+        unpack(PLAN.comparison_inputs),
+    output:
+        "results/laws/comparison.csv",
+    params:
+        code=code("law_comparison.py"),
+        laws=config["laws"],
+    resources:
+        mem_mb=1000,
+        runtime=60,
+    conda:
+        ENV
+    log:
+        "results/logs/laws/comparison.log",
+    benchmark:
+        "results/benchmarks/laws/comparison.tsv"
+    script:
+        "../scripts/law_comparison.py"

@@ -194,3 +194,82 @@ def write_tables(models: Mapping[str, Sequence[Mapping]], roles: Mapping[str, st
         write_csv(table, csv_path)
         write_text(text, md_path)
     return {key: table for key, (table, _) in tables.items()}
+
+
+def _model_context(trial_paths, profile_paths, nmm_paths, constant_paths, step_paths, other_paths):
+    training = load_training(trial_paths, profile_paths, nmm_paths, constant_paths)
+    return (training, [Trial.load(p) for p in step_paths], [Trial.load(p) for p in other_paths],
+            pd.read_csv(constant_paths[0]))
+
+
+def run_sensitivity(models: Mapping[str, Mapping], laws_cfg: Mapping, out_csv,
+                    log: logging.Logger | None = None) -> pd.DataFrame:
+    """Rule ``law_sensitivity``: every model's law under the caps and filters of ``laws.sensitivity``.
+
+    ``models`` maps each model to its inputs (``trials profiles nmm constant steps other``, as
+    :meth:`humanjoint.workflow.plan.Plan.sensitivity_inputs` names them).
+    """
+    from ...laws.compare import SENSITIVITY_COLUMNS, sensitivity_rows
+
+    log = log or logging.getLogger(__name__)
+    settings = settings_from_config(laws_cfg)
+    spec = dict(laws_cfg.get("sensitivity") or {})
+    rows = []
+    for model, files in models.items():
+        training, steps, other, constants = _model_context(*(files[k] for k in (
+            "trials", "profiles", "nmm", "constant", "steps", "other")))
+        new = sensitivity_rows(model, training, steps, other, constants, settings,
+                               spec.get("max_terms", [12, 16, 20, None]),
+                               spec.get("filters", [[0.05, 3.0], [0.0, 3.0], [0.1, 3.0], [0.05, 1.0], [0.05, 5.0]]))
+        for row in new:
+            log.info("%s, %s: cap %s, filter |theta| >= %s after %s s: %s (%s), improvement train %.3f other %.3f",
+                     model, row["varied"], row.get("max_terms"), row["min_abs_theta_rad"], row["skip_s"],
+                     row.get("terms"), row["status"], row.get("improvement_train", np.nan),
+                     row.get("improvement_other", np.nan))
+        rows += new
+    table = pd.DataFrame(rows, columns=list(SENSITIVITY_COLUMNS))
+    write_csv(table, out_csv)
+    return table
+
+
+def run_comparison(models: Mapping[str, Mapping], laws_cfg: Mapping, out_csv,
+                   log: logging.Logger | None = None) -> pd.DataFrame:
+    """Rule ``law_comparison``: every selection method of ``laws.comparison.methods`` on each model.
+
+    ``models`` maps each model to its inputs as :func:`run_sensitivity`, plus ``truth`` (the folder of
+    its synthetic training subject's ground truth).
+    """
+    from ...laws.compare import COMPARISON_COLUMNS, comparison_rows
+
+    log = log or logging.getLogger(__name__)
+    settings = settings_from_config(laws_cfg)
+    methods = list((laws_cfg.get("comparison") or {}).get("methods") or ["forward:cv", "stepwise"])
+    rows = []
+    for model, files in models.items():
+        training, steps, other, constants = _model_context(*(files[k] for k in (
+            "trials", "profiles", "nmm", "constant", "steps", "other")))
+        truth = files["truth"][0] if isinstance(files["truth"], (list, tuple)) else files["truth"]
+        hidden = hidden_law(truth_subject(truth), f"{truth}/truth/subject.json")
+        new = comparison_rows(model, training[0].trial.subject, training, steps, other, constants, settings,
+                              methods, hidden)
+        for row in new:
+            log.info("%s, %s:%s: found %d missed %d extra %d (screen %d/%d/%d), coefficient error %.3f, "
+                     "held-out %.3f (hidden law %.3f), %s, %.1f s", model, row["method"], row["rule"], row["found"],
+                     row["missed"], row["extra"], row["screen_found"], row["screen_missed"], row["screen_extra"],
+                     row["coefficient_error"], row["improvement_other"], row["hidden_improvement_other"],
+                     row["status"], row["seconds"])
+        rows += new
+    table = pd.DataFrame(rows, columns=list(COMPARISON_COLUMNS))
+    write_csv(table, out_csv)
+    return table
+
+
+def grouped_inputs(named) -> dict[str, dict]:
+    """A rule's named inputs ``{model}__{kind}`` grouped as model -> kind -> list of paths."""
+    out: dict[str, dict] = {}
+    for key in named.keys():
+        model, _, kind = key.partition("__")
+        if kind:
+            value = named[key]
+            out.setdefault(model, {})[kind] = [value] if isinstance(value, str) else list(value)
+    return out

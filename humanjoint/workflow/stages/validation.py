@@ -2,13 +2,15 @@
 
 from __future__ import annotations
 
+import json
 from collections.abc import Mapping, Sequence
+from pathlib import Path
 
 import pandas as pd
 
 from ...io.trial import Trial
 from ...io.trials import read_table
-from ...laws.evaluate import constant_row
+from ...laws.evaluate import constant_row, model_params
 from ...nmm import NMMParams, StiffnessLaw
 from ...validation.cross import ROW_COLUMNS, law_refitter, validate_model
 from ...validation.mixed import compare_with_truth, mixed_effects, stack_samples
@@ -18,16 +20,25 @@ from ..truth import truth_subject
 
 def run_validation(model: str, law_path, train: Sequence[Mapping], subject: str, trial_paths: Sequence, nmm_json,
                    constant_csv, out_csv, *, strategies: Sequence[str] | None = None, max_train: int = 3,
-                   constants_free: Sequence[str] = ("G", "B0"), log=None) -> pd.DataFrame:
-    """Rule ``validate_subject``: one model on one subject's disturbance trials, every strategy."""
+                   constants_free: Sequence[str] = ("G", "B0"), log=None, step_paths: Sequence = (),
+                   fit_json=None) -> pd.DataFrame:
+    """Rule ``validate_subject``: one model on one subject's disturbance trials, every strategy.
+
+    ``step_paths``: the subject's step trials (the ``refit_subject`` strategy fits them with each fold).
+    ``fit_json``: the model's ``fit.json``; on its training subject the law runs with the controller
+    constants it was refitted with (:func:`humanjoint.laws.evaluate.model_params`).
+    """
     law = StiffnessLaw.load(law_path)
     params = NMMParams.load(nmm_json)
+    if fit_json is not None:
+        params = model_params(json.loads(Path(fit_json).read_text()), subject, params, train)
     trials = {t.number: t for t in (Trial.load(p) for p in trial_paths)}
+    steps = [Trial.load(p) for p in step_paths]
     constants = pd.read_csv(constant_csv)
     sse_const = {n: constant_row(constants, "disturbance", n)["sse"] for n in trials}
     train_set = {(r["subject"], int(r["trial"])) for r in train}
     table = validate_model(model, law, train_set, subject, params, trials, sse_const, refit_law_fn=law_refitter(),
-                           max_train=max_train, constants_free=constants_free, strategies=strategies)
+                           max_train=max_train, constants_free=constants_free, strategies=strategies, steps=steps)
     if log is not None and len(table):
         log.info("%s on %s: median improvement %s", model, subject,
                  table.groupby("strategy").improvement.median().round(3).to_dict())
