@@ -61,7 +61,7 @@ profiles:                 # optimized k(t) and B per disturbance trial (thesis C
   recovery_min_abs_theta_rad: 0.05  # k(t) is compared with the truth only where |theta| >= this
 
 validation:               # laws on trials and subjects they were not fitted on (thesis Sections 5.4, 7.1)
-  strategies: [as_is, refit_constants, refit_law, constants_only]   # docs/methods/validation.md explains each
+  strategies: [as_is, refit_constants, refit_law, refit_subject, constants_only]   # docs/methods/validation.md explains each
   max_train: 3            # each refit uses the subject's 3 nearest other trials (never the scored one)
   refit_constants_free: [G, B0]   # NMM constants re-fitted with the law kept (the thesis's hypothesis)
   mixed_model: combined   # whose kept terms the mixed model of Section 7.1 tests

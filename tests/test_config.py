@@ -112,7 +112,7 @@ def test_a_sweep_or_figure_of_a_missing_trial_is_a_config_error(patch, message):
 def test_constant_and_sensitivity_keys_are_checked():
     cfg = load_default()
     cfg["constant"]["subject_free"] = ["K0", "height_m"]
-    with pytest.raises(ConfigError, match=r"constant\.subject_free\.1: 'height_m' is not allowed; allowed values: K0, B0, G"):
+    with pytest.raises(ConfigError, match=r"constant\.subject_free: \['K0', 'height_m'\] is not valid"):
         hj.validate_schema(cfg, SCHEMA)
     cfg = load_default()
     cfg["sensitivity"]["gain"]["spacing"] = "quadratic"

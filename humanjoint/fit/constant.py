@@ -26,8 +26,8 @@ separate the free constants, ``failed`` when the solver could not run; only
 Delays: the simulator rounds ``tau_p`` and ``tau_v`` to whole simulation
 steps (1 ms), so the SSE is piecewise constant in them and a gradient solver
 cannot move them. A delay that is free is fitted by a **1-D profile search**
-over the step grid -- every 10 ms across its range, then every 1 ms around the
-best -- with the other constants held, alternating with the gradient fit of
+over the step grid -- every 20 ms across its range, then every 5 ms and every
+1 ms around the best -- with the other constants held, alternating with the gradient fit of
 the continuous constants until the delays stop moving (at most
 :data:`DELAY_ROUNDS` rounds). Its standard error and its column of the
 identifiability check come from a central difference of the residual over
@@ -96,8 +96,8 @@ MAX_CORRELATION = 0.995
 DELAY_ROUNDS = 3
 #: Half-width of the central difference of the residual in a delay [s] (a few simulation steps).
 DELAY_STEP_S = 0.005
-#: Grids of the delay search [s]: coarse across the range, then fine around the best.
-DELAY_COARSE_S = 0.010
+#: Coarsest grid of the delay search [s] (then a quarter of it, then the simulation step).
+DELAY_COARSE_S = 0.020
 #: Candidates :func:`choose_free` tries for a subject's step trials, in order: the thesis's three,
 #: then what a step response can show besides (docs/methods/chapter2-3.md): the integral gain, the
 #: visual delay (the target is seen late), the channel weights' sum (the steady state is 1/W), the
@@ -342,22 +342,39 @@ def _sse(params: NMMParams, trials: Sequence[Trial], law=None) -> float:
     return total
 
 
+def step_search(cost, lo: int, hi: int, here: int, coarse: int, *, full: bool = True) -> tuple[int, int]:
+    """Minimize ``cost(k)`` over the integers ``lo..hi``, coarse to fine.
+
+    With ``full``, every ``coarse`` steps across the range first; otherwise only
+    within one coarse step of ``here``. Then every quarter of ``coarse`` within
+    one coarse step of the best, then every step within one of those. Ties go to
+    the value nearest ``here``. Returns the best step and the evaluations made.
+    """
+    here = min(max(here, lo), hi)
+    values: dict[int, float] = {}
+
+    def scan(ks):
+        for k in ks:
+            if lo <= k <= hi and k not in values:
+                values[k] = cost(k)
+        return min(values, key=lambda k: (values[k], abs(k - here)))
+
+    coarse = max(1, coarse)
+    best = scan([*range(lo, hi + 1, coarse), hi, here] if full else range(here - coarse, here + coarse + 1, coarse))
+    mid = max(1, coarse // 4)
+    best = scan(range(best - coarse, best + coarse + 1, mid))
+    best = scan(range(best - mid, best + mid + 1))
+    return best, len(values)
+
+
 def _delay_search(params: NMMParams, trials: Sequence[Trial], name: str, bounds, law=None,
-                  h: float = SIMULATION_DT) -> tuple[float, int]:
-    """Best delay on the simulation-step grid: every :data:`DELAY_COARSE_S` across ``bounds``, then every step
-    within one coarse step of the best. Returns the delay [s] and the simulations-of-all-trials used."""
-    lo, hi = (float(v) for v in bounds)
-    coarse = np.arange(_delay_steps(lo, h), _delay_steps(hi, h) + 1, max(1, _delay_steps(DELAY_COARSE_S, h)))
-    here = _delay_steps(getattr(params, name), h)
-    grid = sorted({*coarse.tolist(), here})
-    cost = {k: _sse(params.replace(**{name: k * h}), trials, law) for k in grid}
-    best = min(cost, key=lambda k: (cost[k], abs(k - here)))
-    width = max(1, _delay_steps(DELAY_COARSE_S, h))
-    for k in range(max(_delay_steps(lo, h), best - width), min(_delay_steps(hi, h), best + width) + 1):
-        if k not in cost:
-            cost[k] = _sse(params.replace(**{name: k * h}), trials, law)
-    best = min(cost, key=lambda k: (cost[k], abs(k - here)))
-    return best * h, len(cost)
+                  h: float = SIMULATION_DT, full: bool = True) -> tuple[float, int]:
+    """Best delay on the simulation-step grid by :func:`step_search` (every :data:`DELAY_COARSE_S` across
+    ``bounds``, then every quarter of that, then every step). Returns the delay [s] and the evaluations."""
+    best, used = step_search(lambda k: _sse(params.replace(**{name: k * h}), trials, law),
+                             _delay_steps(float(bounds[0]), h), _delay_steps(float(bounds[1]), h),
+                             _delay_steps(getattr(params, name), h), _delay_steps(DELAY_COARSE_S, h), full=full)
+    return best * h, used
 
 
 def _jacobian(params: NMMParams, trials: Sequence[Trial], free: Sequence[str], law, ranges) -> tuple[np.ndarray, np.ndarray]:
@@ -496,6 +513,23 @@ def fit_subject_constants(params: NMMParams, step_trials: list[Trial], *,
     if not step_trials:
         raise ValueError("fit_subject_constants: no step trials")
     return fit_trials(params, step_trials, free=free, bounds=bounds)
+
+
+def auto_free(params: NMMParams, trials: Sequence[Trial], candidates: Sequence[str] = STEP_CANDIDATES, *,
+              bounds: Mapping | None = None, law=None, log=None) -> tuple[str, ...]:
+    """The constants to free on ``trials``: the candidates :func:`choose_free` admits, each then kept only while
+    the fit with it stays ``ok`` (identified and off its bounds), in order; the first candidate always."""
+    admitted, rows = choose_free(params, trials, candidates, bounds=bounds, law=law)
+    chosen: list[str] = []
+    for name in admitted:
+        trial = fit_trials(params, trials, free=(*chosen, name), bounds=bounds, law=law)
+        if trial.status == st.OK or not chosen:
+            chosen.append(name)
+        if log is not None:
+            log.info("identifiability: %s %s (%s)", name, "freed" if name in chosen else "held", trial.status)
+    if log is not None:
+        log.info("correlation check of the candidates: %s", rows)
+    return tuple(chosen)
 
 
 # ---- the per-trial table of the stage (docs/results.md) ------------------------

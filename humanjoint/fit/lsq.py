@@ -46,11 +46,12 @@ class LsqFit:
 
 
 def least_squares_fit(residual: Callable[[np.ndarray], np.ndarray], x0, *, bounds=(-np.inf, np.inf),
-                      jac: str = "2-point", x_scale=1.0, max_nfev: int | None = None) -> LsqFit:
+                      jac: str = "2-point", x_scale=1.0, max_nfev: int | None = None, tol: float = 1e-8) -> LsqFit:
     """Minimize ``sum residual(x)^2`` by trust-region reflective least squares within ``bounds``.
 
     A ``ValueError`` (e.g. a simulation that cannot run) or a singular linear
-    algebra step ends the fit as ``failed``; nothing is raised.
+    algebra step ends the fit as ``failed``; nothing is raised. ``tol`` is
+    SciPy's ``ftol`` and ``xtol`` (relative change of the cost and of x that stops it).
     """
     x0 = np.asarray(x0, dtype=float)
     calls = [0]
@@ -60,7 +61,8 @@ def least_squares_fit(residual: Callable[[np.ndarray], np.ndarray], x0, *, bound
         return residual(x)
 
     try:
-        res = least_squares(counted, x0, bounds=bounds, jac=jac, x_scale=x_scale, method="trf", max_nfev=max_nfev)
+        res = least_squares(counted, x0, bounds=bounds, jac=jac, x_scale=x_scale, method="trf", max_nfev=max_nfev,
+                            ftol=tol, xtol=tol)
     except (ValueError, np.linalg.LinAlgError) as exc:
         return LsqFit(x0, st.FAILED, calls[0], 0, None, float("nan"), np.zeros(x0.size, dtype=bool),
                       f"{type(exc).__name__}: {exc}")

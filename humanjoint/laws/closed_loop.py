@@ -38,6 +38,9 @@ from .library import design, lagged, trial_signals
 
 #: Evaluation limit per coefficient (``max_nfev`` of the solver is this times p).
 NFEV_PER_COEFFICIENT = 40
+#: Stopping tolerance of the joint refit with the controller (relative change of the SSE and of the
+#: unknowns): a tenth of a per mille of the SSE is far below what separates two laws or two folds.
+JOINT_TOL = 1e-4
 
 
 class ClosedLoop:
@@ -290,12 +293,22 @@ def refit_with_controller(terms: Sequence[str], start: Sequence[float], params: 
             loop.params = q
             loop.B_steps[:] = q.B0
 
+    def delay_cost(q: NMMParams, law: StiffnessLaw) -> float:
+        set_params(q)
+        total = 0.0
+        for loop, mask in zip(loops, masks):
+            theta, ok, _ = loop.run(law)
+            if not ok:
+                return float("inf")
+            total += float(np.sum((theta - loop.trial.theta)[mask] ** 2))
+        return total
+
     current = params
     x = np.concatenate([np.asarray(start, dtype=float) * scale,
                         [float(np.clip(getattr(params, k), ranges[k][0], ranges[k][1])) for k in continuous]])
     fit = None
     message = ""
-    for _ in range(cf.DELAY_ROUNDS if delays else 1):
+    for round_ in range(cf.DELAY_ROUNDS if delays else 1):
         base = current
 
         def residual(v, base=base):
@@ -312,7 +325,7 @@ def refit_with_controller(terms: Sequence[str], start: Sequence[float], params: 
         margin = np.where(np.isfinite(lo_x) & np.isfinite(hi_x), 1e-6 * (hi_x - lo_x), 0.0)
         x = np.clip(x, lo_x + margin, hi_x - margin)
         fit = least_squares_fit(residual, x, bounds=(lo_x, hi_x), jac="2-point", x_scale=1.0,
-                                max_nfev=max_nfev or NFEV_PER_COEFFICIENT * max(len(x), 1))
+                                max_nfev=max_nfev or NFEV_PER_COEFFICIENT * max(len(x), 1), tol=JOINT_TOL)
         if fit.jac is None:
             law = law_of(x)
             set_params(current)
@@ -327,9 +340,14 @@ def refit_with_controller(terms: Sequence[str], start: Sequence[float], params: 
         moved = False
         law = law_of(x)
         for name in delays:
-            value, _ = cf._delay_search(current, trials, name, ranges[name], law)
-            moved |= int(round(value / SIMULATION_DT)) != int(round(getattr(current, name) / SIMULATION_DT))
-            current = current.replace(**{name: value})
+            h = SIMULATION_DT
+            here = int(round(getattr(current, name) / h))
+            # the whole range once, then around the last value (the delays move little once the rest fits)
+            best, _ = cf.step_search(lambda k, name=name, q=current, h=h, law=law: delay_cost(q.replace(**{name: k * h}), law),
+                                     int(round(ranges[name][0] / h)), int(round(ranges[name][1] / h)), here,
+                                     int(round(cf.DELAY_COARSE_S / h)), full=round_ == 0)
+            moved |= best != here
+            current = current.replace(**{name: best * h})
         if not moved:
             break
     law = law_of(x)

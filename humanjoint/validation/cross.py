@@ -125,41 +125,48 @@ def with_refit_law(fold: Fold) -> tuple[float, str]:
 
 
 def with_refit_subject(fold: Fold) -> tuple[float, str]:
-    """The law's coefficients and the subject's identifiable controller constants, fitted together on the fold."""
+    """The law's coefficients and the subject's identifiable controller constants, fitted together on the fold.
+
+    The folds of one subject share most of their trials, so each starts from the last fold's solution
+    (the first from the law and the subject's constants).
+    """
     from ..laws.model import CONTROLLER_CANDIDATES, ControllerSettings, TrainingTrial, joint_controller
 
     memo = fold.memo if fold.memo is not None else {}
-    training = [TrainingTrial(fold.params, t, np.zeros(t.n), fold.params.K0) for t in fold.train]
-    free = memo.get("free", "auto")
-    settings = ControllerSettings(free=free, candidates=CONTROLLER_CANDIDATES)
-    joint, rows = joint_controller(fold.law, training, list(fold.steps), settings, (fold.law.k_min, fold.law.k_max),
-                                   40)
+    law, params = memo.get("start", (fold.law, fold.params))
+    training = [TrainingTrial(params, t, np.zeros(t.n), params.K0) for t in fold.train]
+    settings = ControllerSettings(free=memo.get("free", "auto"), candidates=CONTROLLER_CANDIDATES)
+    joint, rows = joint_controller(law, training, list(fold.steps), settings, (fold.law.k_min, fold.law.k_max), 40)
     if joint is None:
         return float("nan"), st.FAILED
     if "free" not in memo:
         memo["free"] = tuple(r["constant"] for r in rows if r["chosen"])
     if joint.status != st.OK:
         return float("nan"), joint.status
+    memo["start"] = (joint.refit.law, joint.params)
     return score(joint.refit.law, joint.params, fold.trial)
 
 
 def validate_model(model: str, law: StiffnessLaw, train: set[tuple[str, int]], subject: str, params: NMMParams,
                    trials: Mapping[int, Trial], sse_const: Mapping[int, float], *, refit_law_fn,
                    max_train: int = 3, constants_free: Sequence[str] = ("G", "B0"),
-                   strategies: Sequence[str] | None = None, steps: Sequence[Trial] = ()) -> pd.DataFrame:
+                   strategies: Sequence[str] | None = None, steps: Sequence[Trial] = (),
+                   controller_free: Sequence[str] | str = "auto") -> pd.DataFrame:
     """One row per (held-out trial, strategy) of one subject under one model.
 
     ``refit_law_fn(terms, start, cases) -> (StiffnessLaw, status)`` re-fits a
     law's coefficients in closed loop (the law stage's refit). ``max_train``
     limits each fold's training trials to the nearest others (cost).
     ``strategies``: names of :data:`STRATEGIES` (default: every registered one).
-    ``steps``: the subject's step trials (used by ``refit_subject``).
+    ``steps``: the subject's step trials (used by ``refit_subject``). ``controller_free``: the
+    controller constants ``refit_subject`` frees -- those the model's own joint refit found
+    identifiable, or ``"auto"`` to choose them on the subject's first fold.
     """
     strategies = list(STRATEGIES.defaults() if strategies is None else strategies)
     run = {name: STRATEGIES.get(name) for name in strategies}  # unknown names fail before any refit
     rows = []
     numbers = sorted(trials)
-    memo: dict = {}
+    memo: dict = {} if controller_free == "auto" else {"free": tuple(controller_free)}
     for n in numbers:
         if (subject, n) in train:
             continue  # a model is never scored on its own training trial

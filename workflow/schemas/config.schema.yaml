@@ -127,11 +127,12 @@ properties:
     additionalProperties: false
     properties:
       subject_free:
-        description: Constants fitted jointly on a subject's step trials (written to results/constant/{subject}_nmm.json).
-        type: array
-        items: {$ref: "#/$defs/fittable"}
-        minItems: 1
-        uniqueItems: true
+        description: >
+          Constants fitted jointly on a subject's step trials (written to results/constant/{subject}_nmm.json),
+          or auto: those the identifiability check admits (docs/methods/chapter2-3.md).
+        oneOf:
+          - {const: auto}
+          - {type: array, items: {$ref: "#/$defs/fittable"}, minItems: 1, uniqueItems: true}
         default: [K0, B0, G]
       trial_free:
         description: Constants fitted per trial (columns K, B of results/constant/{subject}.csv); the thesis fitted K.

@@ -11,14 +11,14 @@ from collections.abc import Mapping, Sequence
 import pandas as pd
 
 from ... import status as st
-from ...fit.constant import ConstantFit, fit_subject_constants, trial_constants
+from ...fit.constant import ConstantFit, auto_free, fit_subject_constants, trial_constants
 from ...io.trial import Trial
 from ...nmm import NMMParams
 from ..atomic import write_csv, write_json
 
 
 def write_subject_constants(trial_paths: Sequence, params: NMMParams, out_json, *,
-                            free: Sequence[str] = ("K0", "B0", "G"), bounds: Mapping | None = None,
+                            free: Sequence[str] | str = ("K0", "B0", "G"), bounds: Mapping | None = None,
                             log: logging.Logger | None = None) -> ConstantFit | None:
     """Rule ``constant_subject``: fit a subject's constants on its step trials and write ``{subject}_nmm.json``.
 
@@ -48,6 +48,8 @@ def write_subject_constants(trial_paths: Sequence, params: NMMParams, out_json, 
                     "unfitted: %s", params.to_dict())
         write_json(params.to_dict(), out_json)
         return None
+    if free == "auto":  # the constants the step trials identify (docs/methods/chapter2-3.md)
+        free = auto_free(params, steps, bounds=bounds, log=log)
     fit = fit_subject_constants(params, steps, free=free, bounds=bounds)
     for name in fit.values:
         log.info("%s = %.6g +- %.2g (start %.6g)", name, fit.values[name], fit.stderr[name], getattr(params, name))

@@ -30,15 +30,21 @@ def run_validation(model: str, law_path, train: Sequence[Mapping], subject: str,
     """
     law = StiffnessLaw.load(law_path)
     params = NMMParams.load(nmm_json)
+    controller_free = "auto"
     if fit_json is not None:
-        params = model_params(json.loads(Path(fit_json).read_text()), subject, params, train)
+        fit = json.loads(Path(fit_json).read_text())
+        params = model_params(fit, subject, params, train)
+        choice = (fit.get("controller") or {}).get("choice")
+        if choice:  # refit_subject frees what the model's own joint refit found identifiable
+            controller_free = tuple(row["constant"] for row in choice if row["chosen"])
     trials = {t.number: t for t in (Trial.load(p) for p in trial_paths)}
     steps = [Trial.load(p) for p in step_paths]
     constants = pd.read_csv(constant_csv)
     sse_const = {n: constant_row(constants, "disturbance", n)["sse"] for n in trials}
     train_set = {(r["subject"], int(r["trial"])) for r in train}
     table = validate_model(model, law, train_set, subject, params, trials, sse_const, refit_law_fn=law_refitter(),
-                           max_train=max_train, constants_free=constants_free, strategies=strategies, steps=steps)
+                           max_train=max_train, constants_free=constants_free, strategies=strategies, steps=steps,
+                           controller_free=controller_free)
     if log is not None and len(table):
         log.info("%s on %s: median improvement %s", model, subject,
                  table.groupby("strategy").improvement.median().round(3).to_dict())

@@ -1,0 +1,9 @@
+# The reduced method comparison CI runs after the default build (.ci/run):
+#
+#   snakemake --cores 2 --configfile config/config.yaml config/examples/comparison_ci.yaml results/laws/comparison.csv
+#
+# one model, three methods: a few minutes. The full comparison is docs/methods/chapter5.md.
+laws:
+  comparison:
+    models: [model1]
+    methods: ["forward:cv", "stepwise", "frols:cv"]
