@@ -308,48 +308,86 @@ def refit_with_controller(terms: Sequence[str], start: Sequence[float], params: 
                         [float(np.clip(getattr(params, k), ranges[k][0], ranges[k][1])) for k in continuous]])
     fit = None
     message = ""
-    for round_ in range(cf.DELAY_ROUNDS if delays else 1):
-        base = current
+    lo_x = np.concatenate([np.full(p, -np.inf), [ranges[k][0] for k in continuous]])
+    hi_x = np.concatenate([np.full(p, np.inf), [ranges[k][1] for k in continuous]])
+    margin = np.where(np.isfinite(lo_x) & np.isfinite(hi_x), 1e-6 * (hi_x - lo_x), 0.0)
+    h = SIMULATION_DT
 
-        def residual(v, base=base):
-            set_params(constants_of(v, base))
-            law = law_of(v)
-            parts = []
-            for loop, mask in zip(loops, masks):
-                r = loop.run(law)[0] - loop.trial.theta
-                parts.append(np.where(np.isfinite(r), r, THETA_LIMIT)[mask])
-            return np.concatenate(parts)
+    def residual_at(v, base):
+        set_params(constants_of(v, base))
+        law = law_of(v)
+        parts = []
+        for loop, mask in zip(loops, masks):
+            r = loop.run(law)[0] - loop.trial.theta
+            parts.append(np.where(np.isfinite(r), r, THETA_LIMIT)[mask])
+        return np.concatenate(parts)
 
-        lo_x = np.concatenate([np.full(p, -np.inf), [ranges[k][0] for k in continuous]])
-        hi_x = np.concatenate([np.full(p, np.inf), [ranges[k][1] for k in continuous]])
-        margin = np.where(np.isfinite(lo_x) & np.isfinite(hi_x), 1e-6 * (hi_x - lo_x), 0.0)
-        x = np.clip(x, lo_x + margin, hi_x - margin)
-        fit = least_squares_fit(residual, x, bounds=(lo_x, hi_x), jac="2-point", x_scale=1.0,
-                                max_nfev=max_nfev or NFEV_PER_COEFFICIENT * max(len(x), 1), tol=JOINT_TOL)
-        if fit.jac is None:
-            law = law_of(x)
-            set_params(current)
-            return JointResult(RefitResult(law, np.full(p, np.nan), score_law(law, loops[:len(disturbance)]),
-                                           st.FAILED, 0, fit.message), current, {}, {}, np.zeros((0, 0)),
-                               st.FAILED, fit.message)
-        x = fit.x
-        current = constants_of(x, base)
-        message = fit.message
-        if not delays:
-            break
-        moved = False
+    def solve(v, base):
+        """The gradient fit of the coefficients and continuous constants, the delays of ``base`` held."""
+        v = np.clip(v, lo_x + margin, hi_x - margin)
+        return least_squares_fit(lambda u: residual_at(u, base), v, bounds=(lo_x, hi_x), jac="2-point", x_scale=1.0,
+                                 max_nfev=max_nfev or NFEV_PER_COEFFICIENT * max(len(v), 1), tol=JOINT_TOL)
+
+    def delay_columns(v, base):
+        """d residual / d delay by a central difference over DELAY_STEP_S (whole simulation steps)."""
+        cols = []
+        for name in delays:
+            d = getattr(base, name)
+            lo_d, hi_d = max(ranges[name][0], d - cf.DELAY_STEP_S), min(ranges[name][1], d + cf.DELAY_STEP_S)
+            up = residual_at(v, base.replace(**{name: round(hi_d / h) * h}))
+            down = residual_at(v, base.replace(**{name: round(lo_d / h) * h}))
+            cols.append((up - down) / (hi_d - lo_d) if hi_d > lo_d else np.zeros_like(up))
+        set_params(constants_of(v, base))
+        return cols
+
+    fit = solve(x, current)
+    if fit.jac is None:
+        law = law_of(x)
+        set_params(current)
+        return JointResult(RefitResult(law, np.full(p, np.nan), score_law(law, loops[:len(disturbance)]),
+                                       st.FAILED, 0, fit.message), current, {}, {}, np.zeros((0, 0)),
+                           st.FAILED, fit.message)
+    x, current, message = fit.x, constants_of(fit.x, current), fit.message
+    if delays:
+        # 1. each delay by the profile search over its whole range, the rest held
         law = law_of(x)
         for name in delays:
-            h = SIMULATION_DT
-            here = int(round(getattr(current, name) / h))
-            # the whole range once, then around the last value (the delays move little once the rest fits)
-            best, _ = cf.step_search(lambda k, name=name, q=current, h=h, law=law: delay_cost(q.replace(**{name: k * h}), law),
-                                     int(round(ranges[name][0] / h)), int(round(ranges[name][1] / h)), here,
-                                     int(round(cf.DELAY_COARSE_S / h)), full=round_ == 0)
-            moved |= best != here
+            best, _ = cf.step_search(lambda k, name=name, q=current: delay_cost(q.replace(**{name: k * h}), law),
+                                     int(round(ranges[name][0] / h)), int(round(ranges[name][1] / h)),
+                                     int(round(getattr(current, name) / h)), int(round(cf.DELAY_COARSE_S / h)))
             current = current.replace(**{name: best * h})
-        if not moved:
-            break
+        fit = solve(x, current)
+        x, current, message = (fit.x, constants_of(fit.x, current), fit.message) if fit.jac is not None else \
+            (x, current, message)
+        # 2. Gauss-Newton steps in everything at once, the delays' slopes by central differences and their
+        #    steps rounded to whole simulation steps; the delays and the gains trade off along a valley that
+        #    one-at-a-time searches crawl along
+        for _ in range(cf.DELAY_ROUNDS * 3):
+            if fit.jac is None:
+                break
+            r = residual_at(x, current)
+            jac = np.column_stack([fit.jac, *delay_columns(x, current)])
+            step = np.linalg.lstsq(jac, -r, rcond=None)[0]
+            before = float(r @ r)
+            accepted = None
+            for shrink in (1.0, 0.5, 0.25):
+                taus = {name: float(np.clip(round((getattr(current, name) + shrink * step[len(x) + i]) / h) * h,
+                                            *ranges[name])) for i, name in enumerate(delays)}
+                if all(round(taus[k] / h) == round(getattr(current, k) / h) for k in delays):
+                    break  # the step no longer moves a delay by a whole simulation step
+                v = np.clip(x + shrink * step[:len(x)], lo_x + margin, hi_x - margin)
+                trial = current.replace(**taus)
+                r_new = residual_at(v, trial)
+                if float(r_new @ r_new) < before:
+                    accepted = (v, trial)
+                    break
+            if accepted is None:
+                break
+            new = solve(*accepted)
+            if new.jac is None or 2 * new.cost >= before:
+                break
+            fit, x, current, message = new, new.x, constants_of(new.x, accepted[1]), new.message
+        set_params(current)
     law = law_of(x)
     set_params(current)
     score = score_law(law, loops[:len(disturbance)])

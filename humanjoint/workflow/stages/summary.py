@@ -63,6 +63,15 @@ def law_part(performance: Mapping[str, str], recovery: Mapping[str, str], fits: 
                     notes.append(f"Against {subject}'s hidden law: found {roles.get('found', [])}, missed "
                                  f"{roles.get('missed', [])}, extra {roles.get('extra', [])}; the hidden law itself "
                                  f"improves the other trials by {group.hidden_improvement_other.iloc[0]:.3f}.")
+                    found = group[group.role == "found"]
+                    if len(found):
+                        notes.append("Relative coefficient errors of the terms found: " + ", ".join(
+                            f"{t} {e:+.3f}" for t, e in zip(found.term, found.relative_error)) + ".")
+            controller = fit.get("controller") or {}
+            if controller.get("status"):
+                freed = ", ".join(f"{k} {v['value']:.4g} ± {v['stderr']:.2g}" for k, v in controller["free"].items())
+                notes.append(f"Refitted with the controller ({controller['status']}): {freed or 'none freed'}"
+                             f" (results/models/{model}/controller.csv).")
             parts[is_synthetic] += _table(rows, f"Model `{model}`: improvement 1 - SSE_law/SSE_const", notes)
     return parts[True], parts[False]
 
