@@ -256,8 +256,15 @@ def refit_with_controller(terms: Sequence[str], start: Sequence[float], params: 
     The SSE (Eq. 2.1) is summed over the subject's ``disturbance`` trials and
     its ``steps`` (where the law runs too; its D terms vanish there), one
     trust-region least-squares fit over the scaled coefficients and the
-    continuous constants of ``free``; a delay among ``free`` is fitted by the
-    1-D profile search of :mod:`humanjoint.fit.constant`, alternating with it.
+    continuous constants of ``free``. A delay among ``free`` (rounded to whole
+    simulation steps, so no gradient moves it) is first found by the 1-D
+    profile search of :func:`humanjoint.fit.constant.step_search` over its
+    whole range, the rest held; then Gauss-Newton steps in all unknowns at
+    once, the delays' slopes from central differences over
+    :data:`humanjoint.fit.constant.DELAY_STEP_S` and their steps rounded to
+    whole simulation steps, each followed by the gradient fit and kept while
+    the SSE falls (the delays and the gains trade off along a valley that
+    one-at-a-time searches only crawl along).
     Standard errors, the correlation of the estimates, ``at_bound`` and
     ``not_identifiable`` as in :func:`humanjoint.fit.constant.fit_trials`.
     ``skip_s`` leaves the first seconds of each disturbance trial out of the

@@ -1,16 +1,20 @@
 """A predictive stiffness model from its training trials: screen, closed-loop refit, 3 % rule (thesis 5.2-5.3).
 
 :func:`fit_law` runs the three steps of thesis Section 5.2 on one model's
-training trials:
+training trials, and a fourth:
 
 1. **screen** (Eq. 5.1): the optimized k(i) of every training trial
    (Chapter 4 profile) against the candidate library evaluated on the
    measured signals one step earlier, by a selection method of
-   :mod:`humanjoint.laws.screen`;
+   :data:`humanjoint.laws.methods.SCREENS` whose size the data choose
+   (blocked cross-validation by default, :mod:`humanjoint.laws.base`);
 2. **closed-loop refit**: the screened terms' coefficients minimizing the
    NMM's SSE summed over the training trials with the law in the loop
    (:mod:`humanjoint.laws.closed_loop`; the thesis's ``nlinfit`` on stacked errors);
-3. **3 % rule** (Eq. 5.2, :mod:`humanjoint.laws.selectors`), refitting after each drop.
+3. **3 % rule** (Eq. 5.2, :mod:`humanjoint.laws.selectors`), refitting after each drop;
+4. **the subject's controller**: the law's coefficients refitted together with
+   the controller constants the training and step trials identify
+   (:func:`joint_controller`); a law that is no law of its data is ``degenerate``.
 
 Which samples the screen uses -- a deviation from the thesis, which fitted
 all 1000: where |theta| is small, k barely moves theta, so the optimized k
