@@ -96,3 +96,31 @@ def test_a_law_resting_on_constant_fits_on_a_bound_is_degenerate(known_trial, pa
     bad = fit_law([TrainingTrial(params, trial, k, 100.0, const_status=st.AT_BOUND)],
                   screen=ScreenSettings(method="stepwise", skip_s=0))
     assert bad.status == st.DEGENERATE and "at_bound" in bad.verdict_reason
+
+
+def test_the_rig_s_law_and_the_pipeline_s_law_part_by_a_few_percent(params):
+    """Why exact coefficients within 5 % are not reached on the synthetic cohort: the rig updates its hidden
+    law every 1 ms from signals 20 ms old, the pipeline's NMM holds the law over each 20 ms step from signals
+    one step old (docs/model.md). With S2's law, no transient, no noise and the true constants, the best
+    coefficients in the pipeline's NMM still differ from the rig's by a few percent (printed with -s)."""
+    from humanjoint.laws.closed_loop import refit
+    from humanjoint.synth import signals as sig
+
+    law = StiffnessLaw.from_dict({"1": 1.8, "theta": 2.0, "omega": 0.25, "D": 0.7, "D*dD*theta": 1.0,
+                                  "D*dD*omega": 0.15})
+    h, rng = 0.001, np.random.default_rng(1)
+    t = np.arange(20000) * h
+    cases = []
+    for number in (1, 2):
+        D, dD, ddD = sig.multisine(t, (0.1, 2.0), 20, 1.2, rng)
+        fine = simulate(params, D, dt=h, h=h, input_dt=h, stiffness=0.0, law=law,
+                        law_signals=np.column_stack([D, dD, ddD]), law_delay=0.02)
+        g = slice(0, None, 20)
+        cases.append((params, Trial(t=t[g], theta=fine.theta[g], omega=fine.omega[g], alpha=fine.alpha[g], D=D[g],
+                                    dD=dD[g], ddD=ddD[g], target=np.zeros(1000), subject="X", task="disturbance",
+                                    number=number, synthetic=True)))
+    fitted = refit(law.terms, law.coefficients, cases)
+    errors = {term: c / c0 - 1 for term, c, c0 in zip(law.terms, fitted.law.coefficients, law.coefficients)}
+    print("best coefficients in the pipeline's NMM, relative to the rig's:", {k: round(v, 4) for k, v in errors.items()})
+    worst = max(abs(v) for v in errors.values())
+    assert 0.01 < worst < 0.15
