@@ -114,8 +114,10 @@ class ScreenSettings:
 
 #: Controller constants the joint refit tries to free, in order (docs/methods/chapter2-3.md): the damping
 #: and gain the step fit sets, then what only a disturbance shows (the proprioceptive weight and delay),
-#: then the visual delay (the step trials see the target late by it).
-CONTROLLER_CANDIDATES = ("B0", "G", "w_p", "tau_p", "tau_v")
+#: the visual delay (the step trials see the target late by it), then the integral and proportional gains
+#: (G scales all three PID gains; with Kd held they separate). Kd acts with B0 as a sum on steps; w_v only
+#: splits the sum W = w_p + w_v that the steps' steady state already sets once w_p is free.
+CONTROLLER_CANDIDATES = ("B0", "G", "w_p", "tau_p", "tau_v", "Ki", "Kp")
 
 
 @dataclass(frozen=True)

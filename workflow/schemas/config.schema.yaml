@@ -384,7 +384,7 @@ properties:
         additionalProperties: false
         properties:
           free:
-            description: "auto: those of B0, G, w_p, tau_p, tau_v the identifiability check admits; or a list; [] for none"
+            description: "auto: those of B0, G, w_p, tau_p, tau_v, Ki, Kp the identifiability check admits; or a list; [] for none"
             oneOf:
               - {const: auto}
               - {type: array, uniqueItems: true, items: {$ref: "#/$defs/fittable"}}
