@@ -20,7 +20,7 @@ analysis:
     min_duration_s: {disturbance: 20.0, step: 1.0}
 
 constant:                 # constant-parameter fits (thesis Sections 2.6.1, 3.2, 5.4)
-  subject_free: [K0, B0, G]   # fitted jointly on each subject's step trials -> {subject}_nmm.json
+  subject_free: auto          # those of K0 B0 G Ki tau_v w_p Kp Kd the step trials identify (the identifiability check) -> {subject}_nmm.json
   trial_free: [K0]            # fitted per trial, the rest at the subject's constants (thesis: K only)
   bounds:                     # search ranges [lower, upper], SI units (NMM constant names)
     K0: [-50.0, 100.0]        # N m/rad, the stiffness bounds of Eq. 4.3

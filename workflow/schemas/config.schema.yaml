@@ -133,7 +133,7 @@ properties:
         oneOf:
           - {const: auto}
           - {type: array, items: {$ref: "#/$defs/fittable"}, minItems: 1, uniqueItems: true}
-        default: [K0, B0, G]
+        default: auto
       trial_free:
         description: Constants fitted per trial (columns K, B of results/constant/{subject}.csv); the thesis fitted K.
         type: array
