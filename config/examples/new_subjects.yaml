@@ -1,7 +1,7 @@
 # Four synthetic subjects the law stage was never tuned on, added by config to the default cohort:
 #
 #   snakemake --cores 2 --configfile config/config.yaml config/examples/new_subjects.yaml
-#   snakemake --cores 2 --configfile config/config.yaml config/examples/new_subjects.yaml results/laws/comparison.csv
+#   snakemake --cores 2 results/laws/comparison.csv --configfile config/config.yaml config/examples/new_subjects.yaml
 #
 # Each has its own controller: feedback delays, channel weights and PID gains 15-50 % away from
 # the model's defaults (docs/model.md). C1-C3 have hidden laws of other term structures than S1's or
