@@ -10,6 +10,7 @@ from known_trials import model_trial, save_trial, step_target
 from humanjoint import status as st
 from humanjoint.fit.constant import (
     TRIAL_COLUMNS,
+    auto_free,
     ConstantFit,
     choose_free,
     fit_constant,
@@ -175,3 +176,17 @@ def test_delays_are_found_by_the_profile_search_and_bounds_and_collinear_constan
     chosen, rows = choose_free(start, [step], ("K0", "B0", "Kd", "G", "tau_v"))
     assert "Kd" not in chosen and {"K0", "B0", "G", "tau_v"} <= set(chosen)
     assert next(r for r in rows if r["constant"] == "Kd")["with"] == "B0"
+
+
+def test_a_subject_with_its_own_gains_and_delays_drives_the_thesis_s_three_onto_a_bound_and_auto_holds_it(start):
+    """Step trials of a subject whose PID gains, visual delay and channel weights are 15-50 % off the defaults:
+    K0, B0, G alone cannot follow them and B0 runs to 0 -- reported ``at_bound``, not ``ok``; ``auto`` frees what
+    the identifiability check admits and keeps the fit off its bounds."""
+    truth = start.replace(K0=1.1, B0=0.22, Kp=4.5, Ki=10.0, Kd=0.45, tau_p=0.18, tau_v=0.28, w_p=0.9, w_v=0.15)
+    steps = [model_trial(truth, np.zeros(200), step_target(200, onset, amp), task="step", number=i + 1)
+             for i, (onset, amp) in enumerate([(0.9, 0.3), (1.2, -0.4), (1.0, 0.2)])]
+    three = fit_subject_constants(start, steps)
+    assert three.status == st.AT_BOUND and "B0" in three.at_bound and np.isnan(three.sse)
+    free = auto_free(start, steps)
+    fit = fit_subject_constants(start, steps, free=free)
+    assert fit.status == st.OK and "tau_v" in free and fit.values["tau_v"] == pytest.approx(0.28, abs=0.03)
