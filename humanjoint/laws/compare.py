@@ -132,7 +132,17 @@ def comparison_rows(model: str, subject: str, training: Sequence[TrainingTrial],
             options["max_terms"] = 12  # the cap those two were run with before the size rules
         screen = dataclasses.replace(base, method=name, options=options)
         t0 = time.perf_counter()
-        fit = fit_law(training, **{**settings, "screen": screen}, steps=steps)
+        try:
+            fit = fit_law(training, **{**settings, "screen": screen}, steps=steps, max_refit_terms=MAX_REFIT_TERMS)
+        except TooManyTerms as exc:
+            s_found, s_missed, s_extra = _roles(exc.screen.terms_, truth)
+            rows.append({"model": model, "subject": subject, "method": name, "rule": rule or options.get("criterion", ""),
+                         "n_screened": len(exc.screen.terms_), "screen_found": len(s_found),
+                         "screen_missed": len(s_missed), "screen_extra": len(s_extra), "status": st.FAILED,
+                         "terms": str(exc), "within_tolerance": False,
+                         "hidden_improvement_other": np.nan, "screen_seconds": exc.screen.seconds_,
+                         "seconds": time.perf_counter() - t0})
+            continue
         seconds = time.perf_counter() - t0
         law = fit.final.law.to_dict()
         found, missed, extra = _roles(law, truth)

@@ -120,6 +120,14 @@ class ScreenSettings:
 CONTROLLER_CANDIDATES = ("B0", "G", "w_p", "tau_p", "tau_v", "Ki", "Kp")
 
 
+class TooManyTerms(ValueError):
+    """The screen kept more terms than the closed loop is asked to weigh (``fit_law(max_refit_terms=...)``)."""
+
+    def __init__(self, screen, limit: int) -> None:
+        super().__init__(f"the screen kept {len(screen.terms_)} terms, more than the {limit} the closed loop weighs")
+        self.screen = screen
+
+
 @dataclass(frozen=True)
 class ControllerSettings:
     """The joint refit of the law and its subject's controller constants (config ``laws.controller``).
@@ -227,7 +235,7 @@ def fit_law(training: Sequence[TrainingTrial], *, library: Library | None = None
             screen: ScreenSettings | None = None, threshold: float = THRESHOLD, keep_constant: bool = True,
             k_bounds: tuple[float, float] = (K_MIN, K_MAX), nfev_per_term: int = NFEV_PER_COEFFICIENT,
             selector: str = "three_percent", controller: ControllerSettings | None = None,
-            steps: Sequence[Trial] = ()) -> LawFit:
+            steps: Sequence[Trial] = (), max_refit_terms: int | None = None) -> LawFit:
     """Screen, refit in closed loop and prune a law on the training trials (thesis Section 5.2).
 
     Parameters
@@ -252,6 +260,9 @@ def fit_law(training: Sequence[TrainingTrial], *, library: Library | None = None
         (:func:`humanjoint.laws.closed_loop.refit_with_controller`); None: not done.
     steps : sequence of Trial
         The training subject's step trials (the joint refit's other evidence).
+    max_refit_terms : int, optional
+        Raise :class:`TooManyTerms` instead of refitting a screened law of more
+        terms (the 3 % rule refits every term's reduced law in every round).
 
     Returns
     -------
@@ -273,6 +284,9 @@ def fit_law(training: Sequence[TrainingTrial], *, library: Library | None = None
     options.setdefault("keep_constant", keep_constant)
     fitted = make_screen(screen.method, **options).fit(terms, X, y, weights, segments)
     seconds["screen"] = time.perf_counter() - t0
+    if max_refit_terms is not None and len(fitted.terms_) > max_refit_terms:
+        fitted.seconds_ = seconds["screen"]
+        raise TooManyTerms(fitted, max_refit_terms)
     log.info("screen (%s) on %d samples, %d candidate terms (%d aliases left out): %s", screen.method, y.size,
              len(terms), len(aliases), ", ".join(f"{t} {c:.4g}" for t, c in zip(fitted.terms_, fitted.coef_)))
 
