@@ -10,8 +10,8 @@ from known_trials import model_trial, save_trial, step_target
 from humanjoint import status as st
 from humanjoint.fit.constant import (
     TRIAL_COLUMNS,
-    auto_free,
     ConstantFit,
+    auto_free,
     choose_free,
     fit_constant,
     fit_subject_constants,
