@@ -29,7 +29,11 @@ from ..io.trial import Trial
 from ..nmm import NMMParams, StiffnessLaw
 from .evaluate import constant_row, evaluate_law
 from .methods import screen_options
-from .model import LawFit, TrainingTrial, fit_law
+from .model import LawFit, TooManyTerms, TrainingTrial, fit_law
+
+#: A screen keeping more terms than this is not carried through the closed loop in the comparison: the
+#: 3 % rule refits every term's reduced law in every round, so its cost grows with the square of the terms.
+MAX_REFIT_TERMS = 30
 
 SENSITIVITY_COLUMNS = ("model", "varied", "max_terms", "min_abs_theta_rad", "skip_s", "n_screened", "n_terms", "terms",
                        "same_law", "improvement_train", "improvement_other", "status", "seconds")
