@@ -1,0 +1,34 @@
+"""The sensitivity and comparison tables on a known law: every method's row, scored against the truth."""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+from known_laws import KNOWN_LAW, law_trial
+
+from humanjoint import status as st
+from humanjoint.laws.compare import COMPARISON_COLUMNS, SENSITIVITY_COLUMNS, comparison_rows, sensitivity_rows
+from humanjoint.laws.evaluate import settings_from_config
+from humanjoint.laws.model import TrainingTrial
+from humanjoint.nmm import StiffnessLaw
+
+
+def test_the_comparison_and_the_sensitivity_of_a_known_law(multisine_20s, params):
+    _, D, dD, ddD = multisine_20s
+    law = StiffnessLaw.from_dict(KNOWN_LAW)
+    (train, k), (other, _) = law_trial(law, D, dD, ddD, params), law_trial(law, -D, -dD, -ddD, params, number=2)
+    constants = pd.DataFrame({"task": ["disturbance"] * 2, "trial": [1, 2], "K": [1.6, 1.6], "B": [params.B0] * 2,
+                              "sse": [1.0, 1.0], "status": [st.OK, st.OK]})
+    settings = settings_from_config({"screen": {"skip_s": 0.0}, "controller": {"free": []}})
+    training = [TrainingTrial(params, train, k, 1.6)]
+    rows = pd.DataFrame(comparison_rows("m", "X", training, [], [other], constants, settings,
+                                        ["forward:cv", "stepwise"], law), columns=list(COMPARISON_COLUMNS))
+    assert list(rows.method) == ["forward", "stepwise"] and (rows.status == st.OK).all()
+    assert (rows.found == 3).all() and (rows.missed == 0).all() and (rows.extra == 0).all()
+    assert rows.within_tolerance.all() and (rows.coefficient_error_max < 1e-3).all()
+    # the law is exact: on the other trial it scores as the hidden law does
+    np.testing.assert_allclose(rows.improvement_other, rows.hidden_improvement_other, atol=1e-6)
+    table = pd.DataFrame(sensitivity_rows("m", training, [], [other], constants, settings, [4], [[0.0, 0.0]]),
+                         columns=list(SENSITIVITY_COLUMNS))
+    assert list(table.varied) == ["none", "max_terms", "filter"] and table.same_law.all()
+    assert table.terms.iloc[0] == " ".join(sorted(KNOWN_LAW))
