@@ -29,6 +29,7 @@ the thesis did, so every number reported is on the full trial.
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 import time
 from collections.abc import Sequence
@@ -308,6 +309,20 @@ def fit_law(training: Sequence[TrainingTrial], *, library: Library | None = None
     log.info("closed-loop refit of the screened law: %s, SSE %.5g (starts: %s)", start.status, start.sse,
              ", ".join(f"{r.status} {r.sse:.5g}" for r in starts))
 
+    # the subject's controller, fitted with the screened law before the 3 % rule weighs its terms: a term that
+    # only makes up for a damping, gain or delay off the subject's would otherwise pass the rule
+    joint, controller_rows = None, []
+    if controller is not None and controller.free != () and start.status == st.OK:
+        t0 = time.perf_counter()
+        joint, controller_rows = joint_controller(start.law, training, steps, controller, k_bounds, nfev_per_term)
+        seconds["controller"] = time.perf_counter() - t0
+        if joint is not None and joint.status == st.OK:
+            training = [dataclasses.replace(item, params=joint.params) for item in training]
+            cases[:] = [ClosedLoop(item.params, item.trial, k_bounds=k_bounds) for item in training]
+            start = fit(joint.refit.law.terms, joint.refit.law.coefficients)
+            log.info("refitted with the controller (%s): %s", ", ".join(joint.values),
+                     {k: round(v, 4) for k, v in joint.values.items()})
+
     def refit_without(current: RefitResult, term: str) -> RefitResult:
         keep = [i for i, t in enumerate(current.law.terms) if t != term]
         terms_ = [current.law.terms[i] for i in keep]
@@ -326,11 +341,15 @@ def fit_law(training: Sequence[TrainingTrial], *, library: Library | None = None
     if final.status != st.OK:
         log.warning("the final law is %s on the training trials: %s", final.status, final.message)
     out = LawFit(screen=fitted, aliases=aliases, n_samples=int(y.size), start=start, pruned=pruned, seconds=seconds)
-    if controller is not None and controller.free != () and final.status == st.OK:
+    if joint is not None and joint.status == st.OK and final.status == st.OK:
+        # the cut law and the constants chosen above, refitted together once more
         t0 = time.perf_counter()
-        out.joint, out.controller_rows = joint_controller(final.law, training, steps, controller, k_bounds,
-                                                          nfev_per_term)
-        seconds["controller"] = time.perf_counter() - t0
+        chosen = ControllerSettings(free=tuple(joint.values), skip_s=controller.skip_s, bounds=controller.bounds)
+        out.joint, _ = joint_controller(final.law, training, steps, chosen, k_bounds, nfev_per_term)
+        seconds["controller"] += time.perf_counter() - t0
+    else:
+        out.joint = joint if joint is not None and joint.status != st.OK else None
+    out.controller_rows = controller_rows
     out.verdict_reason = degenerate_reason(out, training, k_bounds)
     if out.verdict_reason:
         out.verdict = st.DEGENERATE
