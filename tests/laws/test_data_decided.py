@@ -124,3 +124,9 @@ def test_the_rig_s_law_and_the_pipeline_s_law_part_by_a_few_percent(params):
     print("best coefficients in the pipeline's NMM, relative to the rig's:", {k: round(v, 4) for k, v in errors.items()})
     worst = max(abs(v) for v in errors.values())
     assert 0.01 < worst < 0.15
+    # and a term the rig's law does not have pays for itself under Eq. 5.2: it fits the difference of the two
+    # discretizations, not a term of the hidden law (it is barely correlated with any of them)
+    extra = refit([*law.terms, "ddD^2*theta"], [*fitted.law.coefficients, 0.0], cases)
+    cost = float(np.mean((fitted.score.sse - extra.score.sse) / fitted.score.sse))
+    print("Eq. 5.2 cost of ddD^2*theta on the rig's noise-free trials:", round(cost, 3))
+    assert cost > 0.03
