@@ -41,6 +41,9 @@ NFEV_PER_COEFFICIENT = 40
 #: Stopping tolerance of the joint refit with the controller (relative change of the SSE and of the
 #: unknowns): a tenth of a per mille of the SSE is far below what separates two laws or two folds.
 JOINT_TOL = 1e-4
+#: Stopping tolerance of the refits the 3 % rule weighs: a relative SSE change of 1e-5 is three
+#: thousand times finer than the threshold the costs are compared with.
+PRUNE_TOL = 1e-5
 
 
 class ClosedLoop:
@@ -164,7 +167,8 @@ def term_scales(terms: Sequence[str], cases) -> np.ndarray:
 
 
 def refit(terms: Sequence[str], start: Sequence[float], cases: Sequence[tuple[NMMParams, Trial]], *,
-          k_bounds: tuple[float, float] = (K_MIN, K_MAX), max_nfev: int | None = None) -> RefitResult:
+          k_bounds: tuple[float, float] = (K_MIN, K_MAX), max_nfev: int | None = None,
+          tol: float = 1e-8) -> RefitResult:
     """Coefficients of ``terms`` minimizing the SSE summed over ``cases`` with the law in the loop.
 
     Parameters
@@ -180,6 +184,8 @@ def refit(terms: Sequence[str], start: Sequence[float], cases: Sequence[tuple[NM
         Bounds the law's output is clipped to [N m/rad] (Eq. 4.3).
     max_nfev : int, optional
         Residual evaluations allowed; ``NFEV_PER_COEFFICIENT * p`` by default.
+    tol : float
+        Relative change of the SSE and of the coefficients that stops the solver.
 
     Returns
     -------
@@ -207,7 +213,8 @@ def refit(terms: Sequence[str], start: Sequence[float], cases: Sequence[tuple[NM
             parts.append(np.where(np.isfinite(r), r, THETA_LIMIT))
         return np.concatenate(parts)
 
-    fit = least_squares_fit(residual, x0, jac="2-point", x_scale=1.0, max_nfev=max_nfev or NFEV_PER_COEFFICIENT * max(p, 1))
+    fit = least_squares_fit(residual, x0, jac="2-point", x_scale=1.0, max_nfev=max_nfev or NFEV_PER_COEFFICIENT * max(p, 1),
+                            tol=tol)
     if fit.jac is None:  # the solver stopped on an error
         law = law_of(x0)
         return RefitResult(law, np.full(p, np.nan), score_law(law, cases), st.FAILED, 0, fit.message)

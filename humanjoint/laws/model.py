@@ -42,7 +42,7 @@ from ..io.trial import Trial
 from ..nmm import NMMParams, StiffnessLaw
 from ..nmm.params import K_MAX, K_MIN
 from .base import Screen
-from .closed_loop import NFEV_PER_COEFFICIENT, ClosedLoop, RefitResult, refit
+from .closed_loop import NFEV_PER_COEFFICIENT, PRUNE_TOL, ClosedLoop, RefitResult, refit
 from .library import Library, design, drop_aliases, lagged, trial_signals
 from .methods import SELECTORS, make_screen
 from .selectors import THRESHOLD, PruneResult
@@ -295,7 +295,8 @@ def fit_law(training: Sequence[TrainingTrial], *, library: Library | None = None
     K_start = float(np.mean([item.K_const for item in training]))
 
     def fit(terms_, start_):
-        return refit(terms_, start_, cases, k_bounds=k_bounds, max_nfev=nfev_per_term * max(len(terms_), 1))
+        return refit(terms_, start_, cases, k_bounds=k_bounds, max_nfev=nfev_per_term * max(len(terms_), 1),
+                     tol=PRUNE_TOL)
 
     def constant_start(terms_):
         return [K_start if t == "1" else 0.0 for t in terms_]
@@ -378,6 +379,12 @@ def joint_controller(law, training: Sequence[TrainingTrial], steps: Sequence[Tri
         result = run(tuple(settings.free))
         rows = [{"constant": k, "chosen": True, "status": result.status} for k in settings.free]
         return result, rows
+    # all candidates at once first: where every one is identified and off its bounds, that is the answer the
+    # one-at-a-time search below would end with (its last fit is this one), at a seventh of the cost
+    together = run(tuple(settings.candidates))
+    if together.status == st.OK:
+        log.info("controller constants the training data identify with the law: all of %s", settings.candidates)
+        return together, [{"constant": k, "chosen": True, "status": st.OK} for k in settings.candidates]
     chosen, rows, best = [], [], None
     for name in settings.candidates:
         trial = run((*chosen, name))
