@@ -270,7 +270,9 @@ class PathScreen(Screen):
     rule : {"bic", "aic", "bic_ess", "cv"}
         The size rule (module docstring).
     max_terms : int or None
-        Supports larger than this are not weighed (None: the path decides).
+        A cap applied after the size rule: when the rule chooses a larger
+        support, it chooses again among those of at most this many terms
+        (None: no cap). A cap at or above the chosen size changes nothing.
     keep_constant : bool
         The constant ``1`` is in every support.
     """
@@ -301,8 +303,8 @@ class PathScreen(Screen):
         A = Standardizer.fit(terms, X, w).transform(X) * sw[:, None]
         b = y * sw
         forced = [const] if const is not None else []
-        # at most one coefficient per ten samples, whatever the cap: beyond that no rule can judge a support
-        limit = min(m, n // 10, self.max_terms if self.max_terms is not None else m) - len(forced)
+        # at most one coefficient per ten samples: beyond that no rule can judge a support
+        limit = min(m, n // 10) - len(forced)
         raw = self.path(A, b, const, max(limit, 0))
         supports, seen = [list(forced)], {tuple(forced)}
         for s in raw:
@@ -311,6 +313,14 @@ class PathScreen(Screen):
                 seen.add(tuple(full))
                 supports.append(full)
         chosen, rows = choose_support(supports, A, b, self.rule, segments)
+        # the cap is a safety limit applied after the rule, not part of it: a cap at or above the size the
+        # data chose changes nothing; a smaller one makes the rule choose again among the supports it allows
+        if self.max_terms is not None and len(supports[chosen]) > self.max_terms:
+            allowed = [i for i, s in enumerate(supports) if len(s) <= self.max_terms]
+            pick, _ = choose_support([supports[i] for i in allowed], A, b, self.rule, segments)
+            chosen = allowed[pick]
+            for i, row in enumerate(rows):
+                row["chosen"] = i == chosen
         self.path_ = [{**row, "terms": " ".join(terms[j] for j in s)} for row, s in zip(rows, supports)]
         self.history_ = [{"step": i, "move": "support", "term": row["terms"], "n_terms": row["n_terms"],
                           "rss": row["rss"], self.rule: row["score"]} for i, row in enumerate(self.path_)]

@@ -241,7 +241,7 @@ class ForwardPathScreen(PathScreen):
         Size rule (:mod:`humanjoint.laws.base`): blocked cross-validation with
         the one-standard-error rule (default), or an information criterion.
     max_terms : int or None
-        Longest support weighed (None: the path, up to one term per ten samples).
+        A cap applied after the size rule (:class:`humanjoint.laws.base.PathScreen`); None: none.
     keep_constant : bool
     """
 
