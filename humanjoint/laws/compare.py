@@ -56,7 +56,7 @@ def held_out(law: StiffnessLaw, params: NMMParams, trials: Sequence[Trial], cons
 
 def _law_params(fit: LawFit, params: NMMParams) -> NMMParams:
     """The constants the law was fitted with: its joint refit's when that is ``ok``."""
-    return fit.joint.params if fit.joint is not None and fit.joint.status == st.OK else params
+    return fit.params if fit.params is not None else params
 
 
 def _train_improvement(fit: LawFit, training: Sequence[TrainingTrial], constants: pd.DataFrame) -> float:

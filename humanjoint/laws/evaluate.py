@@ -146,10 +146,17 @@ CONTROLLER_COLUMNS = ("subject", "constant", "value", "stderr", "chosen", "statu
 def controller_summary(fit: LawFit) -> dict:
     """``fit.json``'s ``controller``: the joint refit's status and its subject's constants (all of them)."""
     joint = fit.joint
-    if joint is None:
+    if joint is None and fit.params is None:
         return {"status": "", "subject": "", "params": {}, "free": {}, "choice": fit.controller_rows}
-    return {"status": joint.status, "message": joint.message, "params": joint.params.to_dict(),
-            "free": {k: {"value": v, "stderr": joint.stderr.get(k, float("nan"))} for k, v in joint.values.items()},
+    used = fit.params is not None
+    last_ok = joint is not None and joint.status == st.OK
+    return {"status": st.OK if used else joint.status,
+            "message": joint.message if joint is not None else "",
+            "final_refit": joint.status if joint is not None else "",
+            "params": fit.params.to_dict() if used else {},
+            "free": {k: {"value": v, "stderr": joint.stderr.get(k, float("nan"))} for k, v in joint.values.items()}
+            if last_ok else {k: {"value": float(getattr(fit.params, k)), "stderr": float("nan")}
+                             for k in (r["constant"] for r in fit.controller_rows if r["chosen"])} if used else {},
             "choice": fit.controller_rows}
 
 

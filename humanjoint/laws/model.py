@@ -171,6 +171,9 @@ class LawFit:
     joint: object = None
     #: rows of the controller choice: ``constant chosen status``
     controller_rows: list = field(default_factory=list)
+    #: the subject's constants the final law was fitted with, when the controller step changed them
+    #: (the joint refit's; the first joint refit's when the last one failed), else None
+    params: NMMParams | None = None
     #: ``degenerate`` when the law is no law of the data (:func:`degenerate_reason`), else None
     verdict: str | None = None
     verdict_reason: str = ""
@@ -348,8 +351,12 @@ def fit_law(training: Sequence[TrainingTrial], *, library: Library | None = None
         chosen = ControllerSettings(free=tuple(joint.values), skip_s=controller.skip_s, bounds=controller.bounds)
         out.joint, _ = joint_controller(final.law, training, steps, chosen, k_bounds, nfev_per_term)
         seconds["controller"] += time.perf_counter() - t0
+        # the cut law was fitted with the first refit's constants: it keeps them if the last refit fails
+        out.params = out.joint.params if out.joint is not None and out.joint.status == st.OK else joint.params
     else:
         out.joint = joint if joint is not None and joint.status != st.OK else None
+        if joint is not None and joint.status == st.OK:
+            out.params = joint.params
     out.controller_rows = controller_rows
     out.verdict_reason = degenerate_reason(out, training, k_bounds)
     if out.verdict_reason:
