@@ -20,13 +20,13 @@ import csv
 import io
 import math
 import os
+import re
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import MappingProxyType
 
 import numpy as np
-import pandas as pd
 
 from ..registry import Registry
 from ..tasks import TASKS
@@ -478,33 +478,67 @@ def _line_bounds(data: bytes) -> tuple[np.ndarray, np.ndarray]:
     return starts, ends
 
 
-def _data_lines(data: bytes, starts: np.ndarray, ends: np.ndarray, header: int, n_fields: int, path: str) -> np.ndarray:
-    """0-based indices of the data lines; raise on a line with the wrong field count.
-
-    Vectorised: count separators per line from their byte offsets; only the
-    lines whose count differs from the header's are looked at one by one
-    (blank lines, which pandas skips too, and quoted fields).
-    """
+def _blank_lines(data: bytes, starts: np.ndarray, ends: np.ndarray) -> np.ndarray:
+    """Which lines hold only spaces, tabs and CR (pandas and this reader skip them), vectorised."""
     buf = np.frombuffer(data, dtype=np.uint8)
-    commas = np.flatnonzero(buf == ord(","))
-    line_starts, line_ends = starts[header + 1 :], ends[header + 1 :]
-    counts = np.searchsorted(commas, line_ends) - np.searchsorted(commas, line_starts) + 1
-    ok = counts == n_fields
-    for i in np.flatnonzero(~ok):
-        raw = data[line_starts[i] : line_ends[i]]
-        if _is_blank(raw):
-            continue
-        count = int(counts[i])
-        if b'"' in raw:  # a quoted field may hold a separator
-            count = len(_split_line(raw))
-            if count == n_fields:
-                ok[i] = True
-                continue
+    ink = np.concatenate(([0], np.cumsum((buf != ord(" ")) & (buf != ord("\t")) & (buf != ord("\r")))))
+    return ink[ends] - ink[starts] == 0
+
+
+_ROW = re.compile(r"column #(\d+): Row #(\d+): CSV conversion error to \w+: invalid value '(.*)'$", re.S)
+
+
+def _read_body(body: bytes, unique: list[str], table: _CsvTable, rows: np.ndarray, n_fields: int, path: str):
+    """The used columns as float64 by pyarrow's CSV reader; its bad rows become errors naming the file's line.
+
+    ``rows`` maps pyarrow's row numbers (1-based, over the lines after the
+    header that are not empty) to 0-based file lines. A line with the wrong
+    number of fields is reported before a value that is not a number, as the
+    field count is checked while the lines are split and the values after.
+    """
+    import pyarrow as pa
+    from pyarrow import csv as pacsv
+
+    invalid = []
+
+    def on_invalid(row):
+        if row.text.strip(" \t\r"):  # a line of spaces is blank, as pandas reads it
+            invalid.append(row)
+        return "skip"
+
+    def line_of(number: int) -> int:
+        return int(rows[number - 1]) + 1
+
+    arrow = None
+    try:
+        arrow = pacsv.read_csv(
+            io.BytesIO(body),
+            # Latin-1 maps every byte, so a stray byte in an extra column (or a bad row's text) decodes;
+            # the numbers are ASCII either way
+            read_options=pacsv.ReadOptions(column_names=unique, use_threads=False, encoding="latin-1"),
+            parse_options=pacsv.ParseOptions(invalid_row_handler=on_invalid),
+            convert_options=pacsv.ConvertOptions(include_columns=table.used,
+                                                 column_types={n: pa.float64() for n in table.used},
+                                                 null_values=[""], strings_can_be_null=False))
+    except pa.ArrowInvalid as exc:
+        match = _ROW.search(str(exc))
+        if not invalid and match:
+            column, number = unique[int(match.group(1))], int(match.group(2))
+            index = rows[number - 1]
+            fields = _split_line(table.data[table.starts[index]:table.ends[index]])
+            position = unique.index(column)
+            text = fields[position] if position < len(fields) else match.group(3)
+            text = text if len(text) <= 40 else text[:37] + "..."
+            raise RawDataError(path, f"value {text!r} is not a number", line=line_of(number), column=column) from None
+        if not invalid:
+            raise RawDataError(path, f"cannot be parsed as CSV: {exc}") from None
+    if invalid:
+        row = invalid[0]
+        count = row.actual_columns
         hint = "truncated or incomplete line" if count < n_fields else "a stray separator or a decimal comma?"
-        raise RawDataError(
-            path, f"line has {count} field(s) but the header has {n_fields} ({hint})", line=header + 2 + int(i)
-        )
-    return np.flatnonzero(ok) + header + 1
+        raise RawDataError(path, f"line has {count} field(s) but the header has {n_fields} ({hint})",
+                           line=line_of(row.number))
+    return arrow
 
 
 def _read_csv(path: str, task: str) -> _CsvTable:
@@ -537,54 +571,28 @@ def _read_csv(path: str, task: str) -> _CsvTable:
         seen.add(name)
     theta, target = _select_columns(names, task, path, header_line)
 
-    line_index = _data_lines(data, starts, ends, header, len(names), path)
+    # pyarrow numbers the lines after the header that are not empty; the table's rows skip blank ones too
+    lines = np.arange(header + 1, starts.size)
+    buf = np.frombuffer(data, dtype=np.uint8)
+    length = ends[lines] - starts[lines]
+    length -= (length > 0) & (buf[np.maximum(ends[lines] - 1, 0)] == ord("\r"))  # CR of a CRLF line ending
+    rows = lines[length > 0]
+    line_index = rows[~_blank_lines(data, starts[rows], ends[rows])]
     if line_index.size == 0:
         raise RawDataError(path, "file has a header but no data rows")
 
-    # pandas needs unique names; unused blank or repeated ones get placeholders.
+    # pyarrow needs unique names; unused blank or repeated ones get placeholders.
     unique, taken = [], set()
     for i, name in enumerate(names):
         unique.append(name if name and name not in taken else f"\x00column{i}")
         taken.add(name)
     table = _CsvTable(path, theta, target, data, starts, ends, names, line_index)
-    try:
-        frame = pd.read_csv(
-            io.BytesIO(data),
-            sep=",",
-            header=0,
-            names=unique,
-            usecols=table.used,
-            index_col=False,
-            engine="c",
-            low_memory=False,
-            skip_blank_lines=True,
-            encoding="utf-8",
-            encoding_errors="replace",
-        )
-    except (pd.errors.ParserError, ValueError) as exc:
-        raise RawDataError(path, f"cannot be parsed as CSV: {exc}") from exc
-    if len(frame) != line_index.size:
+    arrow = _read_body(data[starts[header + 1]:], unique, table, rows, len(names), path)
+    if arrow.num_rows != line_index.size:
         table.line_index = None
     for name in table.used:
-        table.columns[name] = _to_float(frame[name], name, table)
+        table.columns[name] = arrow.column(name).to_numpy(zero_copy_only=False).astype(np.float64, copy=False)
     return table
-
-
-def _to_float(series: pd.Series, name: str, table: _CsvTable) -> np.ndarray:
-    """Column as float64; non-numeric text raises naming its line."""
-    kind = series.dtype.kind
-    if kind in "iuf":
-        return series.to_numpy(dtype=np.float64)
-    if kind == "b":
-        row = 0
-    else:
-        numeric = pd.to_numeric(series, errors="coerce")
-        bad = numeric.isna().to_numpy() & series.notna().to_numpy()
-        row = _first(bad)
-        if row is None:
-            return numeric.to_numpy(dtype=np.float64, na_value=np.nan)
-    text = table.cell(row, name) if table.line_index is not None else str(series.iloc[row])
-    raise table.error(f"value {text!r} is not a number", row, name)
 
 
 # ---------------------------------------------------------------------------
