@@ -70,3 +70,12 @@ def test_every_rule_with_a_script_carries_the_hash_of_its_package_code():
 def test_an_unknown_module_is_an_error():
     with pytest.raises(ValueError, match="humanjoint.nope is not a module"):
         provenance.code_closure("humanjoint.nope")
+
+
+def test_a_registry_entry_loaded_lazily_counts_as_an_import():
+    """Methods registered as "module:attribute" strings: their code is part of the rules' hash too."""
+    profiles = modules("profile_trial.py")
+    assert {"humanjoint.fit.profiles.optimizers", "humanjoint.fit.profiles.gauss_newton",
+            "humanjoint.fit.profiles.schedules"} <= profiles
+    assert "humanjoint.laws.screen" in modules("law_model.py")
+    assert "humanjoint.validation.cross" in modules("validate_subject.py")

@@ -10,14 +10,12 @@ from __future__ import annotations
 
 from ..registry import Registry
 
-_CROSS = "humanjoint.validation.cross"
-
 #: name -> strategy ``(Fold) -> (SSE on the held-out trial, status)``; config ``validation.strategies``.
 STRATEGIES = Registry("validation strategy")
-STRATEGIES.register("as_is", f"{_CROSS}:as_is", default=True, description="the law as fitted, the subject's constants")
-STRATEGIES.register("refit_constants", f"{_CROSS}:with_refit_constants", default=True,
+STRATEGIES.register("as_is", "humanjoint.validation.cross:as_is", default=True, description="the law as fitted, the subject's constants")
+STRATEGIES.register("refit_constants", "humanjoint.validation.cross:with_refit_constants", default=True,
                     description="the law kept, the subject's constants re-fitted with it on the fold")
-STRATEGIES.register("refit_law", f"{_CROSS}:with_refit_law", default=True,
+STRATEGIES.register("refit_law", "humanjoint.validation.cross:with_refit_law", default=True,
                     description="the law's terms kept, its coefficients re-fitted in closed loop on the fold")
-STRATEGIES.register("constants_only", f"{_CROSS}:constants_only", default=True,
+STRATEGIES.register("constants_only", "humanjoint.validation.cross:constants_only", default=True,
                     description="control: constant stiffness, K0 and the same constants re-fitted on the fold")

@@ -5,7 +5,9 @@ but the script is a few lines that call this package; a change to the package
 would go unnoticed. Each rule therefore carries a param
 ``code=package_code("<script>.py")`` (``workflow/rules/common.smk``): the hash
 of every ``humanjoint`` module the script imports, directly or through other
-modules (imports anywhere in a module count, also inside functions). When that
+modules (imports anywhere in a module count, also inside functions, and so do
+the ``"humanjoint.module:attribute"`` entries of a registry, which are
+imported when first used). When that
 hash changes, Snakemake's ``params`` trigger re-runs the rule's jobs and what
 follows them; jobs whose code did not change are left alone.
 
@@ -20,9 +22,12 @@ from __future__ import annotations
 import ast
 import functools
 import hashlib
+import re
 from pathlib import Path
 
 PACKAGE = "humanjoint"
+#: A lazily loaded registry entry (humanjoint/registry.py): "humanjoint.module:attribute".
+_LAZY_TARGET = re.compile(rf"^{PACKAGE}(\.\w+)+:[\w.]+$")
 #: The package's folder (the editable install's checkout).
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -71,6 +76,9 @@ def _imports(tree: ast.Module, module: str, is_package: bool, root: Path) -> set
                     found.add(f"{target}.{alias.name}")
                 elif alias.name in lazy:
                     found.add(lazy[alias.name])
+        elif isinstance(node, ast.Constant) and isinstance(node.value, str) and _LAZY_TARGET.match(node.value):
+            # a registry entry "humanjoint.module:attribute", imported when the entry is first used
+            found.add(node.value.partition(":")[0])
     # importing a.b.c runs a/__init__ and a/b/__init__ first
     for name in list(found):
         parts = name.split(".")

@@ -18,15 +18,13 @@ from __future__ import annotations
 
 from ...registry import Registry
 
-_OPTIMIZERS = "humanjoint.fit.profiles.optimizers"
-
 #: name -> ProfileMethod class (:mod:`.optimizers`); ``default``: among the methods a build runs unless told otherwise.
 METHODS = Registry("profile method")
-METHODS.register("interval", f"{_OPTIMIZERS}:IntervalOptimizer", default=True,
+METHODS.register("interval", "humanjoint.fit.profiles.optimizers:IntervalOptimizer", default=True,
                  description="the thesis's 1 s intervals in sequence, Gauss-Newton")
-METHODS.register("full", f"{_OPTIMIZERS}:FullTrialOptimizer", default=True,
+METHODS.register("full", "humanjoint.fit.profiles.optimizers:FullTrialOptimizer", default=True,
                  description="the whole trial at once, Gauss-Newton with exact QPs")
-METHODS.register("interval_slsqp", f"{_OPTIMIZERS}:SLSQPIntervalOptimizer",
+METHODS.register("interval_slsqp", "humanjoint.fit.profiles.optimizers:SLSQPIntervalOptimizer",
                  description="1 s intervals by SLSQP with finite differences (the timing baseline)")
 
 #: The methods ``profiles.methods`` defaults to.
