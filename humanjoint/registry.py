@@ -31,6 +31,12 @@ class Entry:
     settings: dict = field(default_factory=dict)
     description: str = ""
     default: bool = False
+    #: where a lazily registered entry is imported from ("module:attribute"), None for an object
+    where: str | None = None
+
+    def __post_init__(self) -> None:
+        if isinstance(self.target, str):
+            self.where = self.target
 
     def load(self):
         """The registered object, imported on first use when registered as ``"module:attribute"``."""

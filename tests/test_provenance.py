@@ -79,3 +79,14 @@ def test_a_registry_entry_loaded_lazily_counts_as_an_import():
             "humanjoint.fit.profiles.schedules"} <= profiles
     assert "humanjoint.laws.screen" in modules("law_model.py")
     assert "humanjoint.validation.cross" in modules("validate_subject.py")
+
+
+def test_every_lazy_registry_entry_is_seen_by_the_hash_of_its_registry():
+    """A lazy entry written as an f-string would hide its module from the rules' hash; literals only."""
+    from humanjoint.registries import INDEX, registry
+
+    for name, where in INDEX.items():
+        closure = provenance.code_closure(where.partition(":")[0])
+        for entry in registry(name)._entries.values():
+            if entry.where:
+                assert entry.where.partition(":")[0] in closure, f"{name}: {entry.name} ({entry.where})"
