@@ -5,7 +5,7 @@ names below load lazily, so that a rule script importing only
 ``humanjoint.io`` does not pay for the compiled simulator.
 """
 
-from importlib import import_module
+from .lazy import lazy_getattr
 
 __version__ = "0.1.0"
 
@@ -19,7 +19,4 @@ _LAZY = {
 __all__ = [*_LAZY, "__version__"]
 
 
-def __getattr__(name):
-    if name in _LAZY:
-        return getattr(import_module(_LAZY[name]), name)
-    raise AttributeError(f"module 'humanjoint' has no attribute {name!r}")
+__getattr__ = lazy_getattr(__name__, _LAZY)

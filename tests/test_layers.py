@@ -21,7 +21,7 @@ PACKAGE = ROOT / "humanjoint"
 PLUMBING = ("humanjoint.workflow", "humanjoint.benchmark", "humanjoint.cli", "humanjoint.compare")
 #: The model at the bottom: it imports nothing of the package but these.
 NMM_MAY_IMPORT = ("humanjoint.nmm", "humanjoint.signals", "humanjoint.status", "humanjoint.errors",
-                  "humanjoint.registry")
+                  "humanjoint.registry", "humanjoint.lazy")
 #: Calls that write files.
 WRITERS = {"to_csv", "to_parquet", "savefig", "write_text", "write_bytes", "write_table", "dump"}
 #: Import name -> distribution name where they differ.

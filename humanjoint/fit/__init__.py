@@ -1,1 +1,7 @@
-"""Fits of the NMM to trials: constant parameters (Ch. 3) and k(t), B profiles (Ch. 4)."""
+"""Fits of a forward model to trials: constant parameters (Chapters 2-3) and k(t), B profiles (Chapter 4).
+
+:mod:`.paradigms` says which forward model scores a task's trials; :mod:`.constant`
+fits constants of the NMM, :mod:`.profiles` the time-varying profiles, both on
+the least-squares wrapper of :mod:`.lsq` and the shared simulation convention
+of :mod:`.simulate`.
+"""

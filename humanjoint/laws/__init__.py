@@ -10,7 +10,7 @@ published models). :mod:`.methods` declares the screens and selectors by name.
 Names load lazily.
 """
 
-from importlib import import_module
+from ..lazy import lazy_getattr
 
 _LAZY = {
     "Screen": ".base",
@@ -28,7 +28,4 @@ _LAZY = {
 __all__ = list(_LAZY)
 
 
-def __getattr__(name):
-    if name in _LAZY:
-        return getattr(import_module(_LAZY[name], __name__), name)
-    raise AttributeError(f"module 'humanjoint.laws' has no attribute {name!r}")
+__getattr__ = lazy_getattr(__name__, _LAZY)

@@ -3,7 +3,7 @@
 Names load lazily: ``NMMParams`` and the law module do not pull in numba.
 """
 
-from importlib import import_module
+from ..lazy import lazy_getattr
 
 _LAZY = {
     "NMMParams": ".params",
@@ -26,7 +26,4 @@ _LAZY = {
 __all__ = list(_LAZY)
 
 
-def __getattr__(name):
-    if name in _LAZY:
-        return getattr(import_module(_LAZY[name], __name__), name)
-    raise AttributeError(f"module 'humanjoint.nmm' has no attribute {name!r}")
+__getattr__ = lazy_getattr(__name__, _LAZY)

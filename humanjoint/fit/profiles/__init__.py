@@ -6,7 +6,7 @@ Gauss-Newton, or the finite-difference SLSQP baseline it is timed against).
 Names load lazily, so that reading :data:`METHODS` does not load the solvers.
 """
 
-from importlib import import_module
+from ...lazy import lazy_getattr
 
 _LAZY = {
     "METHODS": ".methods",
@@ -24,7 +24,4 @@ _LAZY = {
 __all__ = list(_LAZY)
 
 
-def __getattr__(name):
-    if name in _LAZY:
-        return getattr(import_module(_LAZY[name], __name__), name)
-    raise AttributeError(f"module 'humanjoint.fit.profiles' has no attribute {name!r}")
+__getattr__ = lazy_getattr(__name__, _LAZY)

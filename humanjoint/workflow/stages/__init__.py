@@ -3,6 +3,6 @@
 One module per stage of the workflow (and rule file of ``workflow/rules/``):
 :mod:`.synth`, :mod:`.ingest`, :mod:`.constant`, :mod:`.sweeps`,
 :mod:`.profiles`, :mod:`.laws`, :mod:`.validation`, :mod:`.bench`,
-:mod:`.figures`. Every result file goes through
+:mod:`.figures` (one module per chapter), :mod:`.summary`. Every result file goes through
 :mod:`humanjoint.workflow.atomic`, so a failed job leaves nothing half-written.
 """
