@@ -22,6 +22,8 @@ INDEX = {
     "screen": "humanjoint.laws.methods:SCREENS",
     "selector": "humanjoint.laws.methods:SELECTORS",
     "validation_strategy": "humanjoint.validation.strategies:STRATEGIES",
+    "position_profile_method": "humanjoint.fit.impedance.methods:POSITION_METHODS",
+    "position_regularization": "humanjoint.fit.impedance.regularization:POSITION_REGULARIZATION",
 }
 
 

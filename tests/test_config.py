@@ -55,7 +55,7 @@ def test_real_subject_trials_are_the_files_found(tmp_path):
         for name in names:
             (tmp_path / task / name).write_text("")
     entry = {"height_m": 1.7, "mass_kg": 60, "raw_dir": str(tmp_path)}
-    assert hj.subject_trials("P1", entry) == {"step": [1, 2], "disturbance": [3]}
+    assert hj.subject_trials("P1", entry) == {"step": [1, 2], "disturbance": [3], "position": []}
     assert hj.raw_trial_path("P1", entry, "step", 2).name == "trial02.mat"
 
 

@@ -25,7 +25,8 @@ NMM_MAY_IMPORT = ("humanjoint.nmm", "humanjoint.signals", "humanjoint.status", "
 #: Calls that write files.
 WRITERS = {"to_csv", "to_parquet", "savefig", "write_text", "write_bytes", "write_table", "dump"}
 #: Import name -> distribution name where they differ.
-DISTRIBUTIONS = {"yaml": "pyyaml", "skimage": "scikit-image", "sklearn": "scikit-learn", "mat_io": "mat-io"}
+DISTRIBUTIONS = {"yaml": "pyyaml", "skimage": "scikit-image", "sklearn": "scikit-learn", "mat_io": "mat-io",
+                 "matio": "mat-io"}
 
 
 def modules() -> dict[str, Path]:

@@ -41,10 +41,39 @@ class NMMParadigm:
         return REGULARIZATION.create(regularization).fit(optimizer, params, trial, k_start=k_start).result_
 
 
+class ImpedanceParadigm:
+    """Imposed-position trials: the measured torque predicted by the joint's intrinsic impedance (docs/model.md,
+    "Imposed-position trials"): ``D = I α + B ω + k (θ - θ_op) + T0``, linear in its parameters."""
+
+    tasks = ("position",)
+    #: what a trial's SSE is a sum of
+    scored_signal = "torque"
+
+    def trial_constants(self, subject: str, trials: Sequence, *, inertia: str = "subject", reflex=None):
+        """The subject's constant K, B, I, T0 per trial (:func:`humanjoint.fit.impedance.model.fit_constants`),
+        as the rows of ``constant/{subject}.csv``."""
+        from .impedance.model import constants_table, fit_constants
+
+        fit = fit_constants(trials, inertia=inertia, reflex=reflex)
+        return constants_table(subject, fit, inertia, reflex is not None)
+
+    def fit_profile(self, constants: Mapping, trial, method: str, constraints, regularization: str = "discrepancy",
+                    reflex: Mapping | None = None, **settings):
+        """One trial's k(t) and B (:func:`humanjoint.fit.impedance.regularization.fit_position_profile`), I and T0
+        (and the reflex pathway) held at the trial's constant fit ``constants``."""
+        from .impedance.profile import PositionProblem
+        from .impedance.regularization import fit_position_profile
+
+        problem = PositionProblem.from_trial(trial, constants, reflex)
+        return fit_position_profile(problem, method, constraints, trial.target, regularization, **settings)
+
+
 #: name -> paradigm class.
 PARADIGMS = Registry("paradigm")
 PARADIGMS.register("nmm", NMMParadigm, default=True,
                    description="the thesis's tasks: the NMM's closed-loop angle against the measured one")
+PARADIGMS.register("impedance", ImpedanceParadigm,
+                   description="imposed-position trials: the intrinsic impedance's torque against the measured one")
 
 
 def paradigm_for(task: str):

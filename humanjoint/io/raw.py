@@ -1,7 +1,8 @@
 """Reading and validating raw trial recordings (docs/data-formats.md).
 
-A raw trial is one ``.csv`` file (or a MATLAB v5-v7.2 ``.mat`` file holding
-vectors of the same names) with the columns
+A raw trial is one ``.csv`` file (or a MATLAB ``.mat`` file holding vectors of
+the same names, v4 to v7.3, or one NLID toolbox ``nldat`` object of such a
+file) with the columns
 
 - ``time_s``: sample time [s], strictly increasing and uniform, >= 50 Hz;
 - ``theta_rad`` or ``theta_deg`` (exactly one): measured elbow angle;
@@ -9,7 +10,11 @@ vectors of the same names) with the columns
 - ``target_rad`` or ``target_deg`` (at most one): target angle, required for
   step trials, 0 for disturbance trials when absent.
 
-Extra columns are allowed and ignored. Every violation raises
+Extra columns are allowed and ignored. A subject's ``channels`` mapping
+(contract name -> the file's name, e.g. ``{torque_nm: Torque}``) renames a
+lab's columns, variables or ``nldat`` channels to these; ``position`` trials
+(imposed angle, measured torque) need at least :data:`POSITION_MIN_RATE_HZ`.
+Every violation raises
 :class:`~humanjoint.io.errors.RawDataError` naming the file, the line
 (CSV; the header is line 1) or the column/variable, and the rule broken.
 """
@@ -36,9 +41,15 @@ from .errors import RawDataError
 __all__ = ["READERS", "TASKS", "RawTrial", "ValidationLimits", "read_raw_trial"]
 
 
-_DEFAULT_MIN_DURATION_S = {"disturbance": 20.0, "step": 1.0}
+_DEFAULT_MIN_DURATION_S = {"disturbance": 20.0, "step": 1.0, "position": 5.0}
+#: Lowest raw rate of an imposed-position trial [Hz] (docs/data-formats.md): its perturbation reaches ~20 Hz.
+POSITION_MIN_RATE_HZ = 200.0
+#: Largest plausible |torque| of an imposed-position trial [N m]: a contracting human ankle
+#: reaches 100-200 N m (the elbow limit of 50 N m would reject it).
+POSITION_MAX_ABS_TORQUE_NM = 300.0
+#: The contract's column names a ``channels`` mapping may rename.
+CONTRACT_COLUMNS = ("time_s", "torque_nm", "theta_rad", "theta_deg", "target_rad", "target_deg")
 _HDF5_SIGNATURE = b"\x89HDF\r\n\x1a\n"
-_V73_MESSAGE = "MATLAB v7.3 (HDF5) files are not supported; save with -v7"
 # Relative slack of the rate and duration limits: time stamps written as
 # decimals ("0.02", "1200.00") differ from the exact binary step by round-off
 # (a 50 Hz file gives 1/median(dt) = 49.99999999999996 Hz).
@@ -73,6 +84,10 @@ class ValidationLimits:
         Tasks left out keep their defaults (disturbance 20 s, step 1 s).
     min_samples : int
         Fewest accepted samples (rows) [-].
+    position_min_rate_hz : float
+        Lowest accepted rate of a ``position`` trial [Hz] (at least ``min_rate_hz`` applies too).
+    position_max_abs_torque_nm : float
+        Largest plausible ``|torque_nm|`` of a ``position`` trial [N m], in place of ``max_abs_torque_nm``.
 
     Raises
     ------
@@ -86,9 +101,12 @@ class ValidationLimits:
     max_abs_torque_nm: float = 50.0
     min_duration_s: Mapping[str, float] = field(default_factory=lambda: dict(_DEFAULT_MIN_DURATION_S))
     min_samples: int = 10
+    position_min_rate_hz: float = POSITION_MIN_RATE_HZ
+    position_max_abs_torque_nm: float = POSITION_MAX_ABS_TORQUE_NM
 
     def __post_init__(self) -> None:
-        for name in ("min_rate_hz", "max_abs_theta_rad", "max_abs_torque_nm"):
+        for name in ("min_rate_hz", "max_abs_theta_rad", "max_abs_torque_nm", "position_min_rate_hz",
+                     "position_max_abs_torque_nm"):
             value = getattr(self, name)
             if not _is_real(value) or not (math.isfinite(value) and value > 0):
                 raise ValueError(f"ValidationLimits.{name} must be a finite number > 0, got {value!r}")
@@ -125,6 +143,8 @@ class ValidationLimits:
                 self.max_abs_torque_nm,
                 tuple(sorted(self.min_duration_s.items())),
                 self.min_samples,
+                self.position_min_rate_hz,
+                self.position_max_abs_torque_nm,
             )
         )
 
@@ -138,7 +158,7 @@ class RawTrial:
     path : str
         File it was read from.
     task : str
-        ``"step"`` or ``"disturbance"``.
+        One of :data:`~humanjoint.tasks.TASKS`.
     time_s : ndarray, shape (n,)
         Sample times as recorded (not shifted to start at 0) [s].
     theta_rad : ndarray, shape (n,)
@@ -149,6 +169,9 @@ class RawTrial:
         Target angle [rad] (zeros for a disturbance trial without target).
     rate_hz : float
         Sample rate, ``1 / median(diff(time_s))`` [Hz].
+    has_target : bool
+        Whether the file had a target column (a ``position`` trial without one
+        takes its operating angle from the low-passed angle).
 
     Notes
     -----
@@ -162,6 +185,7 @@ class RawTrial:
     torque_nm: np.ndarray
     target_rad: np.ndarray
     rate_hz: float
+    has_target: bool = True
 
     def __post_init__(self) -> None:
         if self.task not in TASKS:
@@ -197,6 +221,9 @@ def read_raw_trial(
     path: str | os.PathLike[str],
     task: str,
     limits: ValidationLimits = ValidationLimits(),
+    *,
+    channels: Mapping[str, str] | None = None,
+    record: str | None = None,
 ) -> RawTrial:
     """Read one raw trial file and check it against the raw data contract.
 
@@ -209,6 +236,14 @@ def read_raw_trial(
         and which minimum duration applies.
     limits : ValidationLimits
         Rate, uniformity, range and duration limits.
+    channels : mapping of str to str, optional
+        Contract column name -> the file's name for it (``{"theta_rad": "pos1",
+        "torque_nm": "tq1"}``): CSV columns, ``.mat`` variables or the channels
+        of an ``nldat`` object are read under the contract's names.
+    record : str, optional
+        The name of the NLID ``nldat`` object in a ``.mat`` file that holds
+        this trial (its channels in ``dataSet``, time from ``domainStart`` and
+        ``domainIncr``); None for a file of one vector per column.
 
     Returns
     -------
@@ -233,7 +268,45 @@ def read_raw_trial(
     if suffix.lstrip(".") not in READERS:
         expected = " or ".join(f".{name}" for name in READERS)
         raise RawDataError(path, f"unsupported file type {suffix or '(none)'!r}; expected {expected}")
-    return _validate(READERS.get(suffix.lstrip("."))(path, task), task, limits)
+    channels = _check_channels(path, channels)
+    options = {}
+    if channels:
+        options["channels"] = channels
+    if record is not None:
+        if suffix != ".mat":
+            raise RawDataError(path, f"an nldat object ({record!r}) can only be read from a .mat file")
+        options["record"] = record
+    return _validate(READERS.get(suffix.lstrip("."))(path, task, **options), task, limits)
+
+
+def _check_channels(path: str, channels: Mapping[str, str] | None) -> dict[str, str]:
+    """The ``channels`` mapping checked: contract names to distinct file names."""
+    out = dict(channels or {})
+    for name, source in out.items():
+        if name not in CONTRACT_COLUMNS:
+            raise RawDataError(path, f"channels maps {name!r}, which is not a column of the raw format; "
+                               f"map any of {', '.join(CONTRACT_COLUMNS)}")
+        if not isinstance(source, str) or not source:
+            raise RawDataError(path, f"channels.{name} must name a column of the file, got {source!r}")
+    sources = list(out.values())
+    if len(set(sources)) != len(sources):
+        raise RawDataError(path, f"channels maps two columns to one name of the file: {out}")
+    return out
+
+
+def _renamed(names: Sequence[str], channels: Mapping[str, str], path: str, line: int | None = None,
+             what: str = "column") -> list[str]:
+    """The file's names read under the contract's (``channels``: contract -> file name)."""
+    found = ", ".join(names[:12]) + (", ..." if len(names) > 12 else "")
+    back = {source: name for name, source in channels.items()}
+    for name, source in channels.items():
+        if source not in names:
+            raise RawDataError(path, f"channels maps {name} to {what} {source!r}, which the file does not have "
+                               f"(found: {found or 'none'})", line)
+        if name in names and name != source:
+            raise RawDataError(path, f"the file has a {what} {name} and channels maps {name} to {source!r}; "
+                               f"keep one", line, name)
+    return [back.get(n, n) for n in names]
 
 
 # ---------------------------------------------------------------------------
@@ -249,6 +322,8 @@ class _Table:
         self.theta = theta
         self.target = target
         self.columns: dict[str, np.ndarray] = {}
+        #: contract name -> the file's own name, where a ``channels`` mapping renamed it (for messages)
+        self.sources: dict[str, str] = {}
 
     @property
     def used(self) -> list[str]:
@@ -270,6 +345,8 @@ class _Table:
         line = None if row is None else self.line(row)
         if row is not None and line is None:
             rule = f"{rule} (at {self.where(row)})"
+        if column in self.sources:
+            column = f"{self.sources[column]} (read as {column})"
         return RawDataError(self.path, rule, line=line, column=column)
 
 
@@ -346,9 +423,11 @@ def _validate(table: _Table, task: str, limits: ValidationLimits) -> RawTrial:
             "time_s",
         )
     rate = 1.0 / step
-    if rate < limits.min_rate_hz * (1 - _ROUND_OFF):
+    min_rate = max(limits.min_rate_hz, limits.position_min_rate_hz) if task == "position" else limits.min_rate_hz
+    if rate < min_rate * (1 - _ROUND_OFF):
+        why = " for a position trial (its perturbation reaches ~20 Hz)" if task == "position" else ""
         raise table.error(
-            f"sample rate {rate:.6g} Hz (median time step {step:.6g} s) is below the minimum of {limits.min_rate_hz:g} Hz",
+            f"sample rate {rate:.6g} Hz (median time step {step:.6g} s) is below the minimum of {min_rate:g} Hz{why}",
             column="time_s",
         )
     duration = n * step
@@ -381,11 +460,12 @@ def _validate(table: _Table, task: str, limits: ValidationLimits) -> RawTrial:
             raise table.error(rule, row, name)
         angles[name] = radians
     torque = cols["torque_nm"]
-    row = _first(np.abs(torque) > limits.max_abs_torque_nm)
+    max_torque = limits.position_max_abs_torque_nm if task == "position" else limits.max_abs_torque_nm
+    row = _first(np.abs(torque) > max_torque)
     if row is not None:
         raise table.error(
             f"|torque_nm| = {abs(torque[row]):.6g} N m exceeds the plausible limit of "
-            f"{limits.max_abs_torque_nm:g} N m (wrong unit?)",
+            f"{max_torque:g} N m (wrong unit?)",
             row,
             "torque_nm",
         )
@@ -399,6 +479,7 @@ def _validate(table: _Table, task: str, limits: ValidationLimits) -> RawTrial:
         torque_nm=torque,
         target_rad=target,
         rate_hz=rate,
+        has_target=table.target is not None,
     )
 
 
@@ -541,7 +622,7 @@ def _read_body(body: bytes, unique: list[str], table: _CsvTable, rows: np.ndarra
     return arrow
 
 
-def _read_csv(path: str, task: str) -> _CsvTable:
+def _read_csv(path: str, task: str, channels: Mapping[str, str] | None = None) -> _CsvTable:
     try:
         with open(path, "rb") as fh:
             data = fh.read()
@@ -562,6 +643,9 @@ def _read_csv(path: str, task: str) -> _CsvTable:
         names = [name.strip() for name in next(csv.reader([header_text]))]
     except csv.Error as exc:
         raise RawDataError(path, f"the header is not readable CSV text ({exc})", line=header_line) from exc
+    file_names = list(names)
+    if channels:
+        names = _renamed(names, channels, path, header_line)
 
     candidates = {"time_s", "torque_nm", "theta_rad", "theta_deg", "target_rad", "target_deg"}
     seen: set[str] = set()
@@ -587,6 +671,7 @@ def _read_csv(path: str, task: str) -> _CsvTable:
         unique.append(name if name and name not in taken else f"\x00column{i}")
         taken.add(name)
     table = _CsvTable(path, theta, target, data, starts, ends, names, line_index)
+    table.sources = {new: old for new, old in zip(names, file_names) if new != old}
     arrow = _read_body(data[starts[header + 1]:], unique, table, rows, len(names), path)
     if arrow.num_rows != line_index.size:
         table.line_index = None
@@ -600,7 +685,8 @@ def _read_csv(path: str, task: str) -> _CsvTable:
 # ---------------------------------------------------------------------------
 
 
-def _read_mat(path: str, task: str) -> _Table:
+def _read_mat(path: str, task: str, channels: Mapping[str, str] | None = None,
+              record: str | None = None) -> _Table:
     try:
         with open(path, "rb") as fh:
             data = fh.read()
@@ -608,8 +694,12 @@ def _read_mat(path: str, task: str) -> _Table:
         raise RawDataError(path, f"cannot be read: {exc.strerror or exc}") from exc
     if not data:
         raise RawDataError(path, "file is empty (0 bytes)")
-    if data.startswith(_HDF5_SIGNATURE) or data[512:520] == _HDF5_SIGNATURE:
-        raise RawDataError(path, _V73_MESSAGE)
+    channels = dict(channels or {})
+    hdf5 = data.startswith(_HDF5_SIGNATURE) or data[512:520] == _HDF5_SIGNATURE
+    if record is not None:
+        return _read_nldat(path, task, channels, record)
+    if hdf5:
+        return _read_mat73(path, task, channels)
     from scipy.io import matlab  # only .mat files pay for importing it
 
     try:
@@ -617,8 +707,9 @@ def _read_mat(path: str, task: str) -> _Table:
     except Exception as exc:  # scipy raises several types on foreign files
         raise RawDataError(path, f"not a MATLAB .mat file ({exc})") from exc
     if major == 2:
-        raise RawDataError(path, _V73_MESSAGE)
+        return _read_mat73(path, task, channels)
 
+    back = {source: name for name, source in channels.items()}
     if major == 1:
         # v5 (-v6, -v7): check the structure in Python first, since scipy's
         # compiled reader can crash the process on a corrupted element.
@@ -626,39 +717,156 @@ def _read_mat(path: str, task: str) -> _Table:
             variables = _matv5.list_variables(data)
         except _matv5.MatFormatError as exc:
             raise RawDataError(path, f"corrupt MATLAB file: {exc}") from exc
-        table = _Table(path, *_select_columns(sorted(variables), task, path))
+        names = _renamed(sorted(v for v in variables if v), channels, path, what="variable")
+        _hint_nldat(path, data, names, variables)
+        table = _Table(path, *_select_columns(names, task, path))
         for name in table.used:
             try:
-                _matv5.check_numeric(data, variables[name])
+                _matv5.check_numeric(data, variables[channels.get(name, name)])
             except _matv5.MatFormatError as exc:
                 raise RawDataError(
                     path, f"variable {exc}; every variable must be a real numeric vector", column=name
                 ) from exc
-        contents = _loadmat(path, data, table.used)
+        contents = _loadmat(path, data, [channels.get(name, name) for name in table.used])
     else:  # v4, whose reader is pure Python
         contents = _loadmat(path, data, None)
-        names = sorted(key for key in contents if not key.startswith("__"))
+        names = _renamed(sorted(key for key in contents if not key.startswith("__")), channels, path,
+                         what="variable")
         table = _Table(path, *_select_columns(names, task, path))
+    contents = {back.get(key, key): value for key, value in contents.items()}
+    table.sources = {name: source for name, source in channels.items() if name != source}
+    return _vectors(path, table, contents)
 
+
+def _vectors(path: str, table: _Table, contents: Mapping) -> _Table:
+    """The used variables of ``contents`` as float64 vectors of one length in ``table``."""
     n = None
     for name in table.used:
         value = contents.get(name)
+        shown = table.sources.get(name, name)
         if not isinstance(value, np.ndarray) or value.dtype.kind not in "iuf":
             kind = (
                 "complex" if isinstance(value, np.ndarray) and value.dtype.kind == "c" else "not a real numeric array"
             )
-            raise RawDataError(path, f"variable is {kind}; every variable must be a real numeric vector", column=name)
+            raise RawDataError(path, f"variable is {kind}; every variable must be a real numeric vector", column=shown)
         if value.ndim > 2 or (value.ndim == 2 and min(value.shape) > 1):
             shape = "x".join(map(str, value.shape))
-            raise RawDataError(path, f"variable must be a vector, got a {shape} array", column=name)
+            raise RawDataError(path, f"variable must be a vector, got a {shape} array", column=shown)
         values = value.astype(np.float64).ravel()
         if n is None:
             n = values.size
             if n == 0:
-                raise RawDataError(path, "file has no data samples (time_s is empty)", column=name)
+                raise RawDataError(path, "file has no data samples (time_s is empty)", column=shown)
         elif values.size != n:
-            raise RawDataError(path, f"variable has {values.size} samples but time_s has {n}", column=name)
+            raise RawDataError(path, f"variable has {values.size} samples but time_s has {n}", column=shown)
         table.columns[name] = values
+    return table
+
+
+def _hint_nldat(path: str, data: bytes, names: Sequence[str], variables: Mapping) -> None:
+    """A file of MATLAB objects (no ``time_s``) gets a message that says how to read them."""
+    if "time_s" in names:
+        return
+    objects = [name for name, info in variables.items() if name and info.mclass in (3, 17)]
+    if objects:
+        held = f" (it holds {', '.join(sorted(objects))})"
+        raise RawDataError(path, f"required column time_s is missing{held}; a file of NLID nldat objects is read "
+                           "by naming them under the subject's recordings: {task: {file, objects: [...]}}",
+                           column="time_s")
+
+
+def _load_matio(path: str, names: Sequence[str] | None = None) -> dict:
+    """Variables of a .mat file by the mat-io package (MATLAB classdef objects, v7.3/HDF5 files)."""
+    import matio  # only NLID and v7.3 files pay for importing it
+
+    try:
+        return matio.load_from_mat(path, variable_names=list(names) if names else None)
+    except Exception as exc:  # a foreign or corrupt file raises anything from KeyError to OSError
+        raise RawDataError(path, f"cannot be read as a MATLAB file by mat-io ({type(exc).__name__}: {exc})") from exc
+
+
+def _read_mat73(path: str, task: str, channels: Mapping[str, str]) -> _Table:
+    """A MATLAB v7.3 (HDF5) file of one vector per column, read with mat-io."""
+    contents = {key: value for key, value in _load_matio(path).items() if not key.startswith("__")}
+    back = {source: name for name, source in channels.items()}
+    names = _renamed(sorted(contents), channels, path, what="variable")
+    table = _Table(path, *_select_columns(names, task, path))
+    table.sources = {name: source for name, source in channels.items() if name != source}
+    contents = {back.get(key, key): np.asarray(value) if isinstance(value, np.ndarray) else value
+                for key, value in contents.items()}
+    return _vectors(path, table, contents)
+
+
+def _text(value) -> str:
+    """A MATLAB char array or a cell holding one, as a Python string."""
+    while isinstance(value, np.ndarray) and value.dtype == object and value.size == 1:
+        value = value.item()
+    if isinstance(value, np.ndarray):
+        return "".join(str(v) for v in value.ravel())
+    return str(value)
+
+
+def _scalar(props: Mapping, key: str, path: str, record: str) -> float:
+    value = np.asarray(props.get(key, np.nan), dtype=float).ravel()
+    if value.size != 1 or not np.isfinite(value[0]):
+        raise RawDataError(path, f"nldat object {record}: {key} must be one finite number, got {value.tolist()}",
+                           column=key)
+    return float(value[0])
+
+
+class _NldatTable(_Table):
+    """The channels of one NLID ``nldat`` object; samples are pointed at by number within it."""
+
+    def __init__(self, path: str, theta: str, target: str | None, record: str) -> None:
+        super().__init__(path, theta, target)
+        self.record = record
+
+    def where(self, row: int) -> str:
+        return f"sample {row + 1} of object {self.record}"
+
+
+def _read_nldat(path: str, task: str, channels: Mapping[str, str], record: str) -> _Table:
+    """One NLID toolbox ``nldat`` object (MATLAB classdef): channels of ``dataSet`` by ``chanNames``.
+
+    Time is ``domainStart + i * domainIncr`` (or ``domainValues`` where the
+    toolbox stored explicit sample times); ``channels`` maps the contract's
+    names to the object's channel names (``{"theta_rad": "pos1", "torque_nm": "tq1"}``).
+    """
+    contents = _load_matio(path)
+    if record not in contents:
+        held = ", ".join(sorted(k for k in contents if not k.startswith("__"))) or "none"
+        raise RawDataError(path, f"no object {record!r} in the file (it holds: {held})")
+    obj = contents[record]
+    classname = getattr(obj, "classname", None)
+    props = getattr(obj, "properties", None)
+    if classname != "nldat" or not isinstance(props, Mapping):
+        kind = classname or type(obj).__name__
+        raise RawDataError(path, f"object {record} is a {kind}, not an NLID nldat object")
+    data = np.asarray(props.get("dataSet"))
+    if data.dtype.kind not in "iuf" or data.ndim != 2:
+        raise RawDataError(path, f"nldat object {record}: dataSet must be a real samples x channels matrix, "
+                           f"got {data.dtype} of shape {data.shape}", column="dataSet")
+    names_cell = np.asarray(props.get("chanNames", np.empty((1, 0), dtype=object)), dtype=object).ravel()
+    chan_names = [_text(v) for v in names_cell]
+    if len(chan_names) != data.shape[1]:
+        raise RawDataError(path, f"nldat object {record}: {len(chan_names)} chanNames for {data.shape[1]} "
+                           "columns of dataSet", column="chanNames")
+    names = _renamed(chan_names, channels, path, what="channel")
+    names_with_time = ["time_s", *names] if "time_s" not in names else names
+    table = _NldatTable(path, *_select_columns(names_with_time, task, path), record)
+    table.sources = {name: f"{record}.{source}" for name, source in channels.items()}
+    for name in table.used:
+        if name in names:
+            table.columns[name] = data[:, names.index(name)].astype(np.float64)
+    if "time_s" not in names:
+        n = data.shape[0]
+        values = np.asarray(props.get("domainValues", np.nan), dtype=float).ravel()
+        if values.size == n and np.all(np.isfinite(values)):
+            table.columns["time_s"] = values
+        else:
+            start = _scalar(props, "domainStart", path, record)
+            incr = _scalar(props, "domainIncr", path, record)
+            table.columns["time_s"] = start + np.arange(n) * incr
     return table
 
 
@@ -675,4 +883,5 @@ def _loadmat(path: str, data: bytes, names: list[str] | None) -> dict:
 #: content rules (:func:`_validate`) are the same for every reader.
 READERS = Registry("raw reader")
 READERS.register("csv", _read_csv, description="comma-separated text with a header line")
-READERS.register("mat", _read_mat, description="MATLAB v4-v7.2 file with one vector per column name")
+READERS.register("mat", _read_mat, description="MATLAB v4-v7.3 file with one vector per column name, or NLID "
+                                               "nldat objects (by name)")

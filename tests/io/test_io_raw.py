@@ -355,12 +355,25 @@ def test_mat_nan_names_the_sample(tmp_path, expect_raw_error):
     expect_raw_error(path, line=None, column="theta_deg", rule=("not a finite number", "sample 42"))
 
 
-def test_mat_v73_is_refused(tmp_path, expect_raw_error):
-    # The 128-byte header MATLAB writes in front of a v7.3 (HDF5) file.
+def test_corrupt_mat_v73_is_refused_by_name(tmp_path, expect_raw_error):
+    # The 128-byte header MATLAB writes in front of a v7.3 (HDF5) file, then no valid HDF5 body.
     header = b"MATLAB 7.3 MAT-file, Platform: GLNXA64, Created on: Mon Jan 01 00:00:00 2024 HDF5 schema 1.00 ."
     path = tmp_path / "trial01.mat"
     path.write_bytes(header.ljust(116) + b"\0" * 8 + b"\x00\x02IM" + b"\0" * 384 + b"\x89HDF\r\n\x1a\n" + b"\0" * 64)
-    expect_raw_error(path, rule="MATLAB v7.3 (HDF5) files are not supported; save with -v7")
+    expect_raw_error(path, rule="cannot be read as a MATLAB file by mat-io")
+
+
+def test_mat_v73_is_read(tmp_path):
+    import matio
+
+    t = np.arange(3000) / 1000.0
+    path = tmp_path / "trial01.mat"
+    matio.save_to_mat(str(path), {"time_s": t, "Angle": 0.1 * np.sin(t), "torque_nm": np.cos(t), "Tq": np.cos(t)},
+                      version="v7.3")
+    trial = read_raw_trial(path, "step", channels={"theta_rad": "Angle", "target_rad": "Tq"})
+    assert trial.rate_hz == pytest.approx(1000.0)
+    np.testing.assert_allclose(trial.theta_rad, 0.1 * np.sin(t))
+    np.testing.assert_allclose(trial.torque_nm, np.cos(t))
 
 
 def test_mat_garbage(tmp_path, expect_raw_error):
@@ -386,13 +399,13 @@ def test_limits_defaults_are_documented_values():
     assert limits.uniform_tolerance == 0.01
     assert limits.max_abs_theta_rad == 1.75
     assert limits.max_abs_torque_nm == 50.0
-    assert dict(limits.min_duration_s) == {"disturbance": 20.0, "step": 1.0}
+    assert dict(limits.min_duration_s) == {"disturbance": 20.0, "step": 1.0, "position": 5.0}
     assert limits.min_samples == 10
 
 
 def test_limits_are_immutable_and_hashable():
     limits = ValidationLimits(min_duration_s={"step": 2.0})
-    assert dict(limits.min_duration_s) == {"disturbance": 20.0, "step": 2.0}
+    assert dict(limits.min_duration_s) == {"disturbance": 20.0, "step": 2.0, "position": 5.0}
     assert hash(limits) == hash(ValidationLimits(min_duration_s={"step": 2.0, "disturbance": 20.0}))
     with pytest.raises(TypeError):
         limits.min_duration_s["step"] = 0.0

@@ -2,11 +2,15 @@
 
 from __future__ import annotations
 
+import dataclasses
+import logging
 import os
 from collections.abc import Mapping
 
+import numpy as np
 import pandas as pd
 
+from ...io.position import PositionSettings, check_perturbation, to_position_grid
 from ...io.raw import ValidationLimits, read_raw_trial
 from ...io.trials import provenance, to_analysis_grid
 from ...nmm.params import ANALYSIS_DT
@@ -15,11 +19,14 @@ from ..atomic import write_trial
 
 _DEFAULT_SPEC = FilterSpec()
 _DEFAULT_LIMITS = ValidationLimits()
+_DEFAULT_POSITION = PositionSettings()
 
 
 def ingest_trial(raw_path: str | os.PathLike[str], out_path: str | os.PathLike[str], task: str, *,
                  dt: float = ANALYSIS_DT, spec: FilterSpec = _DEFAULT_SPEC, limits: ValidationLimits = _DEFAULT_LIMITS,
-                 metadata: Mapping[str, object] | None = None) -> pd.DataFrame:
+                 metadata: Mapping[str, object] | None = None, position: PositionSettings = _DEFAULT_POSITION,
+                 channels: Mapping[str, str] | None = None, record: str | None = None, torque_sign: float = 1.0,
+                 log: logging.Logger | None = None) -> pd.DataFrame:
     """Rule ``ingest_trial``: read, validate and grid one raw trial and write its Parquet file.
 
     Parameters
@@ -39,6 +46,15 @@ def ingest_trial(raw_path: str | os.PathLike[str], out_path: str | os.PathLike[s
     metadata : mapping, optional
         Extra JSON-serialisable entries (subject, trial number, ...); they
         override the provenance entries of the same name.
+    position : PositionSettings
+        Grid and rules of a ``position`` trial (its own analysis rate; ``dt``
+        and ``spec`` serve the thesis's tasks).
+    channels, record : optional
+        The subject's mapping of the file's names to the raw format's, and the
+        NLID ``nldat`` object holding this trial (:func:`read_raw_trial`).
+    torque_sign : float
+        +1, or -1 for a rig that records the joint's reaction torque: the
+        torque is multiplied by it, so that positive torque pushes θ positive.
 
     Returns
     -------
@@ -51,7 +67,27 @@ def ingest_trial(raw_path: str | os.PathLike[str], out_path: str | os.PathLike[s
         If the raw file breaks the format. Nothing is written at ``out_path``
         on any error (an older file there is left as it was).
     """
-    raw = read_raw_trial(raw_path, task, limits)
-    df = to_analysis_grid(raw, dt=dt, spec=spec)
-    write_trial(df, out_path, {**provenance(raw, df), **(metadata or {})})
+    raw = read_raw_trial(raw_path, task, limits, channels=channels, record=record)
+    if torque_sign not in (1, -1):
+        raise ValueError(f"torque_sign must be 1 or -1, got {torque_sign!r}")
+    if torque_sign == -1:
+        raw = dataclasses.replace(raw, torque_nm=-np.asarray(raw.torque_nm))
+    extra = {}
+    if task == "position":
+        angle = "theta_deg" if (channels or {}).get("theta_deg") else "theta_rad"
+        target = "target_deg" if (channels or {}).get("target_deg") else "target_rad"
+        checks = check_perturbation(raw, position, angle_column=(channels or {}).get(angle, angle),
+                                    target_column=(channels or {}).get(target, target))
+        df = to_position_grid(raw, position)
+        extra = {"perturbation_snr": checks["snr"], "perturbation_rms_rad": checks["perturbation_rms_rad"],
+                 "target_share": checks["target_share"], "torque_sign": int(torque_sign),
+                 **({"record": record} if record else {})}
+        if log is not None:
+            log.info("position trial: %d samples at %.0f Hz (raw %.0f Hz, %.6g s, analysed whole), low-pass "
+                     "%.3g Hz, operating angle from the %s, perturbation RMS %.3g rad (%.3g x the noise floor)",
+                     len(df), 1 / position.dt, raw.rate_hz, raw.duration_s, df.attrs["filter_cutoff_hz"],
+                     df.attrs["theta_op_source"], checks["perturbation_rms_rad"], checks["snr"])
+    else:
+        df = to_analysis_grid(raw, dt=dt, spec=spec)
+    write_trial(df, out_path, {**provenance(raw, df), **extra, **(metadata or {})})
     return df

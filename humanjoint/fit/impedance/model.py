@@ -1,0 +1,245 @@
+"""The intrinsic impedance of an imposed-position trial and its constant fit (docs/model.md, "Imposed-position trials").
+
+Model (the torque the actuator applies, positive pushing θ positive)::
+
+    D(t) = I α(t) + B ω(t) + K (θ(t) - θ_op(t)) + T0 [+ reflex torque]
+
+with θ_op the operating angle (the trial's ``target`` column), ω and α the
+derivatives of the measured angle, T0 the background torque (one per trial)
+and I the inertia of joint plus attachment -- one per subject by default
+(``inertia="subject"``: every trial of the subject fitted jointly, each with
+its own K, B and T0) or one per trial. The model is linear in (K, B, I, T0),
+so the fit is ordinary least squares, solved exactly; with the optional
+reflex pathway (:mod:`.reflex`) its two gains join the linear parameters and
+its delay and time constant are chosen per trial on a grid.
+
+Standard errors: the sandwich ``(X'X)^-1 X' diag(s_j^2) X (X'X)^-1`` with one
+residual variance ``s_j^2`` per trial. They assume independent samples; the
+residual of a 200 Hz trial is autocorrelated (reflex torque, unmodelled
+dynamics), so they are lower bounds, best read relatively.
+
+The torque VAF [%] is ``100 (1 - var(D - D_model) / var(D))``, as the field reports it.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+import pandas as pd
+
+from ... import status as st
+from ...io.trial import Trial
+
+#: Parameters of the constant fit, in the order of their columns.
+PARAMETERS = ("K", "B", "I", "T0")
+#: Where the subject's inertia comes from.
+INERTIA_CHOICES = ("subject", "trial")
+
+
+def perturbation(trial: Trial) -> np.ndarray:
+    """θ - θ_op [rad] (the trial's ``target`` column holds θ_op)."""
+    return np.asarray(trial.theta, dtype=float) - np.asarray(trial.target, dtype=float)
+
+
+def torque(trial: Trial) -> np.ndarray:
+    """The measured torque D [N m]."""
+    return np.asarray(trial.D, dtype=float)
+
+
+def vaf(data: np.ndarray, model: np.ndarray) -> float:
+    """Variance accounted for [%]: ``100 (1 - var(data - model) / var(data))``."""
+    data = np.asarray(data, dtype=float)
+    spread = float(np.var(data))
+    return float(100.0 * (1.0 - np.var(data - np.asarray(model, dtype=float)) / spread)) if spread > 0 else np.nan
+
+
+def design(trial: Trial) -> np.ndarray:
+    """Columns ``p ω α 1`` of one trial, shape (N, 4), for (K, B, I, T0)."""
+    one = np.ones(trial.n)
+    return np.column_stack([perturbation(trial), trial.omega, trial.alpha, one])
+
+
+@dataclass
+class ImpedanceFit:
+    """The constant fit of a subject's position trials.
+
+    Attributes
+    ----------
+    trials : list of int                 trial numbers, in fit order
+    values : list of dict                per trial ``K B I T0`` [SI] (I shared when ``inertia="subject"``)
+    stderr : list of dict                their standard errors [SI]
+    sse : list of float                  torque SSE per trial [N^2 m^2]
+    vaf : list of float                  torque VAF per trial [%]
+    n : list of int                      samples per trial
+    reflex : list of dict or None        per trial the reflex pathway's delay, time constant and gains
+    models : list of ndarray             the fitted torque per trial [N m]
+    status : str
+    message : str
+    """
+
+    trials: list
+    values: list
+    stderr: list
+    sse: list
+    vaf: list
+    n: list
+    reflex: list = field(default_factory=list)
+    models: list = field(default_factory=list)
+    status: str = st.OK
+    message: str = ""
+
+
+def _solve(X: np.ndarray, y: np.ndarray, groups: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """OLS coefficients, their sandwich standard errors (one variance per group) and the residual."""
+    coef, *_ = np.linalg.lstsq(X, y, rcond=None)
+    resid = y - X @ coef
+    XtX_inv = np.linalg.pinv(X.T @ X)
+    meat = np.zeros((X.shape[1], X.shape[1]))
+    for g in np.unique(groups):
+        rows = groups == g
+        dof = max(int(rows.sum()) - int(np.count_nonzero(np.any(X[rows] != 0, axis=0))), 1)
+        s2 = float(resid[rows] @ resid[rows]) / dof
+        meat += s2 * (X[rows].T @ X[rows])
+    cov = XtX_inv @ meat @ XtX_inv
+    return coef, np.sqrt(np.maximum(np.diag(cov), 0.0)), resid
+
+
+def fit_constants(trials: Sequence[Trial], *, inertia: str = "subject", reflex=None) -> ImpedanceFit:
+    """Constant K, B, I, T0 of a subject's position trials by least squares (docs/model.md, "Imposed-position trials").
+
+    Parameters
+    ----------
+    trials : sequence of Trial
+        The subject's position trials (``target`` = θ_op, ``D`` = torque).
+    inertia : str
+        ``"subject"``: one I for all trials (the default); ``"trial"``: one per trial.
+    reflex : ReflexSpec, optional
+        Adds the reflex pathway (:mod:`.reflex`): its delay and time constant
+        chosen per trial, its gains fitted with the rest.
+
+    Returns
+    -------
+    ImpedanceFit
+        ``status`` ``failed`` (with no values) when the design is rank-deficient.
+    """
+    if inertia not in INERTIA_CHOICES:
+        raise ValueError(f"inertia must be one of {INERTIA_CHOICES}, got {inertia!r}")
+    trials = list(trials)
+    if not trials:
+        raise ValueError("fit_constants: no trials")
+    if inertia == "trial" and len(trials) > 1:
+        parts = [fit_constants([t], inertia="subject", reflex=reflex) for t in trials]
+        merged = ImpedanceFit([], [], [], [], [], [], [], [])
+        for part in parts:
+            for name in ("trials", "values", "stderr", "sse", "vaf", "n", "reflex", "models"):
+                getattr(merged, name).extend(getattr(part, name))
+        bad = [p for p in parts if p.status != st.OK]
+        merged.status = bad[0].status if bad else st.OK
+        merged.message = "; ".join(p.message for p in parts if p.message)
+        return merged
+
+    from .reflex import choose_reflex, reflex_columns
+
+    pathways = [choose_reflex(t, reflex) if reflex is not None else None for t in trials]
+    m = len(trials)
+    n_extra = 2 if reflex is not None else 0
+    per_trial = 3 + n_extra  # K, B, T0 (and the two reflex gains) per trial; I shared
+    n_total = sum(t.n for t in trials)
+    X = np.zeros((n_total, per_trial * m + 1))
+    y = np.zeros(n_total)
+    groups = np.zeros(n_total, dtype=int)
+    row = 0
+    for j, (trial, pathway) in enumerate(zip(trials, pathways)):
+        rows = slice(row, row + trial.n)
+        base = design(trial)
+        X[rows, per_trial * j + 0] = base[:, 0]
+        X[rows, per_trial * j + 1] = base[:, 1]
+        X[rows, per_trial * j + 2] = 1.0
+        if pathway is not None:
+            X[rows, per_trial * j + 3: per_trial * j + 5] = reflex_columns(trial, pathway["delay_s"],
+                                                                            pathway["tau_s"])
+        X[rows, -1] = base[:, 2]
+        y[rows] = torque(trial)
+        groups[rows] = j
+        row += trial.n
+    fit = ImpedanceFit([t.number for t in trials], [], [], [], [], [t.n for t in trials], [], [])
+    if np.linalg.matrix_rank(X) < X.shape[1]:
+        fit.status = st.FAILED
+        fit.message = "the design is rank-deficient (no perturbation, or a constant angle): nothing to fit"
+        return fit
+    coef, se, resid = _solve(X, y, groups)
+    row = 0
+    for j, (trial, pathway) in enumerate(zip(trials, pathways)):
+        c = coef[per_trial * j: per_trial * (j + 1)]
+        e = se[per_trial * j: per_trial * (j + 1)]
+        fit.values.append({"K": float(c[0]), "B": float(c[1]), "I": float(coef[-1]), "T0": float(c[2])})
+        fit.stderr.append({"K": float(e[0]), "B": float(e[1]), "I": float(se[-1]), "T0": float(e[2])})
+        r = resid[row: row + trial.n]
+        data = y[row: row + trial.n]
+        fit.sse.append(float(r @ r))
+        fit.vaf.append(vaf(data, data - r))
+        fit.models.append(data - r)
+        if pathway is not None:
+            fit.reflex.append({**pathway, "gain_pos": float(c[3]), "gain_neg": float(c[4])})
+        else:
+            fit.reflex.append(None)
+        row += trial.n
+    return fit
+
+
+def ols_fit(trial: Trial) -> dict:
+    """Ordinary least squares of ``D = K p + B ω + I α + T0`` on one whole trial, every parameter free.
+
+    The trial's own best constant model: ``sse_const`` of a position law's
+    score (docs/results.md). Returns ``K B I T0`` [SI], ``sse`` and ``vaf`` [%].
+    """
+    X = design(trial)
+    y = torque(trial)
+    coef, *_ = np.linalg.lstsq(X, y, rcond=None)
+    model = X @ coef
+    r = y - model
+    return {**dict(zip(("K", "B", "I", "T0"), map(float, coef))), "sse": float(r @ r), "vaf": vaf(y, model)}
+
+
+def window_lstsq(trial: Trial, window_steps: int) -> np.ndarray:
+    """The plain baseline: ``numpy.linalg.lstsq`` of K, B, I, T0 on each window of ``window_steps`` samples.
+
+    Returns
+    -------
+    ndarray, shape (n_windows, 4)
+        K, B, I, T0 per window (a last, shorter window is dropped).
+    """
+    X = design(trial)
+    y = torque(trial)
+    out = []
+    for start in range(0, trial.n - window_steps + 1, window_steps):
+        rows = slice(start, start + window_steps)
+        coef, *_ = np.linalg.lstsq(X[rows], y[rows], rcond=None)
+        out.append(coef)
+    return np.array(out).reshape(-1, 4)
+
+
+#: Columns the position rows add to ``results/constant/{subject}.csv``.
+POSITION_COLUMNS = ("subject", "task", "trial", "K", "B", "K_stderr", "B_stderr", "sse", "status", "nfev", "free",
+                    "message", "I", "I_stderr", "T0", "T0_stderr", "vaf", "inertia", "reflex", "reflex_delay_s",
+                    "reflex_tau_s", "reflex_gain_pos", "reflex_gain_neg")
+
+
+def constants_table(subject: str, fit: ImpedanceFit, inertia: str, reflex: bool) -> pd.DataFrame:
+    """The rows of ``constant/{subject}.csv`` for a subject's position trials (:data:`POSITION_COLUMNS`)."""
+    rows = []
+    for j, number in enumerate(fit.trials):
+        ok = fit.status == st.OK
+        v = fit.values[j] if ok else dict.fromkeys(PARAMETERS, np.nan)
+        e = fit.stderr[j] if ok else dict.fromkeys(PARAMETERS, np.nan)
+        path = fit.reflex[j] if ok and fit.reflex and fit.reflex[j] else {}
+        rows.append({"subject": subject, "task": "position", "trial": number, "K": v["K"], "B": v["B"],
+                     "K_stderr": e["K"], "B_stderr": e["B"], "sse": fit.sse[j] if ok else np.nan,
+                     "status": fit.status, "nfev": 1, "free": "K B I T0" + (" reflex" if reflex else ""),
+                     "message": fit.message, "I": v["I"], "I_stderr": e["I"], "T0": v["T0"], "T0_stderr": e["T0"],
+                     "vaf": fit.vaf[j] if ok else np.nan, "inertia": inertia, "reflex": bool(reflex),
+                     "reflex_delay_s": path.get("delay_s", np.nan), "reflex_tau_s": path.get("tau_s", np.nan),
+                     "reflex_gain_pos": path.get("gain_pos", np.nan), "reflex_gain_neg": path.get("gain_neg", np.nan)})
+    return pd.DataFrame(rows, columns=list(POSITION_COLUMNS))
