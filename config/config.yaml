@@ -87,10 +87,32 @@ bench:                    # the motor bench of Chapter 6, simulated (replaces th
     law_gain: 1.0
     h: 1.0e-4             # controller step [s] (Section 6.1.2)
 
+position:                 # imposed-position trials, task position (docs/model.md, "Imposed-position trials")
+  analysis:
+    rate_hz: 200.0        # analysis rate [Hz]: resolves perturbations up to 20 Hz
+    cutoff_ratio: 0.2     # low-pass cut-off / rate (40 Hz at 200 Hz; the thesis grid's 10 Hz at 50 Hz)
+    order: 4
+    theta_op_cutoff_hz: 0.5    # theta_op = theta low-passed here when a trial has no target column
+    min_perturbation_snr: 10.0 # "no perturbation": band power below 10 x the angle's noise floor
+    max_target_share: 0.5      # a target that follows half of the angle's fast part carries the perturbation
+  limits: {min_rate_hz: 200.0, max_abs_torque_nm: 300.0, min_duration_s: 5.0}
+  constant:
+    inertia: subject      # one I per subject, fitted on all its position trials (or: trial)
+    reflex: false         # the reflex pathway (delay, gain, time constant per trial), off by default
+  profiles:
+    methods: [interval, full]
+    k_bounds: [0.0, 1000.0]   # N m/rad: the task's own (a contracting ankle reaches 150-200)
+    B_bounds: [0.0, 20.0]     # N m s/rad
+    optimize_damping: true    # B per interval (profiles.interval_s); k' and k'' are profiles.dk_max, ddk_max converted
+    regularization: {method: discrepancy}
+  laws: {max_factors: 4, max_power: 3, max_degree: 4, profile_method: full, skip_s: 1.0, stride_s: 0.02}
+
 models:                   # predictive stiffness models (thesis Table 5.1; docs/data-formats.md, "Adding a subject"), each with its training trials
   model1: {train: [{subject: S2, trial: 1}]}
   model2: {train: [{subject: S2, trial: 2}]}
   combined: {train: [{subject: S2, trial: 1}, {subject: S2, trial: 2}]}
+  # imposed-position trials of the synthetic ankle A1 (its stiffness a hidden function of the angle)
+  ankle_synthetic: {task: position, train: [{subject: A1, trial: 1}, {subject: A1, trial: 2}, {subject: A1, trial: 3}]}
 
 laws:                     # how a model's law is found (thesis Chapter 5)
   library: {max_factors: 4, max_power: 3, max_degree: 4}   # candidate monomials (docs/model.md defaults)
@@ -228,3 +250,26 @@ subjects:
       trials: {step: 6}
       angle_unit: deg
       nmm: {K0: 1.5, B0: 0.40, G: 0.70, tau_p: 0.19, tau_v: 0.42}
+  # --- imposed-position subjects: a synthetic ankle (docs/methods/position.md) ----------
+  # Driven through ramp-and-hold movements over five operating angles with a small
+  # pseudo-random perturbation; stiffness a hidden function of the angle (its shape differs
+  # between the two), inertia and damping of the size the measured ankle trials give, and
+  # a delayed velocity reflex the model does not hold. No height or mass: only position trials.
+  A1:
+    joint: ankle
+    synthetic:
+      trials: {position: 3}
+      position:
+        stiffness: {shape: exponential, k0: 90.0, rate: 4.0}   # 40 -> 200 N m/rad over -0.2..0.2 rad
+        inertia: 0.016
+        damping: 0.8
+        reflex_gain: 6.0
+  A2:
+    joint: ankle
+    synthetic:
+      trials: {position: 2}
+      position:
+        stiffness: {shape: polynomial, coefficients: [60.0, -100.0, 2500.0]}   # a U: 40 -> 160 N m/rad
+        inertia: 0.018
+        damping: 1.1
+        reflex_gain: 4.0

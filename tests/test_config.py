@@ -129,7 +129,7 @@ def test_clones_copy_the_template_under_new_names():
     hj.validate_schema(cfg, SCHEMA)
     subjects = hj.with_clones(cfg)
     assert list(subjects)[-3:] == ["V01", "V02", "V03"]
-    assert len(subjects) == 15
+    assert len(subjects) == len(cfg["subjects"]) + 3
     assert subjects["V02"] == cfg["subjects"]["S1"] and subjects["V02"] is not cfg["subjects"]["S1"]
     cfg["subjects"] = subjects
     hj.check_config(cfg)

@@ -101,7 +101,7 @@ def test_other_files_beside_the_trials_are_fine(tmp_path):
     cfg = real_subject(tmp_path, ["step/trial01.csv", "step/notes.txt", "step/trial01_raw.bin", "calibration/a.csv",
                                   "README.md"])
     hj.check_config(cfg)
-    assert hj.subject_trials("P1", cfg["subjects"]["P1"]) == {"step": [1], "disturbance": []}
+    assert hj.subject_trials("P1", cfg["subjects"]["P1"]) == {"step": [1], "disturbance": [], "position": []}
 
 
 @pytest.mark.workflow

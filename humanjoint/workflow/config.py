@@ -13,7 +13,7 @@ from pathlib import Path
 from ..errors import ConfigError
 from ..nmm import NMMParams
 from ..registries import registry
-from ..tasks import TASKS
+from ..tasks import NMM_TASKS, TASKS
 
 TRIAL_FILE = re.compile(r"^trial(\d{2})\.(csv|mat)$")
 #: Where the workflow writes a synthetic subject's raw files (relative to the repo).
@@ -44,13 +44,21 @@ def raw_dir(name: str, entry: dict) -> Path:
     raise ConfigError(f"subjects.{name}: needs raw_dir (real data) or synthetic (a ground truth)")
 
 
+#: The body the NMM defaults describe (docs/model.md): a subject with position trials only, which needs
+#: neither height nor mass (its inertia is estimated), gets an unused NMM of this size.
+REFERENCE_BODY = {"height_m": 1.75, "mass_kg": 75.0}
+
+
 def subject_nmm(entry: dict, name: str = "subject") -> NMMParams:
     """The NMM the fitting stages start from: docs/model.md defaults at the subject's size.
 
     Reads only ``height_m`` and ``mass_kg`` (and an optional ``nmm`` mapping of
     constants known for a real subject), never the ``synthetic`` ground truth.
+    A subject without them (only position trials, checked by :func:`check_config`)
+    gets the reference body's.
     """
-    values = {"height_m": entry["height_m"], "mass_kg": entry["mass_kg"], **entry.get("nmm", {})}
+    values = {"height_m": entry.get("height_m", REFERENCE_BODY["height_m"]),
+              "mass_kg": entry.get("mass_kg", REFERENCE_BODY["mass_kg"]), **entry.get("nmm", {})}
     try:
         return NMMParams.from_mapping(values, source=f"subjects.{name}")
     except ValueError as exc:
@@ -68,7 +76,18 @@ def subject_trials(name: str, entry: dict) -> dict[str, list[int]]:
         raise ConfigError(f"subjects.{name}.raw_dir: {root} is not a directory")
     _check_raw_layout(name, root)
     found: dict[str, list[int]] = {}
+    recordings = entry.get("recordings") or {}
+    for task, spec in recordings.items():
+        path = root / spec["file"]
+        if not path.is_file():
+            raise ConfigError(f"subjects.{name}.recordings.{task}.file: {path} is not a file")
+        if path.suffix.lower() != ".mat":
+            raise ConfigError(f"subjects.{name}.recordings.{task}.file: {path.name} is not a .mat file; "
+                              "nldat objects are read from MATLAB files")
     for task in TASKS:
+        if task in recordings:
+            found[task] = list(range(1, len(recordings[task]["objects"]) + 1))
+            continue
         numbers: dict[int, Path] = {}
         task_dir = root / task
         for path in sorted(task_dir.iterdir()) if task_dir.is_dir() else []:
@@ -94,11 +113,21 @@ def raw_trial_path(name: str, entry: dict, task: str, trial: int) -> Path:
     root = raw_dir(name, entry)
     if is_synthetic(entry) and "raw_dir" not in entry:
         return root / task / f"trial{trial:02d}.csv"
+    if task in (entry.get("recordings") or {}):
+        return root / entry["recordings"][task]["file"]
     for ext in ("csv", "mat"):
         path = root / task / f"trial{trial:02d}.{ext}"
         if path.exists():
             return path
     raise ConfigError(f"subjects.{name}: no {task} trial {trial:02d} under {root}")
+
+
+def raw_options(entry: dict, task: str, trial: int) -> dict:
+    """How one raw trial is read: the subject's ``channels``, the trial's nldat object (``recordings``), ``torque_sign``."""
+    spec = (entry.get("recordings") or {}).get(task)
+    return {"channels": dict(entry.get("channels") or {}),
+            "record": spec["objects"][int(trial) - 1] if spec else None,
+            "torque_sign": int(entry.get("torque_sign", 1))}
 
 
 def all_trials(config: dict) -> list[TrialRef]:
@@ -209,8 +238,20 @@ def check_config(config: dict) -> None:
         if not re.fullmatch(r"[A-Za-z0-9_-]+", name):
             raise ConfigError(f"subjects.{name}: subject names may hold letters, digits, '_' and '-' only")
         subject_nmm(entry, name)
-        subject_trials(name, entry)
+        trials = subject_trials(name, entry)
+        nmm_tasks = [task for task in NMM_TASKS if trials.get(task)]
+        missing = [key for key in ("height_m", "mass_kg") if key not in entry]
+        if nmm_tasks and missing:
+            raise ConfigError(f"subjects.{name}: {' and '.join(missing)} needed: the subject has {nmm_tasks[0]} "
+                              "trials, whose model scales with the body (only a subject with position trials "
+                              "alone goes without)")
+        if is_synthetic(entry) and "raw_dir" not in entry:
+            counts = entry["synthetic"].get("trials", {})
+            if counts.get("position") and "position" not in entry["synthetic"]:
+                raise ConfigError(f"subjects.{name}.synthetic: position trials need a position ground truth "
+                                  "(synthetic.position)")
     sensitivity_trials(config)
+    position_figure_trial(config)
     figure_choices(config)
     law_models(config)
     law_roles(config)
@@ -218,9 +259,16 @@ def check_config(config: dict) -> None:
     laws = config.get("laws") or {}
     method = (laws.get("screen") or {}).get("profile_method", "full")
     methods = (config.get("profiles") or {}).get("methods", list(registry("profile_method").defaults()))
-    if law_models(config) and method not in methods:
+    tasks = model_tasks(config)
+    if any(t == "disturbance" for t in tasks.values()) and law_models(config) and method not in methods:
         raise ConfigError(f"laws.screen.profile_method: {method!r} is not among profiles.methods ({', '.join(methods)}); "
                           "the screen needs that profile")
+    position = config.get("position") or {}
+    p_method = (position.get("laws") or {}).get("profile_method", "full")
+    p_methods = (position.get("profiles") or {}).get("methods", list(registry("position_profile_method").defaults()))
+    if any(t == "position" for t in tasks.values()) and p_method not in p_methods:
+        raise ConfigError(f"position.laws.profile_method: {p_method!r} is not among position.profiles.methods "
+                          f"({', '.join(p_methods)}); the screen needs that profile")
     check_ranges(config)
 
 
@@ -312,8 +360,27 @@ def with_clones(config: dict) -> dict:
     return subjects
 
 
+def model_tasks(config: dict) -> dict[str, str]:
+    """Each model's task (config ``models.NAME.task``, ``disturbance`` by default)."""
+    return {str(name): (entry or {}).get("task", "disturbance") for name, entry in (config.get("models") or {}).items()}
+
+
+def position_figure_trial(config: dict) -> TrialRef | None:
+    """The position trial the single-trial position figures show: ``position.figures.trial``, else the first."""
+    chosen = ((config.get("position") or {}).get("figures") or {}).get("trial")
+    if chosen is not None:
+        return _trial_exists(config, TrialRef(chosen["subject"], "position", int(chosen["trial"])),
+                             "position.figures.trial")
+    for name, entry in (config.get("subjects") or {}).items():
+        numbers = subject_trials(name, entry).get("position", [])
+        if numbers:
+            return TrialRef(name, "position", numbers[0])
+    return None
+
+
 def law_models(config: dict) -> dict[str, list[TrialRef]]:
-    """The predictive models of config ``models`` (docs/data-formats.md, "Adding a subject"): name -> its training disturbance trials.
+    """The predictive models of config ``models`` (docs/data-formats.md, "Adding a subject"): name -> its training
+    trials (of the model's task, disturbance by default).
 
     Every training trial must exist; the error names the key (``models.<name>.train[i]``).
     """
@@ -325,7 +392,8 @@ def law_models(config: dict) -> dict[str, list[TrialRef]]:
         train = (entry or {}).get("train") or []
         if not train:
             raise ConfigError(f"models.{name}.train: name at least one training trial, e.g. [{{subject: S2, trial: 1}}]")
-        refs = [_trial_exists(config, TrialRef(e["subject"], "disturbance", int(e["trial"])), f"models.{name}.train[{i}]")
+        task = (entry or {}).get("task", "disturbance")
+        refs = [_trial_exists(config, TrialRef(e["subject"], task, int(e["trial"])), f"models.{name}.train[{i}]")
                 for i, e in enumerate(train)]
         if len(set(refs)) != len(refs):
             raise ConfigError(f"models.{name}.train: a trial is named twice")
@@ -339,7 +407,8 @@ LAW_ROLES = ("model1", "model2", "combined")
 
 def law_roles(config: dict) -> dict[str, str]:
     """Which model plays each thesis role (config ``laws.thesis_models``; default the model of that name)."""
-    models = law_models(config)
+    tasks = model_tasks(config)
+    models = {name: refs for name, refs in law_models(config).items() if tasks.get(name) == "disturbance"}
     chosen = (config.get("laws") or {}).get("thesis_models") or {}
     out = {}
     for role in LAW_ROLES:
@@ -462,8 +531,13 @@ def check_ranges(config: dict) -> None:
 def _check_ground_truth(name: str, entry: dict) -> None:
     """The synthetic subject's law and constants, as the generator will read them."""
     from ..synth.cohort import SyntheticSubject
+    from ..synth.position import PositionTruth
 
+    counts = entry["synthetic"].get("trials", {})
     try:
-        SyntheticSubject.from_config(name, entry)
-    except ValueError as exc:  # LawError and NMMParams' errors name subjects.NAME.synthetic...
-        raise ConfigError(str(exc)) from None
+        if "position" in entry["synthetic"]:
+            PositionTruth.from_config(entry["synthetic"]["position"])
+        if any(counts.get(task) for task in NMM_TASKS):
+            SyntheticSubject.from_config(name, entry)
+    except (ValueError, TypeError) as exc:  # LawError and NMMParams' errors name subjects.NAME.synthetic...
+        raise ConfigError(f"subjects.{name}.synthetic: {exc}" if "subjects." not in str(exc) else str(exc)) from None

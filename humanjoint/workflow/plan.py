@@ -27,6 +27,17 @@ PATHS = {
     "validation_rows": "results/validation/rows/{model}_{subject}.csv",
     "figure": "results/figures/{name}.png",
     "table": "results/tables/{name}",
+    "position_profile": "results/profiles/{subject}/position/trial{nn}.{method}.parquet",
+    "position_profile_row": "results/profiles/rows/position/{subject}_trial{nn}.{method}.json",
+    "position_validation": "results/validation/position/{model}.csv",
+}
+#: The figures of imposed-position trials (docs/methods/position.md): name -> (title, what it shows).
+POSITION_FIGURES = {
+    "position_stiffness_angle": ("Stiffness against the operating angle", "k(t) against theta_op, constant fits, laws"),
+    "position_stiffness_torque": ("Stiffness against the background torque", "constant K against T0, per trial"),
+    "position_torque": ("Torque: data and the impedance model", "one trial's torque, data vs model"),
+    "position_profile": ("Optimized stiffness k(t) with its 95 % band", "k(t), band, operating angle"),
+    "position_frf": ("Torque/angle frequency response and coherence", "Welch estimates vs the fitted K-B-I"),
 }
 #: The thesis's model roles and the numbers of their tables and figures (Tables/Figs 5.2-5.4).
 ROLE_NUMBER = {"model1": 2, "model2": 3, "combined": 4}
@@ -64,7 +75,13 @@ class Plan:
         self.validation = config["validation"]
         self.figure_data = hj.figure_choices(config)
         self.other_trial = hj.other_subject_trial(config)  # Fig. 5.6
-        self.recovery_models = [m for m in self.models if self.recovery_subjects(m)]
+        self.model_tasks = hj.model_tasks(config)
+        #: the thesis's (NMM) models and the models of position trials
+        self.nmm_models = {m: refs for m, refs in self.models.items() if self.model_tasks[m] != "position"}
+        self.position_models = {m: refs for m, refs in self.models.items() if self.model_tasks[m] == "position"}
+        self.position = config["position"]
+        self.position_trial = hj.position_figure_trial(config)
+        self.recovery_models = [m for m in self.nmm_models if self.recovery_subjects(m)]
         self.recovery_subject_names = list(dict.fromkeys(s for m in self.recovery_models
                                                          for s in self.recovery_subjects(m)))
 
@@ -97,8 +114,15 @@ class Plan:
     def trial_metadata(self, wildcards) -> dict:
         """Provenance stored in the analysis trial's Parquet: per subject, never the ground truth."""
         entry = self.subjects[wildcards.subject]
-        return {"subject": wildcards.subject, "task": wildcards.task, "trial": int(wildcards.nn),
-                "synthetic": hj.is_synthetic(entry), "height_m": entry["height_m"], "mass_kg": entry["mass_kg"]}
+        meta = {"subject": wildcards.subject, "task": wildcards.task, "trial": int(wildcards.nn),
+                "synthetic": hj.is_synthetic(entry), "height_m": entry.get("height_m"), "mass_kg": entry.get("mass_kg")}
+        if wildcards.task == "position":
+            meta["joint"] = entry.get("joint", "elbow")
+        return meta
+
+    def raw_options(self, wildcards) -> dict:
+        """How one raw trial is read: the subject's channel names, its nldat object, its torque sign."""
+        return hj.raw_options(self.subjects[wildcards.subject], wildcards.task, int(wildcards.nn))
 
     @staticmethod
     def trial_file(subject: str, task: str, n: int) -> str:
@@ -159,8 +183,50 @@ class Plan:
                 "analysis_steps": int(round(p["analysis_s"] / dt))}
 
     def profile_rows(self) -> list[str]:
+        """Every profile's summary row: the disturbance trials', then the position trials'."""
         return [PATHS["profile_row"].format(subject=s, nn=f"{n:02d}", method=m)
-                for s, n in self.disturbance_refs() for m in self.profile_methods]
+                for s, n in self.disturbance_refs() for m in self.profile_methods] + self.position_profile_rows()
+
+    # ---- imposed-position trials: profiles (profiles.smk) ------------------------------
+
+    def position_refs(self, subjects=None) -> list[tuple[str, int]]:
+        """(subject, trial number) of every position trial."""
+        return [(name, n) for name in (subjects or self.subjects) for n in self.trials[name].get("position", [])]
+
+    @property
+    def position_methods(self) -> list[str]:
+        return list(self.position["profiles"]["methods"])
+
+    @staticmethod
+    def position_profile_file(subject: str, n: int, method: str) -> str:
+        return PATHS["position_profile"].format(subject=subject, nn=f"{int(n):02d}", method=method)
+
+    def position_profile_rows(self) -> list[str]:
+        return [PATHS["position_profile_row"].format(subject=s, nn=f"{n:02d}", method=m)
+                for s, n in self.position_refs() for m in self.position_methods]
+
+    def position_profile_params(self) -> dict:
+        """The position profile problem from config: the task's bounds, the thesis's k', k'' per 20 ms converted."""
+        p, pos = self.config["profiles"], self.position["profiles"]
+        dt = self.config["analysis"]["dt"]
+        constraints = {"k_min": pos["k_bounds"][0], "k_max": pos["k_bounds"][1], "dk_max_per_s": p["dk_max"] / dt,
+                       "ddk_max_per_s2": p["ddk_max"] / dt ** 2, "interval_s": p["interval_s"],
+                       "optimize_damping": pos["optimize_damping"], "B_min": pos["B_bounds"][0],
+                       "B_max": pos["B_bounds"][1]}
+        regularization = dict(pos["regularization"])
+        return {"constraints": constraints, "regularization": regularization.pop("method"),
+                "settings": regularization, "reflex": self.position["constant"]["reflex"]}
+
+    def synthetic_position_refs(self) -> list[tuple[str, int]]:
+        return self.position_refs([s for s in self.synthetic if self.trials[s].get("position")])
+
+    def position_recovery_inputs(self, wildcards) -> dict:
+        """Position profiles and constants of the synthetic subjects, and the folders holding their ground truth."""
+        refs = self.synthetic_position_refs()
+        subjects = list(dict.fromkeys(s for s, _ in refs))
+        return {"profiles": [self.position_profile_file(s, n, m) for s, n in refs for m in self.position_methods],
+                "constant": [self.constants_file(s) for s in subjects],
+                "truth": [f"{hj.SYNTHETIC_ROOT}/{s}" for s in subjects]}
 
     def synthetic_disturbance_refs(self) -> list[tuple[str, int]]:
         return self.disturbance_refs([s for s in self.synthetic if self.trials[s].get("disturbance")])
@@ -172,12 +238,15 @@ class Plan:
                 "truth": sorted({f"{hj.SYNTHETIC_ROOT}/{s}" for s, _ in refs})}
 
     def profile_outputs(self) -> list[str]:
-        if not self.disturbance_refs():
+        if not self.disturbance_refs() and not self.position_refs():
             return []
         files = ["results/profiles/summary.csv"]
         files += [self.profile_file(s, n, m) for s, n in self.disturbance_refs() for m in self.profile_methods]
         if self.synthetic_disturbance_refs():
             files.append("results/profiles/recovery.csv")
+        files += [self.position_profile_file(s, n, m) for s, n in self.position_refs() for m in self.position_methods]
+        if self.synthetic_position_refs():
+            files.append("results/profiles/position_recovery.csv")
         return files
 
     # ---- Chapter 5: laws (laws.smk) -------------------------------------------------
@@ -189,6 +258,12 @@ class Plan:
     def model_train_inputs(self, wildcards) -> dict:
         """Aligned per training trial: the analysis trial, its Chapter 4 profile, its subject's constants and fits."""
         refs = self.models[wildcards.model]
+        if self.model_tasks[wildcards.model] == "position":
+            method = self.position["laws"]["profile_method"]
+            return {"trials": [self.trial_file(r["subject"], "position", r["trial"]) for r in refs],
+                    "profiles": [self.position_profile_file(r["subject"], r["trial"], method) for r in refs],
+                    "nmm": [self.nmm_file(r["subject"]) for r in refs],
+                    "constant": [self.constants_file(r["subject"]) for r in refs]}
         return {"trials": [self.disturbance_file(r["subject"], r["trial"]) for r in refs],
                 "profiles": [self.profile_file(r["subject"], r["trial"], self.law_profile) for r in refs],
                 "nmm": [self.nmm_file(r["subject"]) for r in refs],
@@ -200,9 +275,12 @@ class Plan:
 
     def performance_inputs(self, wildcards) -> dict:
         """Every model's law; every trial of every subject with its subject's constants and per-trial fits."""
-        return {"laws": [self.model_file(m, "law.json") for m in self.models], "trials": self.trial_files(),
-                "nmm": [self.nmm_file(s) for s in self.subjects],
-                "constant": [self.constants_file(s) for s in self.subjects]}
+        files = {"laws": [self.model_file(m, "law.json") for m in self.models], "trials": self.trial_files(),
+                 "nmm": [self.nmm_file(s) for s in self.subjects],
+                 "constant": [self.constants_file(s) for s in self.subjects]}
+        if self.position_models:
+            files["fits"] = [self.model_file(m, "fit.json") for m in self.position_models]
+        return files
 
     def performance_outputs(self) -> list[str]:
         """Per model, in this order: ``performance.csv``, ``step.csv`` (the law_performance script relies on it)."""
@@ -229,13 +307,27 @@ class Plan:
         files = []
         for model in self.models:
             files += [self.model_file(model, n) for n in ("coefficients.csv", "law.json", "performance.csv", "step.csv")]
-            if model in self.recovery_models:
+            if model in self.recovery_models or model in self.position_recovery_models():
                 files.append(self.model_file(model, "recovery.csv"))
         return files
 
+    def position_recovery_models(self) -> list[str]:
+        """The position models trained on synthetic subjects (their hidden k(theta_op) can be compared)."""
+        return [m for m, refs in self.position_models.items() if any(r["subject"] in self.synthetic for r in refs)]
+
+    def position_law_recovery_inputs(self, wildcards) -> dict:
+        models = self.position_recovery_models()
+        subjects = list(dict.fromkeys(r["subject"] for m in models for r in self.position_models[m]
+                                      if r["subject"] in self.synthetic))
+        return {"laws": [self.model_file(m, "law.json") for m in models],
+                "fits": [self.model_file(m, "fit.json") for m in models],
+                "truth": [f"{hj.SYNTHETIC_ROOT}/{s}" for s in subjects],
+                "trials": self.trial_files(task="position", subjects=subjects),
+                "constant": [self.constants_file(s) for s in subjects]}
+
     def law_table_keys(self) -> list[str]:
         """Tables 5.1-5.5 the models can fill: 5.1 with any model, 5.2-5.4 per thesis role, 5.5 with any role."""
-        if not self.models:
+        if not self.nmm_models:
             return []
         keys = ["table5_1"] + [f"table5_{n}" for role, n in ROLE_NUMBER.items() if role in self.roles]
         return keys + (["table5_5"] if self.roles else [])
@@ -244,12 +336,12 @@ class Plan:
         return [PATHS["table"].format(name=f"{key}.{ext}") for key in self.law_table_keys() for ext in ("csv", "md")]
 
     def law_table_inputs(self, wildcards) -> dict:
-        return {kind: [self.model_file(m, name) for m in self.models]
+        return {kind: [self.model_file(m, name) for m in self.nmm_models]
                 for kind, name in (("coefficients", "coefficients.csv"), ("performance", "performance.csv"),
                                    ("fit", "fit.json"))}
 
     def law_tables_synthetic(self) -> bool:
-        return any(hj.is_synthetic(self.subjects[r["subject"]]) for refs in self.models.values() for r in refs)
+        return any(hj.is_synthetic(self.subjects[r["subject"]]) for refs in self.nmm_models.values() for r in refs)
 
     # ---- Sections 5.4, 7.1, 7.3: validation (validation.smk) ------------------------
 
@@ -265,8 +357,21 @@ class Plan:
                 "nmm": self.nmm_file(s), "constant": self.constants_file(s)}
 
     def validation_rows(self) -> list[str]:
-        return [PATHS["validation_rows"].format(model=m, subject=s) for m in self.models
+        return [PATHS["validation_rows"].format(model=m, subject=s) for m in self.nmm_models
                 for s in self.validation_subjects()]
+
+    def position_validation_inputs(self, wildcards) -> dict:
+        """A position model's law and fit, its training trials with their profiles, every position trial's constants."""
+        refs = self.position_models[wildcards.model]
+        subjects = [s for s in self.subjects if self.trials[s].get("position")]
+        return {"law": self.model_file(wildcards.model, "law.json"), "fit": self.model_file(wildcards.model, "fit.json"),
+                "trials": self.trial_files(task="position", subjects=subjects),
+                "constant": [self.constants_file(s) for s in subjects],
+                "profiles": [self.position_profile_file(r["subject"], r["trial"], self.position["laws"]["profile_method"])
+                             for r in refs]}
+
+    def position_validation_outputs(self) -> list[str]:
+        return [PATHS["position_validation"].format(model=m) for m in self.position_models]
 
     def mixed_inputs(self, wildcards) -> dict:
         """The mixed model's terms (a fitted model's coefficients) and every disturbance trial with its profile."""
@@ -283,12 +388,12 @@ class Plan:
         return any(s in self.synthetic for s in self.validation_subjects())
 
     def validation_outputs(self) -> list[str]:
-        if not self.models or not self.validation_subjects():
-            return []
+        if not self.nmm_models or not self.validation_subjects():
+            return self.position_validation_outputs()
         files = ["results/validation/cross_subject.csv", self.figure("cross_subject")]
-        if self.validation["mixed_model"] in self.models:
+        if self.validation["mixed_model"] in self.nmm_models:
             files += ["results/validation/mixed_effects.csv", self.figure("mixed_effects")]
-        return files
+        return files + self.position_validation_outputs()
 
     # ---- Chapter 6: bench (bench.smk) -----------------------------------------------
 
@@ -408,9 +513,60 @@ class Plan:
     def ch6_figures(self) -> list[str]:
         return [self.figure(f) for f in ("fig6_4", "fig6_5")] if self.bench_law() else []
 
+    # ---- imposed-position trials: the trial table and the figures -----------------
+
+    def position_subjects(self) -> list[str]:
+        return [s for s in self.subjects if self.trials[s].get("position")]
+
+    def position_table_outputs(self) -> list[str]:
+        if not self.position_subjects():
+            return []
+        return [PATHS["table"].format(name=n) for n in ("position_trials.csv", "position_trials.md",
+                                                       "position_background.csv")]
+
+    def position_table_inputs(self, wildcards) -> dict:
+        subjects = self.position_subjects()
+        return {"trials": self.trial_files(task="position", subjects=subjects),
+                "constant": [self.constants_file(s) for s in subjects],
+                "profiles": [self.position_profile_file(s, n, "full") for s, n in self.position_refs(subjects)]
+                if "full" in self.position_methods else []}
+
+    def position_table_params(self) -> dict:
+        subjects = self.position_subjects()
+        return {"subjects": subjects, "synthetic": [s in self.synthetic for s in subjects],
+                "joints": [self.subjects[s].get("joint", "elbow") for s in subjects]}
+
+    @staticmethod
+    def position_figure(subject: str, name: str) -> str:
+        return f"results/figures/position/{subject}_{name}.png"
+
+    def position_figure_outputs(self) -> list[str]:
+        return [self.position_figure(s, name) for s in self.position_subjects() for name in POSITION_FIGURES]
+
+    def position_figure_trial_of(self, subject: str) -> int:
+        """The trial a subject's single-trial figures show: ``position.figures.trial`` for its subject, else its first."""
+        ref = self.position_trial
+        return ref.trial if ref is not None and ref.subject == subject else self.trials[subject]["position"][0]
+
+    def position_figure_inputs(self, wildcards) -> dict:
+        """One subject's position trials, constants and profiles, and the position models trained on it."""
+        s = wildcards.subject
+        models = [m for m, refs in self.position_models.items() if any(r["subject"] == s for r in refs)]
+        return {"trials": self.trial_files(task="position", subjects=[s]), "constant": self.constants_file(s),
+                "profiles": [self.position_profile_file(s, n, m) for n in self.trials[s].get("position", [])
+                             for m in self.position_methods],
+                "laws": [self.model_file(m, "law.json") for m in models],
+                "fits": [self.model_file(m, "fit.json") for m in models]}
+
+    def position_figure_params(self, wildcards) -> dict:
+        s = wildcards.subject
+        models = [m for m, refs in self.position_models.items() if any(r["subject"] == s for r in refs)]
+        return {"trial": self.position_figure_trial_of(s), "synthetic": s in self.synthetic, "models": models,
+                "joint": self.subjects[s].get("joint", "elbow"), "methods": self.position_methods}
+
     def figure_outputs(self) -> list[str]:
         return self.ch2_ch3_figures() + self.ch4_figures() + self.ch5_figures() + self.law_table_outputs() \
-            + self.ch6_figures()
+            + self.ch6_figures() + self.position_table_outputs() + self.position_figure_outputs()
 
     # ---- the build's measured numbers on one page (summary.smk) ------------------
 
@@ -421,17 +577,27 @@ class Plan:
             files["profile_summary"] = "results/profiles/summary.csv"
             if self.synthetic_disturbance_refs():
                 files["profile_recovery"] = "results/profiles/recovery.csv"
-        if self.models:
-            files["performance"] = [self.model_file(m, "performance.csv") for m in self.models]
-            files["fits"] = [self.model_file(m, "fit.json") for m in self.models]
+        if self.nmm_models:
+            files["performance"] = [self.model_file(m, "performance.csv") for m in self.nmm_models]
+            files["fits"] = [self.model_file(m, "fit.json") for m in self.nmm_models]
             files["recovery"] = [self.model_file(m, "recovery.csv") for m in self.recovery_models]
         validation = self.validation_outputs()
-        if validation:
+        if "results/validation/cross_subject.csv" in validation:
             files["cross"] = "results/validation/cross_subject.csv"
             if "results/validation/mixed_effects.csv" in validation:
                 files["mixed"] = "results/validation/mixed_effects.csv"
         if self.bench_outputs():
             files["bench"] = "results/bench/summary.csv"
+        if self.position_subjects():
+            files["profile_summary"] = "results/profiles/summary.csv"
+            files["position_table"] = PATHS["table"].format(name="position_trials.csv")
+            files["position_background"] = PATHS["table"].format(name="position_background.csv")
+            if self.synthetic_position_refs():
+                files["position_recovery"] = "results/profiles/position_recovery.csv"
+            files["position_performance"] = [self.model_file(m, "performance.csv") for m in self.position_models]
+            files["position_fits"] = [self.model_file(m, "fit.json") for m in self.position_models]
+            files["position_law_recovery"] = [self.model_file(m, "recovery.csv") for m in self.position_recovery_models()]
+            files["position_validation"] = self.position_validation_outputs()
         return files
 
     # ---- everything -----------------------------------------------------------------
@@ -450,4 +616,4 @@ def load(config: dict, schema_path) -> Plan:
     return Plan(config)
 
 
-__all__ = ["LAW_FIGURES", "PATHS", "ROLE_NUMBER", "Plan", "load"]
+__all__ = ["LAW_FIGURES", "PATHS", "POSITION_FIGURES", "ROLE_NUMBER", "Plan", "load"]

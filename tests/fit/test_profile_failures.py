@@ -77,7 +77,7 @@ def test_each_failure_keeps_its_row_and_no_score(profiles, tmp_path):
     rows, _ = profiles
     table = write_summary(rows, tmp_path / "summary.csv")
     stored = pd.read_csv(tmp_path / "summary.csv")
-    assert list(stored.columns) == list(SUMMARY_COLUMNS)
+    assert list(stored.columns) == [*SUMMARY_COLUMNS, "task"] and set(stored.task) == {"disturbance"}
     assert sorted(stored.status) == sorted(CASES)
     assert status_tables.check_table(stored, status_tables.STATUS_TABLES["profiles/summary.csv"], "summary.csv") == []
     failed = stored[stored.status != st.OK]

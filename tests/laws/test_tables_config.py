@@ -52,8 +52,12 @@ def test_default_models_are_the_thesis_three():
     cfg = default_config()
     hj.validate_schema(cfg, SCHEMA)
     models = hj.law_models(cfg)
-    assert {name: [(r.subject, r.trial) for r in refs] for name, refs in models.items()} == {
+    tasks = hj.model_tasks(cfg)
+    assert {name: [(r.subject, r.trial) for r in refs] for name, refs in models.items()
+            if tasks[name] == "disturbance"} == {
         "model1": [("S2", 1)], "model2": [("S2", 2)], "combined": [("S2", 1), ("S2", 2)]}
+    # beside them, one model of the synthetic imposed-position cohort
+    assert {name for name, task in tasks.items() if task == "position"} == {"ankle_synthetic"}
     assert hj.law_roles(cfg) == {"model1": "model1", "model2": "model2", "combined": "combined"}
     assert hj.other_subject_trial(cfg) == hj.TrialRef("S1", "disturbance", 1)
 

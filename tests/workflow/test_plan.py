@@ -21,7 +21,10 @@ def test_the_default_cohort_builds_every_stage():
     p = default_plan()
     outputs = p.all_outputs()
     trials = [f for f in outputs if f.startswith("results/trials/")]
-    assert len(trials) == 12 * 6 + 2 * 10  # 12 subjects with 6 step trials, S1 and S2 with 10 disturbance trials
+    # 12 subjects with 6 step trials, S1 and S2 with 10 disturbance trials, the synthetic ankles A1, A2 with 3 + 2
+    # position trials
+    assert len(trials) == 12 * 6 + 2 * 10 + 3 + 2
+    assert len([f for f in outputs if "/position/" in f and f.startswith("results/profiles/")]) == 5 * 2
     assert len([f for f in outputs if f.startswith("results/profiles/S")]) == 2 * 10 * 2  # two methods
     assert "results/profiles/recovery.csv" in outputs  # S1 and S2 are synthetic
     assert list(p.law_figures()) == ["fig5_2", "fig5_3", "fig5_4", "fig5_5", "fig5_6"]

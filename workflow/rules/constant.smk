@@ -34,6 +34,7 @@ rule constant_trials:
         code=code("constant_trials.py"),
         free=config["constant"]["trial_free"],
         bounds=config["constant"]["bounds"],
+        position=config["position"]["constant"],
     resources:
         **JOB["fit"],
     conda:

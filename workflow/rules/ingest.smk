@@ -10,6 +10,8 @@ rule ingest_trial:
         code=code("ingest_trial.py"),
         raw=PLAN.raw_trial,
         analysis=config["analysis"],
+        position=config["position"],
+        options=PLAN.raw_options,
         meta=PLAN.trial_metadata,
     resources:
         mem_mb=500,

@@ -18,6 +18,8 @@ rule law_model:
         code=code("law_model.py"),
         train=lambda w: MODELS[w.model],
         laws=config["laws"],
+        task=lambda w: PLAN.model_tasks[w.model],
+        position=config["position"],
     resources:
         mem_mb=1000,
         runtime=PLAN.model_runtime,
@@ -39,6 +41,7 @@ rule law_performance:
     params:
         code=code("law_performance.py"),
         models=MODELS,
+        tasks=PLAN.model_tasks,
         subjects=list(SUBJECTS),
     resources:
         mem_mb=1000,
@@ -83,7 +86,7 @@ rule law_tables:
         PLAN.law_table_outputs(),
     params:
         code=code("law_tables.py"),
-        models=MODELS,
+        models=PLAN.nmm_models,
         roles=PLAN.roles,
         tables=PLAN.law_table_keys(),
         synthetic=PLAN.law_tables_synthetic(),
@@ -127,3 +130,62 @@ for fig, (role, shows) in PLAN.law_figures().items():
             f"results/benchmarks/figures/{fig}.tsv"
         script:
             "../scripts/fig5_law.py"
+
+
+# Imposed-position models: each law against its synthetic subjects' hidden k(theta_op); per subject
+# with position trials its figures in the field's form (docs/methods/position.md).
+
+
+rule position_law_recovery:
+    input:
+        unpack(PLAN.position_law_recovery_inputs),
+    output:
+        [PLAN.model_file(m, "recovery.csv") for m in PLAN.position_recovery_models()],
+    params:
+        code=code("position_law_recovery.py"),
+        models=PLAN.position_models,
+        recovered=PLAN.position_recovery_models(),
+    resources:
+        **JOB["short"],
+    conda:
+        ENV
+    log:
+        "results/logs/laws/position_recovery.log",
+    benchmark:
+        "results/benchmarks/laws/position_recovery.tsv"
+    script:
+        "../scripts/position_law_recovery.py"
+
+
+rule position_figures:
+    input:
+        unpack(PLAN.position_figure_inputs),
+    output:
+        [
+            report(
+                PLAN.position_figure("{subject}", name),
+                caption=f"../report/{name}.rst",
+                category="Imposed-position trials",
+                subcategory="{subject}",
+                labels={"subject": "{subject}", "figure": name.replace("position_", "").replace("_", " ")},
+            )
+            for name in hj_plan.POSITION_FIGURES
+        ],
+    params:
+        code=code("position_figures.py"),
+        names=list(hj_plan.POSITION_FIGURES),
+        trial=lambda w: PLAN.position_figure_params(w)["trial"],
+        synthetic=lambda w: PLAN.position_figure_params(w)["synthetic"],
+        models=lambda w: PLAN.position_figure_params(w)["models"],
+        joint=lambda w: PLAN.position_figure_params(w)["joint"],
+        methods=PLAN.position_methods,
+    resources:
+        **JOB["figure"],
+    conda:
+        ENV
+    log:
+        "results/logs/figures/position/{subject}.log",
+    benchmark:
+        "results/benchmarks/figures/position/{subject}.tsv"
+    script:
+        "../scripts/position_figures.py"

@@ -116,3 +116,79 @@ rule fig4_2:
         "results/benchmarks/figures/fig4_2.tsv"
     script:
         "../scripts/fig4_2.py"
+
+
+# Imposed-position trials (docs/methods/position.md): k(t) and B of each position trial and method, a
+# quadratic program on the task's grid; for synthetic subjects the recovery of the hidden k(theta_op);
+# the trial table of the constant fits, the full k(t) and least squares.
+
+
+rule profile_position_trial:
+    input:
+        trial="results/trials/{subject}/position/trial{nn}.parquet",
+        constant="results/constant/{subject}.csv",
+    output:
+        profile="results/profiles/{subject}/position/trial{nn}.{method}.parquet",
+        row="results/profiles/rows/position/{subject}_trial{nn}.{method}.json",
+    wildcard_constraints:
+        method="|".join(registry("position_profile_method").names()),
+    params:
+        code=code("profile_position_trial.py"),
+        **PLAN.position_profile_params(),
+    resources:
+        **JOB["short"],
+    conda:
+        ENV
+    log:
+        "results/logs/profiles/position/{subject}_trial{nn}.{method}.log",
+    benchmark:
+        "results/benchmarks/profiles/position/{subject}_trial{nn}.{method}.tsv"
+    script:
+        "../scripts/profile_position_trial.py"
+
+
+rule position_recovery:
+    input:
+        unpack(PLAN.position_recovery_inputs),
+    output:
+        "results/profiles/position_recovery.csv",
+    params:
+        code=code("position_recovery.py"),
+    resources:
+        **JOB["short"],
+    conda:
+        ENV
+    log:
+        "results/logs/profiles/position_recovery.log",
+    benchmark:
+        "results/benchmarks/profiles/position_recovery.tsv"
+    script:
+        "../scripts/position_recovery.py"
+
+
+rule position_table:
+    input:
+        unpack(PLAN.position_table_inputs),
+    output:
+        report(
+            "results/tables/position_trials.csv",
+            caption="../report/position_trials.rst",
+            category="Imposed-position trials",
+            labels={"table": "position trials", "content": "constant fits, full k(t), least squares, reflex"},
+        ),
+        "results/tables/position_trials.md",
+        "results/tables/position_background.csv",
+    params:
+        code=code("position_table.py"),
+        **PLAN.position_table_params(),
+        inertia=config["position"]["constant"]["inertia"],
+    resources:
+        **JOB["fit"],
+    conda:
+        ENV
+    log:
+        "results/logs/tables/position_trials.log",
+    benchmark:
+        "results/benchmarks/tables/position_trials.tsv"
+    script:
+        "../scripts/position_table.py"

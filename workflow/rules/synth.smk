@@ -11,6 +11,7 @@ rule synth_subject:
         entry=lambda w: SUBJECTS[w.subject],
         settings=config["synthetic"],
         dt=config["analysis"]["dt"],
+        position_dt=1.0 / config["position"]["analysis"]["rate_hz"],
     resources:
         mem_mb=1000,
         runtime=PLAN.synth_runtime,

@@ -99,3 +99,28 @@ for fig, table, kind, content in (
             f"results/benchmarks/figures/{fig}.tsv"
         script:
             "../scripts/fig_validation.py"
+
+
+# Imposed-position models on trials they were not fitted on: as fitted, and leave-one-trial-out.
+
+
+rule validate_position:
+    input:
+        unpack(PLAN.position_validation_inputs),
+    output:
+        "results/validation/position/{model}.csv",
+    params:
+        code=code("validate_position.py"),
+        train=lambda w: MODELS[w.model],
+        position=config["position"],
+        laws=config["laws"],
+    resources:
+        **JOB["short"],
+    conda:
+        ENV
+    log:
+        "results/logs/validation/position_{model}.log",
+    benchmark:
+        "results/benchmarks/validation/position_{model}.tsv"
+    script:
+        "../scripts/validate_position.py"

@@ -298,6 +298,79 @@ properties:
         default: 0.05
         description: "k(t) is compared with the synthetic truth only where |theta| >= this [rad]"
 
+  position:
+    description: >
+      Imposed-position trials (task position; docs/model.md, "Imposed-position trials"): their analysis grid and
+      rules, the impedance fit, the k(t)/B profiles, the laws and figures.
+    type: object
+    default: {}
+    additionalProperties: false
+    properties:
+      analysis:
+        type: object
+        default: {}
+        additionalProperties: false
+        properties:
+          rate_hz: {type: number, minimum: 50, default: 200.0, description: "analysis rate [Hz]"}
+          cutoff_ratio: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 0.5, default: 0.2, description: "low-pass cut-off / analysis rate"}
+          order: {type: integer, minimum: 1, maximum: 8, default: 4}
+          theta_op_cutoff_hz: {$ref: "#/$defs/positive", default: 0.5, description: "theta_op = theta low-passed here when a trial has no target [Hz]"}
+          min_perturbation_snr: {$ref: "#/$defs/positive", default: 10.0, description: "perturbation / noise power in the perturbation band"}
+          max_target_share: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.5, description: "largest share of the angle's fast part a target may follow"}
+      limits:
+        type: object
+        default: {}
+        additionalProperties: false
+        properties:
+          min_rate_hz: {type: number, minimum: 50, default: 200.0}
+          max_abs_torque_nm: {$ref: "#/$defs/positive", default: 300.0}
+          min_duration_s: {type: number, minimum: 0, default: 5.0}
+      constant:
+        type: object
+        default: {}
+        additionalProperties: false
+        properties:
+          inertia: {enum: [subject, trial], default: subject, description: "one I per subject (fitted on all its position trials) or per trial"}
+          reflex: {type: boolean, default: false, description: "add the reflex pathway (delay, gain, time constant per trial)"}
+      profiles:
+        type: object
+        default: {}
+        additionalProperties: false
+        properties:
+          methods:
+            type: array
+            minItems: 1
+            uniqueItems: true
+            items: {x-registry: position_profile_method}
+            x-registry-default: position_profile_method
+          k_bounds: {$ref: "#/$defs/range", default: [0.0, 1000.0], description: "stiffness bounds [N m/rad]"}
+          B_bounds: {$ref: "#/$defs/range", default: [0.0, 20.0], description: "damping bounds [N m s/rad]"}
+          optimize_damping: {type: boolean, default: true}
+          regularization:
+            type: object
+            default: {}
+            additionalProperties: false
+            properties:
+              method: {x-registry: position_regularization, x-registry-default: position_regularization}
+              weight: {$ref: "#/$defs/positive", description: "fixed only: lambda / mean(p^2)"}
+      laws:
+        type: object
+        default: {}
+        additionalProperties: false
+        properties:
+          max_factors: {type: integer, minimum: 1, maximum: 5, default: 4}
+          max_power: {type: integer, minimum: 1, maximum: 6, default: 3}
+          max_degree: {type: integer, minimum: 1, maximum: 8, default: 4}
+          profile_method: {x-registry: position_profile_method, default: full, description: "the profile screened"}
+          skip_s: {type: number, minimum: 0, default: 1.0, description: "seconds of each trial the screen skips"}
+          stride_s: {$ref: "#/$defs/positive", default: 0.02, description: "one screened sample per this [s]"}
+      figures:
+        type: object
+        default: {}
+        additionalProperties: false
+        properties:
+          trial: {allOf: [{$ref: "#/$defs/trial_ref"}], description: "the position trial the single-trial figures show"}
+
   models:
     description: >
       Predictive stiffness models to fit (docs/data-formats.md, "Adding a subject", thesis Table 5.1), each with its
@@ -311,8 +384,9 @@ properties:
       additionalProperties: false
       required: [train]
       properties:
+        task: {enum: [disturbance, position], default: disturbance, description: "the task of its trials"}
         train:
-          description: The disturbance trials the law is fitted on (SSE summed over them).
+          description: The trials of its task the law is fitted on (SSE summed over them).
           type: array
           minItems: 1
           items: {$ref: "#/$defs/trial_ref"}
@@ -449,13 +523,45 @@ properties:
     additionalProperties:
       type: object
       additionalProperties: false
-      required: [height_m, mass_kg]
       properties:
-        height_m: {type: number, minimum: 0.5, maximum: 2.5, description: "body height [m]"}
-        mass_kg: {type: number, minimum: 10, maximum: 300, description: "body mass [kg]"}
+        height_m: {type: number, minimum: 0.5, maximum: 2.5, description: "body height [m]; needed with step or disturbance trials"}
+        mass_kg: {type: number, minimum: 10, maximum: 300, description: "body mass [kg]; needed with step or disturbance trials"}
         age: {type: number, minimum: 0, maximum: 130, description: "age [years], optional"}
         raw_dir: {type: string, minLength: 1, description: "folder with {task}/trialNN.csv|mat"}
         nmm: {$ref: "#/$defs/nmm_constants"}
+        joint: {type: string, pattern: "^[a-z_]+$", default: elbow, description: "the joint the trials record (elbow, ankle, ...)"}
+        torque_sign:
+          enum: [1, -1]
+          default: 1
+          description: "-1 for a rig that records the joint's reaction torque: the torque is negated on reading"
+        channels:
+          description: >
+            The file's names for the raw format's columns (CSV columns, .mat variables, nldat channels), e.g.
+            {theta_rad: pos1, torque_nm: tq1}; the same for every task of the subject.
+          type: object
+          additionalProperties: false
+          properties:
+            time_s: {type: string, minLength: 1}
+            theta_rad: {type: string, minLength: 1}
+            theta_deg: {type: string, minLength: 1}
+            torque_nm: {type: string, minLength: 1}
+            target_rad: {type: string, minLength: 1}
+            target_deg: {type: string, minLength: 1}
+        recordings:
+          description: >
+            Trials held as NLID toolbox nldat objects in one .mat file, per task: the file (relative to raw_dir)
+            and its objects in trial order (trial01 first), e.g. {position: {file: original/data.mat, objects: [z_pf, z_df]}}.
+          type: object
+          additionalProperties: false
+          propertyNames: {enum: [step, disturbance, position]}
+          patternProperties:
+            "^.*$":
+              type: object
+              additionalProperties: false
+              required: [file, objects]
+              properties:
+                file: {type: string, minLength: 1}
+                objects: {type: array, minItems: 1, maxItems: 99, uniqueItems: true, items: {type: string, minLength: 1}}
         synthetic:
           description: Ground truth of a synthetic subject; read only by the generator and recovery reports.
           type: object
@@ -469,6 +575,38 @@ properties:
               properties:
                 step: {type: integer, minimum: 0, maximum: 99}
                 disturbance: {type: integer, minimum: 0, maximum: 99}
+                position: {type: integer, minimum: 0, maximum: 99}
+            position:
+              description: >
+                Ground truth of synthetic position trials (humanjoint/synth/position.py PositionTruth): stiffness
+                shape over the operating angle, inertia, damping, background torque, reflex, movement, noise.
+              type: object
+              additionalProperties: false
+              properties:
+                stiffness:
+                  type: object
+                  additionalProperties: false
+                  required: [shape]
+                  properties:
+                    shape: {enum: [exponential, polynomial]}
+                    k0: {type: number}
+                    rate: {type: number}
+                    coefficients: {type: array, items: {type: number}, minItems: 1}
+                inertia: {$ref: "#/$defs/positive"}
+                damping: {type: number, minimum: 0}
+                background_nm: {$ref: "#/$defs/range"}
+                reflex_gain: {type: number}
+                reflex_delay_s: {type: number, minimum: 0}
+                reflex_tau_s: {$ref: "#/$defs/positive"}
+                angles_rad: {type: array, items: {type: number}, minItems: 1}
+                hold_s: {$ref: "#/$defs/positive"}
+                ramp_s: {$ref: "#/$defs/positive"}
+                perturbation_rad: {$ref: "#/$defs/positive"}
+                switch_s: {$ref: "#/$defs/positive"}
+                actuator_hz: {$ref: "#/$defs/positive"}
+                theta_sd_rad: {type: number, minimum: 0}
+                torque_sd_nm: {type: number, minimum: 0}
+                rate_hz: {type: number, minimum: 200}
             nmm: {$ref: "#/$defs/nmm_constants"}
             law: {$ref: "#/$defs/law"}
             transient_scale: {type: number, minimum: 0}

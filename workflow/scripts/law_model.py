@@ -5,4 +5,5 @@ from humanjoint.workflow.stages.laws import run_model
 
 with logged(snakemake.log[0]) as log:
     run_model(snakemake.wildcards.model, snakemake.params.train, snakemake.input.trials, snakemake.input.profiles,
-              snakemake.input.nmm, snakemake.input.constant, snakemake.params.laws, dict(snakemake.output), log)
+              snakemake.input.nmm, snakemake.input.constant, snakemake.params.laws, dict(snakemake.output), log,
+              task=snakemake.params.task, position=snakemake.params.position)

@@ -7,5 +7,7 @@ with logged(snakemake.log[0]) as log:
     models = snakemake.params.models
     files = list(snakemake.output)
     outputs = {m: (files[2 * i], files[2 * i + 1]) for i, m in enumerate(models)}  # rule order: performance, step
+    tasks = snakemake.params.tasks
+    fits = dict(zip([m for m in models if tasks[m] == "position"], snakemake.input.get("fits", []), strict=True))
     run_performance(models, snakemake.input.laws, snakemake.params.subjects, snakemake.input.trials,
-                    snakemake.input.nmm, snakemake.input.constant, outputs, log)
+                    snakemake.input.nmm, snakemake.input.constant, outputs, log, tasks=tasks, fit_paths=fits)

@@ -214,16 +214,31 @@ def _banded_inverse_diagonal(cb: np.ndarray) -> np.ndarray:
 
 @dataclass
 class _Solved:
+    """A window's solution and what it was solved with (the banded factor, the B elimination)."""
+
     k: np.ndarray
     B: np.ndarray
     cb: np.ndarray = None
     Z: np.ndarray = None
     G: np.ndarray = None
     z: np.ndarray = None
+    groups: np.ndarray = None
+    pw: np.ndarray = None  # p * omega, the k-B coupling per step
+    S: np.ndarray = None   # sum of omega^2 per interval
+    bB: np.ndarray = None  # sum of omega * y per interval
+    clipped: bool = False  # B was held at a bound
 
     def with_damping(self, B: np.ndarray) -> _Solved:
         """The minimizer over k for the damping ``B`` (k = z - Z B, exact)."""
-        return _Solved(self.z - self.Z @ B, B, self.cb, self.Z, self.G, self.z)
+        return _Solved(self.z - self.Z @ B, B, self.cb, self.Z, self.G, self.z, self.groups, self.pw, self.S, self.bB,
+                       True)
+
+    def with_k(self, k: np.ndarray) -> _Solved:
+        """``k`` with the damping that minimizes the objective for it, ``B = (b_B - C'k) / S`` (exact)."""
+        if self.groups is None:
+            return _Solved(k, self.B, self.cb, self.Z, self.G, self.z, None, None, None, None, self.clipped)
+        B = (self.bB - np.bincount(self.groups, weights=self.pw * k, minlength=self.S.size)) / self.S
+        return _Solved(k, B, self.cb, self.Z, self.G, self.z, self.groups, self.pw, self.S, self.bB, self.clipped)
 
 
 def solve_window(p: np.ndarray, omega: np.ndarray, y: np.ndarray, lam: float, groups: np.ndarray | None,
@@ -277,7 +292,7 @@ def solve_window(p: np.ndarray, omega: np.ndarray, y: np.ndarray, lam: float, gr
     rB = bB - np.bincount(groups, weights=C[np.arange(n), groups] * z, minlength=m)
     B = solve(G, rB, assume_a="pos") if m else np.zeros(0)
     k = z - Z @ B
-    return _Solved(k, B, cb, Z, G, z)
+    return _Solved(k, B, cb, Z, G, z, groups, p * omega, S, bB)
 
 
 def bound_damping(solved: _Solved, lo: float, hi: float) -> _Solved:
@@ -322,6 +337,87 @@ def violations(k: np.ndarray, B: np.ndarray, constraints: PositionConstraints, d
     if constraints.optimize_damping and B.size:
         count += int(np.sum(B < constraints.B_min - tol) + np.sum(B > constraints.B_max + tol))
     return count
+
+
+def _constraint_rows(n: int, constraints: PositionConstraints, dt: float, prev) -> list[tuple]:
+    """Every k constraint of a window as ``(indices, coefficients, lower, upper)`` with the held values moved right."""
+    dk, ddk, _ = constraints.per_step(dt)
+    rows = [((i,), (1.0,), constraints.k_min, constraints.k_max) for i in range(n)]
+    rows += [((i - 1, i), (-1.0, 1.0), -dk, dk) for i in range(1, n)]
+    rows += [((i - 1, i, i + 1), (1.0, -2.0, 1.0), -ddk, ddk) for i in range(1, n - 1)]
+    if prev is not None:
+        k2, k1 = prev
+        rows.append(((0,), (1.0,), -dk + k1, dk + k1))
+        rows.append(((0,), (1.0,), -ddk - (k2 - 2 * k1), ddk - (k2 - 2 * k1)))
+        if n >= 2:
+            rows.append(((0, 1), (-2.0, 1.0), -ddk - k1, ddk - k1))
+    return rows
+
+
+def _row_values(rows, k: np.ndarray) -> np.ndarray:
+    return np.array([sum(c * k[i] for i, c in zip(idx, coef)) for idx, coef, _, _ in rows])
+
+
+def _violations_of(rows, k: np.ndarray, values: np.ndarray | None = None) -> np.ndarray:
+    """How far each row lies outside its bounds (0 inside)."""
+    values = _row_values(rows, k) if values is None else values
+    lo = np.array([r[2] for r in rows])
+    hi = np.array([r[3] for r in rows])
+    return np.maximum(lo - values, 0.0) + np.maximum(values - hi, 0.0)
+
+
+def solve_active_set(solved: _Solved, constraints: PositionConstraints, dt: float, prev=None,
+                     max_rounds: int = 60) -> tuple[_Solved, bool]:
+    """The exact minimizer under the k constraints by a primal active set on the kept factorization.
+
+    With B eliminated, the objective in k is ``(k - k*)' H_k (k - k*)`` with
+    ``H_k^-1 v = A^-1 v + Z G^-1 Z' v`` (Woodbury on the banded A), so each
+    round costs a few banded solves: add the most violated constraint as an
+    equality, drop one whose multiplier has the wrong sign, until the point is
+    feasible with every multiplier of the right sign (the KKT conditions).
+    Returns ``(solution, converged)``; B follows k exactly.
+    """
+    from scipy.linalg import cho_solve_banded, solve
+
+    n = solved.k.size
+    rows = _constraint_rows(n, constraints, dt, prev)
+
+    def h_inv(v: np.ndarray) -> np.ndarray:
+        out = cho_solve_banded((solved.cb, False), v)
+        if solved.Z is not None and solved.Z.size:
+            out = out + solved.Z @ solve(solved.G, solved.Z.T @ v, assume_a="pos")
+        return out
+
+    k_star = solved.k
+    active: dict[int, int] = {}  # row -> +1 (at its upper bound) or -1 (at its lower bound)
+    k = k_star
+    scale = max(1.0, float(np.max(np.abs(k_star))))
+    for _ in range(max_rounds):
+        values = _row_values(rows, k)
+        excess = _violations_of(rows, k, values)
+        excess[list(active)] = 0.0
+        worst = int(np.argmax(excess)) if excess.size else 0
+        if excess.size == 0 or excess[worst] <= 1e-9 * scale:
+            break
+        active[worst] = 1 if values[worst] > rows[worst][3] else -1
+        while True:
+            idx = list(active)
+            R = np.zeros((len(idx), n))
+            r = np.zeros(len(idx))
+            for j, row in enumerate(idx):
+                ii, cc, lo, hi = rows[row]
+                R[j, list(ii)] = cc
+                r[j] = hi if active[row] > 0 else lo
+            HR = np.column_stack([h_inv(R[j]) for j in range(len(idx))])
+            mu = np.linalg.solve(R @ HR, R @ k_star - r)
+            signed = mu * np.array([active[row] for row in idx])
+            if np.all(signed >= -1e-12) or len(idx) == 1:
+                k = k_star - HR @ mu
+                break
+            del active[idx[int(np.argmin(signed))]]
+    else:
+        return solved, False
+    return solved.with_k(k), True
 
 
 def solve_constrained(p, omega, y, lam, groups, constraints: PositionConstraints, dt: float,
@@ -402,7 +498,14 @@ def _fit_window(problem: PositionProblem, rows: slice, lam: float, constraints: 
     if solved.B.size and (solved.B.min() < constraints.B_min or solved.B.max() > constraints.B_max):
         solved = bound_damping(solved, constraints.B_min, constraints.B_max)
     if enforce and violations(solved.k, solved.B, constraints, problem.dt, prev):
-        solved, status, message = solve_constrained(p, w, y, lam, groups, constraints, problem.dt, solved, prev)
+        done = False
+        if not solved.clipped:
+            candidate, done = solve_active_set(solved, constraints, problem.dt, prev)
+            done = done and not violations(candidate.k, candidate.B, constraints, problem.dt, prev, tol=1e-7)
+            if done:
+                solved, message = candidate, "active set"
+        if not done:
+            solved, status, message = solve_constrained(p, w, y, lam, groups, constraints, problem.dt, solved, prev)
     B_steps = solved.B[groups] if groups is not None else np.full(p.size, problem.B0)
     model = p * solved.k + w * B_steps
     return solved, B_steps, model, status, message

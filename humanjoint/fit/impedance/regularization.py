@@ -47,7 +47,7 @@ def noise_variance(problem: PositionProblem, theta_op: np.ndarray) -> tuple[floa
     coef, *_ = np.linalg.lstsq(X, y, rcond=None)
     r = y - X @ coef
     dof = max(p.size - X.shape[1], 1)
-    what = (f"k cubic in theta_op" if moving else "k constant (theta_op fixed)") + ", B constant"
+    what = ("k cubic in theta_op" if moving else "k constant (theta_op fixed)") + ", B constant"
     return float(r @ r) / dof, what
 
 

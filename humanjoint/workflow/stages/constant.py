@@ -12,6 +12,7 @@ import pandas as pd
 
 from ... import status as st
 from ...fit.constant import ConstantFit, fit_subject_constants, trial_constants
+from ...fit.paradigms import paradigm_for
 from ...io.trial import Trial
 from ...nmm import NMMParams
 from ..atomic import write_csv, write_json
@@ -42,7 +43,7 @@ def write_subject_constants(trial_paths: Sequence, params: NMMParams, out_json, 
         When the fit is not ``ok``; nothing is written.
     """
     log = log or logging.getLogger(__name__)
-    steps = [trial for trial in map(Trial.load, trial_paths) if trial.task == "step"]
+    steps = [trial for trial in map(Trial.load, trial_paths) if trial.task == "step"]  # position trials: none here
     if not steps:
         log.warning("no step trials: writing the starting constants (the model's defaults at the subject's size) "
                     "unfitted: %s", params.to_dict())
@@ -61,15 +62,26 @@ def write_subject_constants(trial_paths: Sequence, params: NMMParams, out_json, 
 
 
 def write_trial_constants(trial_paths: Sequence, nmm_json, out_csv, *, free: Sequence[str] = ("K0",),
-                          bounds: Mapping | None = None, log: logging.Logger | None = None) -> pd.DataFrame:
+                          bounds: Mapping | None = None, log: logging.Logger | None = None,
+                          position: Mapping | None = None) -> pd.DataFrame:
     """Rule ``constant_trials``: per-trial constant fits of one subject with its fitted constants (``{subject}.csv``).
 
     Every trial gets a row; a fit that is not ``ok`` keeps its row with its
-    status and no SSE.
+    status and no SSE. Each task is fitted by its paradigm
+    (:func:`humanjoint.fit.paradigms.paradigm_for`): the thesis's tasks by the
+    NMM, position trials by the intrinsic impedance (``position``: config
+    ``position.constant``, ``inertia`` and ``reflex``), whose rows add the
+    columns I, T0, their standard errors and the torque VAF.
     """
     log = log or logging.getLogger(__name__)
     params = NMMParams.load(nmm_json)
-    table = trial_constants(params, [Trial.load(path) for path in trial_paths], free=free, bounds=bounds)
+    trials = [Trial.load(path) for path in trial_paths]
+    nmm = set(paradigm_for("disturbance").tasks)
+    nmm_trials = [t for t in trials if t.task in nmm]
+    others = [t for t in trials if t.task not in nmm]
+    table = trial_constants(params, nmm_trials, free=free, bounds=bounds)
+    if others:
+        table = _with_position(table, others, position or {}, log)
     for row in table.itertuples():
         log.info("%s trial %02d: K %.4g B %.4g SSE %.4g rad^2, %s, %d evaluations", row.task, row.trial,
                  row.K, row.B, row.sse, row.status, row.nfev)
@@ -78,3 +90,19 @@ def write_trial_constants(trial_paths: Sequence, nmm_json, out_csv, *, free: Seq
         log.warning("%d of %d fits not ok: %s", len(bad), len(table), bad[["task", "trial", "status"]].to_dict("records"))
     write_csv(table, out_csv)
     return table
+
+
+def _with_position(table: pd.DataFrame, trials: Sequence[Trial], position: Mapping, log) -> pd.DataFrame:
+    """The NMM rows with the position trials' impedance rows appended."""
+    from ...fit.impedance.reflex import ReflexSpec
+
+    inertia = position.get("inertia", "subject")
+    reflex = ReflexSpec() if position.get("reflex", False) else None
+    rows = paradigm_for("position").trial_constants(trials[0].subject, trials, inertia=inertia, reflex=reflex)
+    for row in rows.itertuples():
+        log.info("position trial %02d: K %.4g +- %.2g N m/rad, B %.4g N m s/rad, I %.4g kg m^2 (%s), T0 %.4g N m, "
+                 "torque VAF %.1f %%%s, %s", row.trial, row.K, row.K_stderr, row.B, row.I, inertia, row.T0, row.vaf,
+                 f", reflex delay {row.reflex_delay_s * 1000:.0f} ms" if row.reflex else "", row.status)
+    if table.empty:
+        return rows.reset_index(drop=True)
+    return pd.concat([table, rows], ignore_index=True)

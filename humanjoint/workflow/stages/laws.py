@@ -67,7 +67,8 @@ def load_training(trial_paths: Sequence, profile_paths: Sequence, nmm_paths: Seq
 
 
 def run_model(name: str, train: Sequence[Mapping], trial_paths, profile_paths, nmm_paths, constant_paths,
-              laws_cfg: Mapping | None, outputs: Mapping, log: logging.Logger | None = None) -> LawFit:
+              laws_cfg: Mapping | None, outputs: Mapping, log: logging.Logger | None = None, *,
+              task: str = "disturbance", position: Mapping | None = None) -> LawFit:
     """Rule ``law_model``: fit one model and write its files.
 
     Parameters
@@ -83,8 +84,16 @@ def run_model(name: str, train: Sequence[Mapping], trial_paths, profile_paths, n
         Config ``laws``.
     outputs : mapping
         Paths ``coefficients``, ``law``, ``screen``, ``prune``, ``fit``.
+    task : str
+        The model's task: a ``position`` model is fitted on the torque
+        (:func:`humanjoint.workflow.stages.position.run_position_model`, config ``position``).
     """
     log = log or logging.getLogger(__name__)
+    if task == "position":
+        from .position import run_position_model
+
+        return run_position_model(name, train, trial_paths, profile_paths, constant_paths, position or {},
+                                  laws_cfg or {}, outputs, log)
     training = load_training(trial_paths, profile_paths, nmm_paths, constant_paths)
     settings = settings_from_config(laws_cfg)
     fit = fit_law(training, **settings)
@@ -103,14 +112,32 @@ def run_model(name: str, train: Sequence[Mapping], trial_paths, profile_paths, n
 
 def run_performance(models: Mapping[str, Sequence[Mapping]], law_paths: Sequence, subjects: Sequence[str],
                     trial_paths: Sequence, nmm_paths: Sequence, constant_paths: Sequence, outputs: Mapping,
-                    log: logging.Logger | None = None) -> pd.DataFrame:
+                    log: logging.Logger | None = None, *, tasks: Mapping[str, str] | None = None,
+                    fit_paths: Mapping | None = None) -> pd.DataFrame:
     """Rule ``law_performance``: every model on every trial of every subject.
 
     ``law_paths`` is aligned with ``models``; ``nmm_paths`` and
     ``constant_paths`` with ``subjects``; ``trial_paths`` holds every subject's
     analysis trials. ``outputs`` maps each model to its ``(performance.csv, step.csv)``.
+    ``tasks`` gives each model's task: the ``position`` models are scored on
+    the position trials by the torque (their ``fit_paths``: model -> ``fit.json``),
+    the others on the thesis's tasks.
     """
     log = log or logging.getLogger(__name__)
+    tasks = dict(tasks or {})
+    position_models = [m for m in models if tasks.get(m) == "position"]
+    if position_models:
+        from .position import write_position_performance
+
+        law_of = dict(zip(models, law_paths, strict=True))
+        write_position_performance({m: models[m] for m in position_models}, law_of, dict(fit_paths or {}),
+                                   trial_paths, dict(zip(subjects, constant_paths, strict=True)),
+                                   {m: outputs[m] for m in position_models}, log)
+        keep = [i for i, m in enumerate(models) if m not in position_models]
+        law_paths = [law_paths[i] for i in keep]
+        models = {m: refs for m, refs in models.items() if m not in position_models}
+        outputs = {m: out for m, out in outputs.items() if m not in position_models}
+    trial_paths = [p for p in trial_paths if Path(p).parts[-2] != "position"]  # the NMM scores the thesis's tasks
     laws = {name: StiffnessLaw.load(path, k_min=K_MIN, k_max=K_MAX) for name, path in zip(models, law_paths,
                                                                                              strict=True)}
     files = by_subject(trial_paths, subjects)

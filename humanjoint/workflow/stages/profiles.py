@@ -41,13 +41,19 @@ def fit_trial_profile(trial_path, nmm_json, constant_csv, method: str, constrain
     (:data:`humanjoint.fit.profiles.regularization.REGULARIZATION`).
     """
     trial = Trial.load(trial_path)
+    cut = ""
     if analysis_steps is not None and trial.n > analysis_steps:
+        cut = (f"analysed the first {analysis_steps * trial.dt:.6g} s of {trial.n * trial.dt:.6g} s "
+               f"(profiles.analysis_s); ")
         trial = trial.head(analysis_steps)
     params = NMMParams.load(nmm_json)
     K, sse_const, const_status = constant_start(constant_csv, trial.number)
     result = paradigm_for(trial.task).fit_profile(params, trial, method, constraints, solver, k_start=K,
                                                   regularization=regularization)
-    return result, summary_row(trial, method, result, sse_const, params.K0 if K is None else K, const_status), trial
+    row = summary_row(trial, method, result, sse_const, params.K0 if K is None else K, const_status)
+    if cut:
+        row["message"] = cut + row["message"]
+    return result, row, trial
 
 
 def run_profile(trial_path, nmm_json, constant_csv, method, constraints: ProfileConstraints, out_parquet,
@@ -57,6 +63,8 @@ def run_profile(trial_path, nmm_json, constant_csv, method, constraints: Profile
     log = log or logging.getLogger(__name__)
     result, row, trial = fit_trial_profile(trial_path, nmm_json, constant_csv, method, constraints, solver,
                                            analysis_steps, regularization)
+    if row["message"].startswith("analysed the first"):
+        log.warning("%s trial %02d: %s", trial.subject, trial.number, row["message"].split(";")[0])
     log.info("%s trial %02d %s: %s, SSE %.4g (constant %.4g, ratio %.3g) in %.3f s, %d iterations; %s",
              trial.subject, trial.number, method, row["status"], result.sse, row["sse_const"], row["ratio"],
              result.seconds, result.iterations, result.message)
@@ -69,9 +77,14 @@ def run_profile(trial_path, nmm_json, constant_csv, method, constraints: Profile
 
 
 def write_summary(row_files, out_csv) -> pd.DataFrame:
-    """Rule ``profile_summary``: every (subject, trial, method) row in one table."""
+    """Rule ``profile_summary``: every (subject, trial, method) row in one table, with each row's ``task``
+    (disturbance rows carry none: the column says so), the last column."""
     rows = [json.loads(Path(p).read_text()) for p in row_files]
-    table = pd.DataFrame(rows, columns=list(SUMMARY_COLUMNS)).sort_values(["subject", "trial", "method"])
+    tasks = [row.get("task", "disturbance") for row in rows]
+    table = pd.DataFrame(rows, columns=list(SUMMARY_COLUMNS))
+    table["task"] = tasks
+    parts = [table[table.task == "disturbance"]] + [table[table.task == t] for t in sorted(set(tasks) - {"disturbance"})]
+    table = pd.concat([part.sort_values(["subject", "trial", "method"]) for part in parts])
     write_csv(table, out_csv)
     return table
 
