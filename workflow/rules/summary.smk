@@ -10,7 +10,7 @@ rule results_summary:
     params:
         code=code("results_summary.py"),
         synthetic=PLAN.synthetic,
-        models=list(MODELS),
+        models=list(PLAN.nmm_models),
         recovered=PLAN.recovery_models,
     resources:
         **JOB["short"],

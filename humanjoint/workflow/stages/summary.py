@@ -29,6 +29,10 @@ def _table(frame: pd.DataFrame, title: str, notes: Sequence[str] = ()) -> list[s
 def profile_part(summary_csv, recovery_csv=None, synthetic: Sequence[str] = ()) -> list[str]:
     """Chapter 4: solve status and fit per method; recovery of the hidden k(t) (synthetic subjects)."""
     table = pd.read_csv(summary_csv)
+    if "task" in table:  # the position trials' profiles have their own section (position_part)
+        table = table[table.task == "disturbance"]
+    if table.empty:
+        return []
     per_method = table.groupby("method").agg(trials=("trial", "size"), ok=("status", lambda s: int((s == "ok").sum())),
                                              median_ratio=("ratio", "median"))
     lines = _table(per_method.reset_index(), "Profiles: per method",
@@ -87,6 +91,67 @@ def validation_part(cross_csv, mixed_csv=None, synthetic: Sequence[str] = ()) ->
     return parts[True], parts[False]
 
 
+def position_part(position: Mapping) -> tuple[list[str], list[str]]:
+    """Imposed-position trials: the trial table, K against T0, profile recovery, laws, validation; synthetic / measured apart."""
+    table = pd.read_csv(position["table"])
+    relation = pd.read_csv(position["background"])
+    parts = {True: [], False: []}
+    for is_synthetic in (True, False):
+        mine = table[table.synthetic == is_synthetic]
+        if mine.empty:
+            continue
+        cols = ["subject", "trial", "K", "B", "I", "T0", "vaf", "k_full_median", "k_full_iqr_pct", "K_ols",
+                "K_vs_ols_pct", "k_median_vs_ols_pct", "vaf_reflex", "vaf_added_by_reflex", "K_change_with_reflex_pct"]
+        parts[is_synthetic] += _table(mine[cols], "Position trials: constant fit, full k(t), least squares, reflex",
+                                      (f"From {position['table']}; k(t) spread after the first second, IQR in % of "
+                                       "the median; *_pct columns: differences in %.",))
+        rel = relation[relation.synthetic == is_synthetic]
+        if len(rel):
+            parts[is_synthetic] += _table(rel.drop(columns=["synthetic"]), "Position trials: does K follow |T0|?",
+                                          (f"Pearson r of each trial's K with its |T0| (the contraction), from "
+                                           f"{position['background']}.",))
+    if position.get("recovery"):
+        rec = pd.read_csv(position["recovery"])
+        med = rec.groupby("method")[["corr", "rmse", "rmse_rel", "bias", "coverage"]].median().reset_index()
+        parts[True] += _table(med, "Position profiles: recovery of the hidden k(theta_op) (medians)",
+                              (f"After the first second, from {position['recovery']}; coverage: share of samples "
+                               "whose hidden k lies in the 95 % band.",))
+    for path in position.get("law_recovery", []):
+        rec = pd.read_csv(path)
+        curve = rec[rec.kind == "curve"]
+        terms = rec[rec.kind == "term"]
+        notes = [f"Terms: {', '.join(f'{t} ({r})' for t, r in zip(terms.term, terms.role))}; from {path}."]
+        parts[True] += _table(curve[["model", "subject", "rmse", "rmse_rel", "corr", "k_true_min", "k_true_max",
+                                     "k_law_min", "k_law_max", "B", "B_true", "I", "I_true"]],
+                              "Position law: its k(theta_op) against the hidden one", notes)
+    for model_path, fit_path in zip(position.get("performance", []), position.get("fits", [])):
+        perf = pd.read_csv(model_path)
+        fit = json.loads(Path(fit_path).read_text())
+        synthetic = set(position.get("synthetic", []))
+        for is_synthetic in (True, False):
+            mine = perf[perf.subject.isin(synthetic) == is_synthetic]
+            if mine.empty:
+                continue
+            rows = mine.groupby(["subject", "train"]).agg(trials=("trial", "size"), vaf_const=("vaf_const", "median"),
+                                                          vaf_law=("vaf_law", "median"),
+                                                          improvement=("improvement", "median")).reset_index()
+            parts[is_synthetic] += _table(rows, f"Position model `{fit['model']}`: torque VAF of the law",
+                                          (f"Terms: {', '.join(fit['terms'])}; B {fit['B']:.4g} N m s/rad, I "
+                                           f"{fit['I']:.4g} kg m^2 (status {fit['status']}); medians from {model_path}.",))
+    for path in position.get("validation", []):
+        val = pd.read_csv(path)
+        synthetic = set(position.get("synthetic", []))
+        for is_synthetic in (True, False):
+            mine = val[val.subject.isin(synthetic) == is_synthetic]
+            if mine.empty:
+                continue
+            rows = mine.groupby(["model", "strategy", "train"]).agg(
+                trials=("trial", "size"), vaf_law=("vaf_law", "median"), vaf_const=("vaf_const", "median"),
+                improvement=("improvement", "median")).reset_index()
+            parts[is_synthetic] += _table(rows, "Position validation: torque VAF on trials", (f"From {path}.",))
+    return parts[True], parts[False]
+
+
 def bench_part(bench_csv) -> list[str]:
     table = pd.read_csv(bench_csv)
     return _table(table, "Simulated motor bench (Chapter 6)",
@@ -95,7 +160,7 @@ def bench_part(bench_csv) -> list[str]:
 
 def write_summary(out_md, *, synthetic: Sequence[str], profiles: Mapping | None = None,
                   laws: Mapping | None = None, validation: Mapping | None = None, bench_csv=None,
-                  benchmarks_csv=None) -> str:
+                  benchmarks_csv=None, position: Mapping | None = None) -> str:
     """Rule ``results_summary``: write ``results/summary.md`` from the build's tables (those that exist)."""
     synthetic = list(synthetic)
     lines = ["# What this build measured", "",
@@ -115,6 +180,10 @@ def write_summary(out_md, *, synthetic: Sequence[str], profiles: Mapping | None 
     lines += _section("Chapter 5 and validation: measured subjects", real_laws + real_val)
     if bench_csv is not None:
         lines += _section("Chapter 6", bench_part(bench_csv))
+    if position:
+        synth_pos, real_pos = position_part({**position, "synthetic": synthetic})
+        lines += _section("Imposed-position trials: synthetic subjects (recovery of a known k(theta_op))", synth_pos)
+        lines += _section("Imposed-position trials: measured subjects", real_pos)
     text = "\n".join(lines).rstrip() + "\n"
     write_text(text, out_md)
     return text
