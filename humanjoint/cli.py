@@ -148,10 +148,13 @@ def build_parser() -> argparse.ArgumentParser:
             "finite-difference baseline on one, one BLAS thread unless OPENBLAS_NUM_THREADS is set. "
             "ingest: read, validate, grid and write one long raw trial (default 10 minutes at 1 kHz) "
             "in a fresh process; wall time and peak memory. qp: every profile method with every QP "
-            "backend (--backends) on the same built trials, side by side: times and differences of the fits."
+            "backend (--backends) on the same built trials, side by side: times and differences of the fits. "
+            "position: one imposed-position trial (default 2 minutes at 1 kHz, --duration) through ingest, the "
+            "constant fit and both profile methods in-process, beside a per-window numpy.linalg.lstsq baseline."
         ),
     )
-    bench.add_argument("what", choices=["simulator", "cohort", "profiles", "qp", "law", "ingest"], help="what to measure")
+    bench.add_argument("what", choices=["simulator", "cohort", "profiles", "qp", "law", "ingest", "position"],
+                       help="what to measure")
     bench.add_argument("--law", dest="law_file", metavar="LAW.json",
                        help="law: the law to time (default results/models/combined/law.json, else S2's hidden law)")
     bench.add_argument("--trials", nargs="+", metavar="PARQUET",
@@ -233,6 +236,15 @@ def run_benchmark(args: argparse.Namespace) -> int:
         print(f"  imports      {row['import_s']:6.2f} s")
         print(f"  ingest       {row['ingest_s']:6.2f} s  (read, validate, filter, resample, write Parquet)")
         print(f"  peak memory  {row['peak_rss_mb']:6.0f} MB (after the imports: {row['rss_after_import_mb']:.0f} MB)")
+    elif args.what == "position":
+        duration = args.duration if args.duration != 600.0 else 120.0
+        table = perf.bench_position(duration, repeats=3, workdir=args.workdir)
+        out = Path(args.out if args.out != "results/benchmarks/cohort_growth.csv" else "results/benchmarks/position.csv")
+        out.parent.mkdir(parents=True, exist_ok=True)
+        table.to_csv(out, index=False)
+        print(f"one {duration:g} s imposed-position trial at 1 kHz, in-process (medians of 3 runs), written to {out}:")
+        for row in table.itertuples():
+            print(f"  {row.stage:34s} {row.seconds:7.3f} s  {row.detail}")
     elif args.what == "cohort":
         table = perf.bench_cohort(args.sizes, cores=args.cores, workdir=args.workdir,
                                   log=lambda msg: print(msg, flush=True))

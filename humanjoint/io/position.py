@@ -16,15 +16,15 @@ every task.
 Rules of the task (each a one-line :class:`~humanjoint.io.errors.RawDataError`
 naming the file and the column):
 
-* the angle must move beyond its noise: the perturbation's power between the
+* the angle must move beyond its noise (checked first): the perturbation's power between the
   θ_op cut-off and the analysis cut-off must be at least
   ``min_perturbation_snr`` times the noise power in that band; the noise is
   white by assumption and its level is the median Welch spectrum of the raw
   angle in the top 60 % of its band (above any actuator's bandwidth at 1 kHz);
 * a target column must carry only the slow movement: if the part of it above
-  ``2 x theta_op_cutoff_hz`` follows the angle's own fast part (the least-squares
-  share of the angle's fast variance it accounts for is at least
-  ``max_target_share``), the file put the perturbation into the target.
+  ``8 x theta_op_cutoff_hz`` (4 Hz) follows the angle's own fast part (the
+  least-squares share of the angle's fast variance it accounts for is at
+  least ``max_target_share``), the file put the perturbation into the target.
 """
 
 from __future__ import annotations
@@ -158,10 +158,17 @@ def perturbation_snr(raw: RawTrial, settings: PositionSettings = PositionSetting
     return {"snr": snr, "perturbation_rms_rad": math.sqrt(power), "noise_psd": noise_psd, "band_hz": (low, high)}
 
 
+#: Where the target's "fast part" starts, in multiples of the θ_op cut-off (4 Hz at the default 0.5 Hz): a
+#: slow imposed movement (ramps of half a second and longer) has next to no content above it, a perturbation
+#: has much (a tenth of the ankle recordings' power lies above 3.2 Hz).
+FAST_FACTOR = 8.0
+
+
 def target_share(raw: RawTrial, settings: PositionSettings = PositionSettings()) -> float:
-    """Least-squares share of the angle's fast part (above 2x the θ_op cut-off) that the target follows [-]."""
+    """Least-squares share of the angle's fast part (above :data:`FAST_FACTOR` x the θ_op cut-off) that the
+    target follows [-]: ~0 for a slow imposed movement, 1 for a target that is the angle."""
     fs = raw.rate_hz
-    slow = FilterSpec(cutoff_hz=2 * settings.theta_op_cutoff_hz, order=settings.order)
+    slow = FilterSpec(cutoff_hz=FAST_FACTOR * settings.theta_op_cutoff_hz, order=settings.order)
     fast_theta = raw.theta_rad - lowpass(raw.theta_rad, fs, slow)
     fast_target = raw.target_rad - lowpass(raw.target_rad, fs, slow)
     energy = float(fast_theta @ fast_theta)
@@ -178,19 +185,22 @@ def check_perturbation(raw: RawTrial, settings: PositionSettings = PositionSetti
         Naming the file and the column: a target that carries the
         perturbation, or an angle that does not move beyond its noise.
     """
-    share = target_share(raw, settings) if raw.has_target else 0.0
-    if raw.has_target and share >= settings.max_target_share:
-        raise RawDataError(raw.path, f"the target carries the perturbation: it follows {100 * share:.0f} % of the "
-                           f"angle's variation above {2 * settings.theta_op_cutoff_hz:g} Hz; it must hold the slow "
-                           "imposed movement only (drop the column and the operating angle is the angle "
-                           f"low-passed at {settings.theta_op_cutoff_hz:g} Hz)", column=target_column)
     snr = perturbation_snr(raw, settings)
     if not snr["snr"] >= settings.min_perturbation_snr:
         low, high = snr["band_hz"]
+        around = "its target" if raw.has_target else "its operating angle"
+        hint = (" -- or the target column carries the perturbation (it must hold the slow imposed movement only)"
+                if raw.has_target else "")
         raise RawDataError(raw.path, f"no perturbation: the angle's power between {low:g} and {high:g} Hz around "
-                           f"its operating angle is {snr['snr']:.3g} times its noise floor (at least "
+                           f"{around} is {snr['snr']:.3g} times its noise floor (at least "
                            f"{settings.min_perturbation_snr:g} needed); an imposed-position trial needs a "
-                           "perturbation that moves the joint", column=angle_column)
+                           f"perturbation that moves the joint{hint}", column=angle_column)
+    share = target_share(raw, settings) if raw.has_target else 0.0
+    if raw.has_target and share >= settings.max_target_share:
+        raise RawDataError(raw.path, f"the target carries the perturbation: it follows {100 * share:.0f} % of the "
+                           f"angle's variation above {FAST_FACTOR * settings.theta_op_cutoff_hz:g} Hz; it must hold "
+                           "the slow imposed movement only (drop the column and the operating angle is the angle "
+                           f"low-passed at {settings.theta_op_cutoff_hz:g} Hz)", column=target_column)
     return {**snr, "target_share": share}
 
 

@@ -777,7 +777,11 @@ def _hint_nldat(path: str, data: bytes, names: Sequence[str], variables: Mapping
 
 def _load_matio(path: str, names: Sequence[str] | None = None) -> dict:
     """Variables of a .mat file by the mat-io package (MATLAB classdef objects, v7.3/HDF5 files)."""
-    import matio  # only NLID and v7.3 files pay for importing it
+    import warnings
+
+    with warnings.catch_warnings():  # mat-io sets a pandas option on import that pandas 3 calls deprecated
+        warnings.simplefilter("ignore")
+        import matio  # only NLID and v7.3 files pay for importing it
 
     try:
         return matio.load_from_mat(path, variable_names=list(names) if names else None)

@@ -51,6 +51,8 @@ from ...io.trial import Trial
 
 #: The thesis's analysis step, in which its k' and k'' are written [s] (Section 4.2).
 THESIS_DT = 0.02
+#: Most broken constraints the active set starts from; beyond it OSQP solves the window.
+ACTIVE_SET_MAX = 40
 
 
 @dataclass(frozen=True)
@@ -279,20 +281,21 @@ def solve_window(p: np.ndarray, omega: np.ndarray, y: np.ndarray, lam: float, gr
         k = cho_solve_banded((cb, False), rhs_k)
         return _Solved(k, np.zeros(0), cb if keep else None)
     m = int(groups.max()) + 1
+    pw = p * omega
     C = np.zeros((n, m))
-    C[np.arange(n), groups] = p * omega
+    C[np.arange(n), groups] = pw
     S = np.bincount(groups, weights=omega * omega, minlength=m)
     bB = np.bincount(groups, weights=omega * y, minlength=m)
     sol = cho_solve_banded((cb, False), np.column_stack([rhs_k, C]))
     z, Z = sol[:, 0], sol[:, 1:]
-    # C' Z without forming it densely twice: C is one entry per row
-    CtZ = np.zeros((m, m))
-    np.add.at(CtZ, groups, C[np.arange(n), groups][:, None] * Z)
+    # C'Z: C has one entry per row and the intervals are contiguous, so it is a sum over each interval's rows
+    starts = np.flatnonzero(np.r_[True, groups[1:] != groups[:-1]])
+    CtZ = np.add.reduceat(pw[:, None] * Z, starts, axis=0)
     G = np.diag(S) - CtZ
-    rB = bB - np.bincount(groups, weights=C[np.arange(n), groups] * z, minlength=m)
+    rB = bB - np.bincount(groups, weights=pw * z, minlength=m)
     B = solve(G, rB, assume_a="pos") if m else np.zeros(0)
     k = z - Z @ B
-    return _Solved(k, B, cb, Z, G, z, groups, p * omega, S, bB)
+    return _Solved(k, B, cb, Z, G, z, groups, pw, S, bB)
 
 
 def bound_damping(solved: _Solved, lo: float, hi: float) -> _Solved:
@@ -367,7 +370,7 @@ def _violations_of(rows, k: np.ndarray, values: np.ndarray | None = None) -> np.
 
 
 def solve_active_set(solved: _Solved, constraints: PositionConstraints, dt: float, prev=None,
-                     max_rounds: int = 60) -> tuple[_Solved, bool]:
+                     max_rounds: int = 200) -> tuple[_Solved, bool]:
     """The exact minimizer under the k constraints by a primal active set on the kept factorization.
 
     With B eliminated, the objective in k is ``(k - k*)' H_k (k - k*)`` with
@@ -463,12 +466,12 @@ def solve_constrained(p, omega, y, lam, groups, constraints: PositionConstraints
         hi.append(np.array([dk + k1, ddk - (k2 - 2 * k1), ddk - k1]))
     A = sparse.vstack(rows, format="csc")
     solver = osqp.OSQP()
-    solver.setup(2.0 * H, 2.0 * q, A, np.concatenate(lo), np.concatenate(hi), verbose=False, polish=True,
+    solver.setup(2.0 * H, 2.0 * q, A, np.concatenate(lo), np.concatenate(hi), verbose=False, polishing=True,
                  eps_abs=1e-7, eps_rel=1e-7, max_iter=20000)
     x0 = np.concatenate([np.clip(start.k, constraints.k_min, constraints.k_max),
                          np.clip(start.B, constraints.B_min, constraints.B_max)])
     solver.warm_start(x=x0)
-    res = solver.solve()
+    res = solver.solve(raise_error=False)
     name = str(res.info.status)
     if res.x is None or not np.all(np.isfinite(res.x)):
         return start, st.FAILED, f"OSQP: {name}"
@@ -497,9 +500,12 @@ def _fit_window(problem: PositionProblem, rows: slice, lam: float, constraints: 
     status, message = st.OK, ""
     if solved.B.size and (solved.B.min() < constraints.B_min or solved.B.max() > constraints.B_max):
         solved = bound_damping(solved, constraints.B_min, constraints.B_max)
-    if enforce and violations(solved.k, solved.B, constraints, problem.dt, prev):
+    broken = violations(solved.k, solved.B, constraints, problem.dt, prev) if enforce else 0
+    if broken:
         done = False
-        if not solved.clipped:
+        # a few active constraints: the exact active set on the banded factor; many: OSQP (the active set's
+        # rounds grow with the square of their number)
+        if not solved.clipped and broken <= ACTIVE_SET_MAX:
             candidate, done = solve_active_set(solved, constraints, problem.dt, prev)
             done = done and not violations(candidate.k, candidate.B, constraints, problem.dt, prev, tol=1e-7)
             if done:

@@ -1,0 +1,92 @@
+"""The real-data example end to end: five stationary ankle trials of a person (config/examples/reklab_ankle.yaml).
+
+The workflow builds them alone, in a scratch directory; the test then checks
+the targets against an ordinary least-squares fit of each whole trial that it
+computes itself from the raw CSV (the recipe of the recordings' own notes:
+4th-order zero-phase low-pass at 40 Hz at 1 kHz, central differences,
+torque = K (theta - mean theta) + B omega + I alpha + T0).
+"""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+import yaml
+from scipy import signal
+
+pytestmark = pytest.mark.workflow
+
+REPO = Path(__file__).resolve().parents[2]
+EXAMPLE = REPO / "config" / "examples" / "reklab_ankle.yaml"
+RAW = (REPO / "../shared/realdata/reklab_ankle_stationary").resolve()
+
+
+def least_squares_K(path: Path) -> float:
+    frame = pd.read_csv(path)
+    fs = 1.0 / np.median(np.diff(frame.time_s))
+    b, a = signal.butter(4, 40.0, fs=fs)
+    theta = signal.filtfilt(b, a, frame.theta_rad.to_numpy())
+    torque = signal.filtfilt(b, a, frame.torque_nm.to_numpy())
+    omega = np.gradient(theta, 1 / fs)
+    alpha = np.gradient(omega, 1 / fs)
+    X = np.column_stack([theta - theta.mean(), omega, alpha, np.ones_like(theta)])
+    return float(np.linalg.lstsq(X, torque, rcond=None)[0][0])
+
+
+@pytest.fixture(scope="module")
+def built(tmp_path_factory):
+    if not RAW.is_dir():
+        pytest.skip("the shared real recordings are not beside the repository")
+    workdir = tmp_path_factory.mktemp("reklab")
+    config = yaml.safe_load(EXAMPLE.read_text())
+    config["subjects"]["RK1"]["raw_dir"] = str(RAW)
+    (workdir / "config").mkdir()
+    (workdir / "config" / "config.yaml").write_text(yaml.safe_dump(config))
+    result = subprocess.run([sys.executable, "-m", "snakemake", "-s", str(REPO / "Snakefile"), "-d", str(workdir),
+                             "--cores", "2"], capture_output=True, text=True, cwd=workdir)
+    assert result.returncode == 0, result.stderr[-3000:]
+    return workdir
+
+
+def test_the_targets_against_an_independent_least_squares_fit(built):
+    table = pd.read_csv(built / "results/tables/position_trials.csv")
+    assert list(table.trial) == [1, 2, 3, 4, 5] and not table.synthetic.any()
+    independent = np.array([least_squares_K(RAW / "position" / f"trial{n:02d}.csv") for n in table.trial])
+    np.testing.assert_allclose(table.K_ols, independent, rtol=0.01)  # the pipeline's OLS is the same fit
+    assert np.all(np.abs(table.K / independent - 1) < 0.05)  # the constant K
+    assert np.all(np.abs(table.k_full_median / independent - 1) < 0.05)  # the full k(t)'s median
+    assert np.all(table.k_full_iqr_pct < 25)  # flat after the first second
+    assert np.all((table.vaf > 50) & (table.vaf < 100))  # intrinsic impedance only: not all of the torque
+    assert np.all(table.vaf_added_by_reflex > 0)  # the reflex pathway explains part of the rest
+    relation = pd.read_csv(built / "results/tables/position_background.csv")
+    assert relation.trials.tolist() == [5] and np.isfinite(relation.r_K_absT0).all()
+
+
+def test_every_stage_wrote_its_files_in_the_contracts_form(built):
+    trial = pd.read_parquet(built / "results/trials/RK1/position/trial01.parquet")
+    assert {"t", "theta", "target", "torque"} <= set(trial.columns) and len(trial) == 12000
+    np.testing.assert_allclose(np.diff(trial.t), 0.005)
+    constants = pd.read_csv(built / "results/constant/RK1.csv")
+    assert {"K", "B", "I", "T0", "K_stderr", "I_stderr", "T0_stderr", "vaf"} <= set(constants.columns)
+    assert (constants.status == "ok").all() and constants.I.nunique() == 1
+    profile = pd.read_parquet(built / "results/profiles/RK1/position/trial03.full.parquet")
+    assert {"t", "k", "B", "torque_model", "torque_data", "k_lo", "k_hi"} <= set(profile.columns)
+    assert len(profile) == 12000 and (profile.k_lo <= profile.k_hi).all()
+    summary = pd.read_csv(built / "results/profiles/summary.csv")
+    assert set(summary.task) == {"position"} and (summary.status == "ok").all() and len(summary) == 10
+    performance = pd.read_csv(built / "results/models/reklab_ankle/performance.csv")
+    assert {"subject", "trial", "train", "sse_const", "sse_law", "improvement", "vaf_const", "vaf_law"} <= set(
+        performance.columns) and len(performance) == 5
+    validation = pd.read_csv(built / "results/validation/position/reklab_ankle.csv")
+    assert (validation.strategy == "leave_one_out").sum() == 5
+    for name in ("stiffness_angle", "stiffness_torque", "torque", "profile", "frf"):
+        assert (built / f"results/figures/position/RK1_position_{name}.png").stat().st_size > 10_000
+    text = (built / "results/summary.md").read_text()
+    assert "## Imposed-position trials: measured subjects" in text and "synthetic subjects (recovery" not in text
+    log = (built / "results/logs/profiles/position/RK1_trial01.full.log").read_text()
+    assert "the whole trial (60 s at 200 Hz) analysed" in log
