@@ -21,7 +21,7 @@ import numpy as np
 import pandas as pd
 
 from ..nmm import NMMParams, StiffnessLaw, simulate
-from ..tasks import TASKS
+from ..tasks import NMM_TASKS, TASKS
 from . import signals as sig
 
 
@@ -96,7 +96,8 @@ class SyntheticSubject:
         params = NMMParams.from_mapping(nmm, source=f"subjects.{name}.synthetic.nmm")
         law_map = truth.get("law") or {"1": params.K0}
         law = StiffnessLaw.from_dict(law_map, source=f"subjects.{name}.synthetic.law")
-        trials = {task: int(truth.get("trials", {}).get(task, 0)) for task in TASKS}
+        # the NMM's tasks only: position trials have a ground truth of their own (humanjoint/synth/position.py)
+        trials = {task: int(truth.get("trials", {}).get(task, 0)) for task in NMM_TASKS}
         return cls(name, params, law, trials, float(truth.get("transient_scale", 1.0)),
                    truth.get("angle_unit", "rad"))
 

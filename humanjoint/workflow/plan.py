@@ -226,7 +226,8 @@ class Plan:
         subjects = list(dict.fromkeys(s for s, _ in refs))
         return {"profiles": [self.position_profile_file(s, n, m) for s, n in refs for m in self.position_methods],
                 "constant": [self.constants_file(s) for s in subjects],
-                "truth": [f"{hj.SYNTHETIC_ROOT}/{s}" for s in subjects]}
+                "truth": [f"{hj.SYNTHETIC_ROOT}/{s}" for s in subjects],
+                "trials": self.trial_files(task="position", subjects=subjects)}
 
     def synthetic_disturbance_refs(self) -> list[tuple[str, int]]:
         return self.disturbance_refs([s for s in self.synthetic if self.trials[s].get("disturbance")])

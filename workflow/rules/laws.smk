@@ -145,6 +145,8 @@ rule position_law_recovery:
         code=code("position_law_recovery.py"),
         models=PLAN.position_models,
         recovered=PLAN.position_recovery_models(),
+        position={**config["position"], "constraints": PLAN.position_profile_params()["constraints"]},
+        laws=config["laws"],
     resources:
         **JOB["short"],
     conda:

@@ -154,6 +154,9 @@ rule position_recovery:
         "results/profiles/position_recovery.csv",
     params:
         code=code("position_recovery.py"),
+        reflex=config["position"]["constant"]["reflex"],
+        inertia=config["position"]["constant"]["inertia"],
+        constraints=PLAN.position_profile_params()["constraints"],
     resources:
         **JOB["short"],
     conda:

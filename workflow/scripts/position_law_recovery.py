@@ -10,4 +10,5 @@ with logged(snakemake.log[0]) as log:
     run_position_law_recovery(p.models, dict(zip(p.recovered, snakemake.input.laws, strict=True)),
                               dict(zip(p.recovered, snakemake.input.fits, strict=True)),
                               {Path(d).name: d for d in snakemake.input.truth},
-                              dict(zip(p.recovered, snakemake.output, strict=True)), log)
+                              dict(zip(p.recovered, snakemake.output, strict=True)), log,
+                              trial_paths=snakemake.input.trials, position_cfg=p.position, laws_cfg=p.laws)

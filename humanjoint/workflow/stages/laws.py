@@ -126,13 +126,9 @@ def run_performance(models: Mapping[str, Sequence[Mapping]], law_paths: Sequence
     log = log or logging.getLogger(__name__)
     tasks = dict(tasks or {})
     position_models = [m for m in models if tasks.get(m) == "position"]
+    law_of = dict(zip(models, law_paths, strict=True))
+    all_models, all_outputs, all_trials = models, outputs, trial_paths
     if position_models:
-        from .position import write_position_performance
-
-        law_of = dict(zip(models, law_paths, strict=True))
-        write_position_performance({m: models[m] for m in position_models}, law_of, dict(fit_paths or {}),
-                                   trial_paths, dict(zip(subjects, constant_paths, strict=True)),
-                                   {m: outputs[m] for m in position_models}, log)
         keep = [i for i, m in enumerate(models) if m not in position_models]
         law_paths = [law_paths[i] for i in keep]
         models = {m: refs for m, refs in models.items() if m not in position_models}
@@ -143,7 +139,9 @@ def run_performance(models: Mapping[str, Sequence[Mapping]], law_paths: Sequence
     files = by_subject(trial_paths, subjects)
     frames = [evaluate_subject(s, models, laws, [Trial.load(p) for p in files[s]], NMMParams.load(nmm),
                                pd.read_csv(const))
-              for s, nmm, const in zip(subjects, nmm_paths, constant_paths, strict=True)]
+              for s, nmm, const in zip(subjects, nmm_paths, constant_paths, strict=True)
+              if files[s]]  # a subject of position trials only has none of the thesis's (an empty frame would
+    # turn the float columns into objects, which the CSV writer then prints at full precision)
     table = pd.concat(frames, ignore_index=True) if frames else pd.DataFrame(columns=list(EVALUATION_COLUMNS))
     for model, (out_performance, out_step) in outputs.items():
         dist, step = performance_tables(table, model)
@@ -158,6 +156,13 @@ def run_performance(models: Mapping[str, Sequence[Mapping]], law_paths: Sequence
                      "law / subject's NMM median %.3f (%.3f-%.3f), statuses %s", model, subject, len(group),
                      group.ratio.median(), group.ratio.min(), group.ratio.max(), group.ratio_nmm.median(),
                      group.ratio_nmm.min(), group.ratio_nmm.max(), group.status.value_counts().to_dict())
+    if position_models:
+        # the position models are scored by the torque, on the position trials (humanjoint/laws/position.py)
+        from .position import write_position_performance
+
+        write_position_performance({m: all_models[m] for m in position_models}, law_of, dict(fit_paths or {}),
+                                   all_trials, dict(zip(subjects, constant_paths, strict=True)),
+                                   {m: all_outputs[m] for m in position_models}, log)
     return table
 
 

@@ -93,14 +93,44 @@ def run_position_profile(trial_path, constant_csv, method: str, constraints: Map
     return row
 
 
-def write_position_recovery(profile_files: Sequence, truth_dirs: Mapping, out_csv) -> pd.DataFrame:
-    """Rule ``position_recovery``: each synthetic position profile against its hidden k(θ_op)."""
+def with_reflex(trials: Sequence[Trial], constraints: Mapping, inertia: str = "subject") -> list:
+    """The subject's trials refitted with the reflex pathway on: (trial, constants, pathway, full profile) each."""
+    from ...fit.impedance.model import fit_constants
+    from ...fit.impedance.reflex import ReflexSpec
+
+    fit = fit_constants(trials, inertia=inertia, reflex=ReflexSpec())
+    out = []
+    for trial, values, pathway in zip(trials, fit.values, fit.reflex):
+        profile = paradigm_for("position").fit_profile(values, trial, "full", PositionConstraints(**constraints),
+                                                       reflex=pathway)
+        out.append((trial, values, pathway, profile))
+    return out
+
+
+def write_position_recovery(profile_files: Sequence, truth_dirs: Mapping, out_csv, *, trial_paths: Sequence = (),
+                            reflex: bool = False, constraints: Mapping | None = None,
+                            inertia: str = "subject") -> pd.DataFrame:
+    """Rule ``position_recovery``: each synthetic position profile against its hidden k(θ_op).
+
+    Column ``reflex`` says whether the model held the reflex pathway. When the
+    build does not (the default), the ``full`` profiles are also recomputed
+    with it (from ``trial_paths``), so the recovery is read both ways.
+    """
     rows = []
     for path in profile_files:
         profile, meta = read_table(path)
         truth = truth_trial(truth_dirs[meta["subject"]], "position", meta["trial"])
-        rows.append(position_recovery(profile, meta, truth))
-    table = pd.DataFrame(rows).sort_values(["subject", "trial", "method"])
+        rows.append({**position_recovery(profile, meta, truth), "reflex": bool(reflex)})
+    if not reflex and trial_paths:
+        trials = [Trial.load(p) for p in trial_paths]
+        for subject in truth_dirs:
+            mine = sorted((t for t in trials if t.subject == subject), key=lambda t: t.number)
+            for trial, _, _, profile in with_reflex(mine, constraints or {}, inertia) if mine else []:
+                meta = {"subject": subject, "trial": trial.number, "method": "full", "status": profile.status}
+                rows.append({**position_recovery(position_profile_frame(profile, trial), meta,
+                                                 truth_trial(truth_dirs[subject], "position", trial.number)),
+                             "reflex": True})
+    table = pd.DataFrame(rows).sort_values(["reflex", "subject", "trial", "method"])
     write_csv(table, out_csv)
     return table
 
@@ -224,31 +254,61 @@ def write_position_performance(models: Mapping, law_paths: Mapping, fit_paths: M
 
 
 def run_position_law_recovery(models: Mapping, law_paths: Mapping, fit_paths: Mapping, truth_dirs: Mapping,
-                              outputs: Mapping, log: logging.Logger | None = None) -> dict:
-    """Rule ``position_law_recovery``: each position model's k(θ_op) against its synthetic subjects' hidden one."""
+                              outputs: Mapping, log: logging.Logger | None = None, *, trial_paths: Sequence = (),
+                              position_cfg: Mapping | None = None, laws_cfg: Mapping | None = None) -> dict:
+    """Rule ``position_law_recovery``: each position model's k(θ_op) against its synthetic subjects' hidden one.
+
+    Column ``reflex`` says whether the model held the reflex pathway. When the
+    build does not (the default), the law is also found again with it on the
+    same training trials (their constants, profiles and reflex torque
+    refitted), so that the recovery is read both ways.
+    """
+    from ...fit.impedance.reflex import reflex_torque
     from ...laws.position import law_recovery
     from ...synth.position import PositionTruth
 
     log = log or logging.getLogger(__name__)
+    position_cfg = dict(position_cfg or {})
+    configured = bool((position_cfg.get("constant") or {}).get("reflex", False))
+    trials = [Trial.load(p) for p in trial_paths]
     tables = {}
     for model, out_csv in outputs.items():
         fit = json.loads(Path(fit_paths[model]).read_text())
         law = PositionLaw.load(law_paths[model], k_min=fit["k_bounds"][0], k_max=fit["k_bounds"][1])
         rows = []
+        refitted = None
+        if not configured and trials:
+            keys = [(r["subject"], int(r["trial"])) for r in models[model]]
+            training = []
+            for subject in dict.fromkeys(s for s, _ in keys):
+                mine = sorted((t for t in trials if t.subject == subject), key=lambda t: t.number)
+                constraints = position_cfg.get("constraints") or {}
+                for trial, values, pathway, profile in with_reflex(mine, constraints,
+                                                                   (position_cfg.get("constant") or {}).get(
+                                                                       "inertia", "subject")):
+                    if (subject, trial.number) in keys:
+                        training.append(PositionTraining(trial, profile.k, values["T0"],
+                                                         reflex_torque(trial, pathway)))
+            if training:
+                refitted = fit_position_law(training, **law_settings(position_cfg, laws_cfg or {}))
         for subject in dict.fromkeys(r["subject"] for r in models[model]):
             if subject not in truth_dirs:
                 continue
             record = truth_subject(truth_dirs[subject])
             truth = PositionTruth.from_config(record["position"])
             T0s = [c["T0"] for c in record["trial_constants"]]
-            rows += law_recovery(model, subject, law, truth, fit, T0s)
+            rows += [{**r, "reflex": configured} for r in law_recovery(model, subject, law, truth, fit, T0s)]
+            if refitted is not None:
+                rows += [{**r, "reflex": True} for r in law_recovery(
+                    model, subject, refitted.final.law, truth, {"B": refitted.final.B, "I": refitted.final.inertia},
+                    T0s)]
         table = pd.DataFrame(rows)
         write_csv(table, out_csv)
         for row in table.itertuples():
             if row.kind == "curve":
-                log.info("%s vs %s's hidden k(theta_op): RMS error %.3g N m/rad (%.3g of the mean), B %.3g (true %.3g), "
-                         "I %.3g (true %.3g)", model, row.subject, row.rmse, row.rmse_rel, row.B, row.B_true, row.I,
-                         row.I_true)
+                log.info("%s vs %s's hidden k(theta_op)%s: RMS error %.3g N m/rad (%.3g of the mean), B %.3g (true "
+                         "%.3g), I %.3g (true %.3g)", model, row.subject, " with the reflex pathway" if row.reflex else "",
+                         row.rmse, row.rmse_rel, row.B, row.B_true, row.I, row.I_true)
         tables[model] = table
     return tables
 

@@ -112,18 +112,24 @@ def position_part(position: Mapping) -> tuple[list[str], list[str]]:
                                            f"{position['background']}.",))
     if position.get("recovery"):
         rec = pd.read_csv(position["recovery"])
-        med = rec.groupby("method")[["corr", "rmse", "rmse_rel", "bias", "coverage"]].median().reset_index()
+        keys = [c for c in ("reflex", "method") if c in rec]
+        med = rec.groupby(keys)[["corr", "rmse", "rmse_rel", "bias", "coverage"]].median().reset_index()
         parts[True] += _table(med, "Position profiles: recovery of the hidden k(theta_op) (medians)",
                               (f"After the first second, from {position['recovery']}; coverage: share of samples "
-                               "whose hidden k lies in the 95 % band.",))
+                               "whose hidden k lies in the 95 % band; reflex: whether the model held the reflex "
+                               "pathway (the synthetic torque has one).",))
     for path in position.get("law_recovery", []):
         rec = pd.read_csv(path)
         curve = rec[rec.kind == "curve"]
         terms = rec[rec.kind == "term"]
-        notes = [f"Terms: {', '.join(f'{t} ({r})' for t, r in zip(terms.term, terms.role))}; from {path}."]
-        parts[True] += _table(curve[["model", "subject", "rmse", "rmse_rel", "corr", "k_true_min", "k_true_max",
-                                     "k_law_min", "k_law_max", "B", "B_true", "I", "I_true"]],
-                              "Position law: its k(theta_op) against the hidden one", notes)
+        notes = []
+        for reflex, group in terms.groupby("reflex") if "reflex" in terms else [(False, terms)]:
+            notes.append(f"Terms{' with the reflex pathway' if reflex else ''}: "
+                         f"{', '.join(f'{t} ({r})' for t, r in zip(group.term, group.role))}.")
+        notes.append(f"From {path}; the law's k at rest over the holds' angles.")
+        cols = [c for c in ("model", "subject", "reflex", "rmse", "rmse_rel", "corr", "k_true_min", "k_true_max",
+                            "k_law_min", "k_law_max", "B", "B_true", "I", "I_true") if c in curve]
+        parts[True] += _table(curve[cols], "Position law: its k(theta_op) against the hidden one", notes)
     for model_path, fit_path in zip(position.get("performance", []), position.get("fits", [])):
         perf = pd.read_csv(model_path)
         fit = json.loads(Path(fit_path).read_text())

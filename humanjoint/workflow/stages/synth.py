@@ -25,7 +25,7 @@ def write_subject(subject: SyntheticSubject, settings: SynthSettings, out_dir, a
     """
     out_dir = Path(out_dir)
     for task in TASKS:
-        for trial in range(1, subject.trials[task] + 1):
+        for trial in range(1, subject.trials.get(task, 0) + 1):
             write_trial(subject, task, trial, settings, out_dir / "raw" / task / f"trial{trial:02d}.csv",
                         out_dir / "truth" / task / f"trial{trial:02d}.parquet", analysis_dt)
     write_json(truth_record(subject, settings), out_dir / "truth" / "subject.json")
