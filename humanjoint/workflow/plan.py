@@ -523,7 +523,7 @@ class Plan:
         if not self.position_subjects():
             return []
         return [PATHS["table"].format(name=n) for n in ("position_trials.csv", "position_trials.md",
-                                                       "position_background.csv")]
+                                                       "position_background.csv", "position_sensitivity.csv")]
 
     def position_table_inputs(self, wildcards) -> dict:
         subjects = self.position_subjects()
@@ -593,6 +593,7 @@ class Plan:
             files["profile_summary"] = "results/profiles/summary.csv"
             files["position_table"] = PATHS["table"].format(name="position_trials.csv")
             files["position_background"] = PATHS["table"].format(name="position_background.csv")
+            files["position_sensitivity"] = PATHS["table"].format(name="position_sensitivity.csv")
             if self.synthetic_position_refs():
                 files["position_recovery"] = "results/profiles/position_recovery.csv"
             files["position_performance"] = [self.model_file(m, "performance.csv") for m in self.position_models]

@@ -181,10 +181,12 @@ rule position_table:
         ),
         "results/tables/position_trials.md",
         "results/tables/position_background.csv",
+        "results/tables/position_sensitivity.csv",
     params:
         code=code("position_table.py"),
         **PLAN.position_table_params(),
         inertia=config["position"]["constant"]["inertia"],
+        constraints=PLAN.position_profile_params()["constraints"],
     resources:
         **JOB["fit"],
     conda:

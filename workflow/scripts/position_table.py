@@ -5,6 +5,8 @@ from humanjoint.workflow.stages.position import write_position_table
 
 with logged(snakemake.log[0]) as log:
     p = snakemake.params
-    csv, md, background = snakemake.output
+    csv, md, background, sensitivity = snakemake.output
     write_position_table(p.subjects, p.synthetic, p.joints, snakemake.input.trials, snakemake.input.constant,
-                         snakemake.input.profiles, p.inertia, {"csv": csv, "md": md, "background": background}, log)
+                         snakemake.input.profiles, p.inertia,
+                         {"csv": csv, "md": md, "background": background, "sensitivity": sensitivity}, log,
+                         constraints=p.constraints)

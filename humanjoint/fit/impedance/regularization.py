@@ -61,17 +61,25 @@ class Discrepancy:
         noise SSE lies outside what the range can reach (the message says so).
     tol : float
         Width of the final bracket in decades.
+    noise_scale : float
+        Multiplies the estimated noise variance: 1 is the principle; the trial
+        table's sensitivity columns (``results/tables/position_sensitivity.csv``)
+        show what a smaller estimate would give.
     """
 
-    def __init__(self, decades: tuple[float, float] = (-4.0, 12.0), tol: float = 0.02) -> None:
+    def __init__(self, decades: tuple[float, float] = (-4.0, 12.0), tol: float = 0.02,
+                 noise_scale: float = 1.0) -> None:
         lo, hi = decades
-        if not lo < hi or tol <= 0:
-            raise ValueError(f"decades must be (lower, upper) with lower < upper and tol > 0, got {decades}, {tol}")
+        if not lo < hi or tol <= 0 or not noise_scale > 0:
+            raise ValueError(f"decades must be (lower, upper) with lower < upper, tol and noise_scale > 0, got "
+                             f"{decades}, {tol}, {noise_scale}")
         self.decades = (float(lo), float(hi))
         self.tol = float(tol)
+        self.noise_scale = float(noise_scale)
 
     def choose(self, problem: PositionProblem, schedule, constraints: PositionConstraints, theta_op):
         noise, what = noise_variance(problem, theta_op)
+        noise *= self.noise_scale
         target = problem.n * noise
         scale = problem.scale()
         solves = 0

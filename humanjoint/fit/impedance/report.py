@@ -111,6 +111,31 @@ def trial_table_rows(subject: str, synthetic: bool, joint: str, trials, constant
     return rows
 
 
+#: Scales of the estimated noise variance the sensitivity table tries (1: the discrepancy principle itself).
+NOISE_SCALES = (0.8, 0.9, 0.95, 1.0)
+
+
+def noise_sensitivity(subject: str, synthetic: bool, trial, constants: dict, constraints, reflex=None,
+                      scales=NOISE_SCALES) -> list[dict]:
+    """The ``full`` profile's median and spread with the discrepancy principle's noise estimate scaled.
+
+    How much the flatness of k(t) rests on the noise estimate: rows ``subject
+    synthetic trial noise_scale k_median k_iqr_pct lambda``.
+    """
+    from .profile import PositionProblem, whole_trial
+    from .regularization import Discrepancy
+
+    problem = PositionProblem.from_trial(trial, constants, reflex)
+    rows = []
+    for scale in scales:
+        lam, noise, solves, _ = Discrepancy(noise_scale=scale).choose(problem, whole_trial, constraints, trial.target)
+        profile = whole_trial(problem, lam, constraints)
+        sp = spread(profile["k"], trial.t)
+        rows.append({"subject": subject, "synthetic": bool(synthetic), "trial": trial.number, "noise_scale": scale,
+                     "k_median": sp["median"], "k_iqr_pct": sp["iqr_pct"], "lambda": lam})
+    return rows
+
+
 def background_relation(table: pd.DataFrame) -> pd.DataFrame:
     """Per subject: does K follow the background torque across its trials? Pearson r of K with |T0|, the slope."""
     out = []

@@ -22,6 +22,7 @@ from ...fit.impedance.report import (
     POSITION_PROFILE_COLUMNS,
     TRIAL_TABLE_COLUMNS,
     background_relation,
+    noise_sensitivity,
     position_profile_frame,
     position_recovery,
     position_summary_row,
@@ -352,8 +353,10 @@ def run_position_validation(model: str, train: Sequence[Mapping], law_path, fit_
 
 def write_position_table(subjects: Sequence[str], synthetic: Sequence[bool], joints: Sequence[str],
                          trial_paths: Sequence, constant_paths: Sequence, profile_paths: Sequence, inertia: str,
-                         outputs: Mapping, log: logging.Logger | None = None) -> pd.DataFrame:
-    """Rule ``position_table``: ``tables/position_trials.csv`` and ``.md``, ``tables/position_background.csv``."""
+                         outputs: Mapping, log: logging.Logger | None = None,
+                         constraints: Mapping | None = None) -> pd.DataFrame:
+    """Rule ``position_table``: ``tables/position_trials.csv`` and ``.md``, ``tables/position_background.csv``,
+    ``tables/position_sensitivity.csv`` (the full profile with the noise estimate scaled)."""
     from ...fit.impedance.model import fit_constants
     from ...fit.impedance.reflex import ReflexSpec
 
@@ -363,7 +366,7 @@ def write_position_table(subjects: Sequence[str], synthetic: Sequence[bool], joi
     for path in profile_paths:
         frame, meta = read_table(path, required=("t", "k"))
         profiles[(meta["subject"], int(meta["trial"]))] = frame
-    rows = []
+    rows, sensitivity = [], []
     for subject, is_synthetic, joint, constant_csv in zip(subjects, synthetic, joints, constant_paths, strict=True):
         mine = sorted((t for t in trials if t.subject == subject), key=lambda t: t.number)
         constants = pd.read_csv(constant_csv)
@@ -371,10 +374,16 @@ def write_position_table(subjects: Sequence[str], synthetic: Sequence[bool], joi
         rows += trial_table_rows(subject, is_synthetic, joint, mine, constants,
                                  {t.number: profiles[(subject, t.number)] for t in mine
                                   if (subject, t.number) in profiles}, reflex_fit)
+        for trial in mine:
+            values, reflex, _, _ = constants_of(constant_csv, trial.number)
+            if values is not None:
+                sensitivity += noise_sensitivity(subject, is_synthetic, trial, values,
+                                                 PositionConstraints(**(constraints or {})), reflex)
     table = pd.DataFrame(rows, columns=list(TRIAL_TABLE_COLUMNS))
     relation = background_relation(table)
     write_csv(table, outputs["csv"])
     write_csv(relation, outputs["background"])
+    write_csv(pd.DataFrame(sensitivity), outputs["sensitivity"])
     shown = table[["subject", "synthetic", "trial", "K", "B", "I", "T0", "vaf", "k_full_median", "k_full_iqr_pct",
                    "K_ols", "K_vs_ols_pct", "k_median_vs_ols_pct", "vaf_reflex", "K_reflex"]]
     text = markdown(shown, "Imposed-position trials: constant fits, the full k(t), least squares, the reflex pathway",
