@@ -161,6 +161,18 @@ def test_a_constant_stiffness_trial_gets_a_flat_profile():
     assert np.ptp(by_hand.k[trial.t >= 1.0]) > 5 * np.ptp(k)  # a rough weight by hand fits the noise
 
 
+def test_a_smaller_noise_estimate_chooses_a_rougher_profile():
+    from humanjoint.fit.impedance.report import noise_sensitivity
+
+    truth = dataclasses.replace(EXACT, torque_sd_nm=0.3)
+    trial, _, _ = position_trial(truth, 3)
+    fit = fit_constants([trial])
+    rows = noise_sensitivity("A9", True, trial, fit.values[0], PositionConstraints())
+    assert [r["noise_scale"] for r in rows] == [0.8, 0.9, 0.95, 1.0]
+    lams = [r["lambda"] for r in rows]
+    assert lams == sorted(lams) and lams[0] < lams[-1]
+
+
 def test_the_schedules_share_one_problem(exact_trials):
     trial = exact_trials[0][0]
     fit = fit_constants([trial])
