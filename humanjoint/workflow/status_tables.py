@@ -25,6 +25,10 @@ STATUS_TABLES = {
     "tables/table5_1.csv": (),
     "validation/cross_subject.csv": ("improvement",),
     "validation/rows/*.csv": ("improvement",),
+    # imposed-position trials: the profiles' recovery of a hidden k(theta_op), the laws on trials, the trial table
+    "profiles/position_recovery.csv": ("corr", "rmse", "rmse_rel", "bias", "coverage"),
+    "validation/position/*.csv": ("improvement",),
+    "tables/position_trials.csv": (),
 }
 
 
