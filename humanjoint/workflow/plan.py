@@ -191,7 +191,8 @@ class Plan:
 
     def position_refs(self, subjects=None) -> list[tuple[str, int]]:
         """(subject, trial number) of every position trial."""
-        return [(name, n) for name in (subjects or self.subjects) for n in self.trials[name].get("position", [])]
+        names = self.subjects if subjects is None else subjects  # an empty list is no subject, not every subject
+        return [(name, n) for name in names for n in self.trials[name].get("position", [])]
 
     @property
     def position_methods(self) -> list[str]:
@@ -517,6 +518,7 @@ class Plan:
     # ---- imposed-position trials: the trial table and the figures -----------------
 
     def position_subjects(self) -> list[str]:
+        """The subjects with position trials."""
         return [s for s in self.subjects if self.trials[s].get("position")]
 
     def position_table_outputs(self) -> list[str]:

@@ -55,3 +55,19 @@ def test_a_real_subject_without_models_builds_no_law(tmp_path):
     assert not p.models and not p.law_figures() and not p.bench_outputs()
     assert not [f for f in outputs if "/models/" in f or "/validation/" in f or "/profiles/" in f]
     assert p.ingest_input(SimpleNamespace(subject="P1", task="step", nn="01")).endswith("P1/step/trial01.csv")
+
+
+def test_a_cohort_of_measured_position_trials_alone_plans_no_recovery():
+    raw = (REPO / "../shared/realdata/reklab_ankle_stationary").resolve()
+    if not raw.is_dir():
+        import pytest
+
+        pytest.skip("the shared real recordings are not beside the repository")
+    config = yaml.safe_load((REPO / "config/examples/reklab_ankle.yaml").read_text())
+    config["subjects"]["RK1"]["raw_dir"] = str(raw)
+    p = plan.load(config, SCHEMA)
+    outputs = p.all_outputs()
+    assert p.synthetic == [] and p.synthetic_position_refs() == []
+    assert not [f for f in outputs if "recovery" in f or f.startswith("results/synthetic")]
+    assert "results/tables/position_trials.csv" in outputs and "results/validation/position/reklab_ankle.csv" in outputs
+    assert len([f for f in outputs if f.startswith("results/figures/position/RK1_")]) == 5
