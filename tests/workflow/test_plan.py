@@ -21,7 +21,10 @@ def test_the_default_cohort_builds_every_stage():
     p = default_plan()
     outputs = p.all_outputs()
     trials = [f for f in outputs if f.startswith("results/trials/")]
-    assert len(trials) == 12 * 6 + 2 * 10  # 12 subjects with 6 step trials, S1 and S2 with 10 disturbance trials
+    # 12 subjects with 6 step trials, S1 and S2 with 10 disturbance trials, the synthetic ankles A1, A2 with 3 + 2
+    # position trials
+    assert len(trials) == 12 * 6 + 2 * 10 + 3 + 2
+    assert len([f for f in outputs if "/position/" in f and f.startswith("results/profiles/")]) == 5 * 2
     assert len([f for f in outputs if f.startswith("results/profiles/S")]) == 2 * 10 * 2  # two methods
     assert "results/profiles/recovery.csv" in outputs  # S1 and S2 are synthetic
     assert list(p.law_figures()) == ["fig5_2", "fig5_3", "fig5_4", "fig5_5", "fig5_6"]
@@ -52,3 +55,19 @@ def test_a_real_subject_without_models_builds_no_law(tmp_path):
     assert not p.models and not p.law_figures() and not p.bench_outputs()
     assert not [f for f in outputs if "/models/" in f or "/validation/" in f or "/profiles/" in f]
     assert p.ingest_input(SimpleNamespace(subject="P1", task="step", nn="01")).endswith("P1/step/trial01.csv")
+
+
+def test_a_cohort_of_measured_position_trials_alone_plans_no_recovery():
+    raw = (REPO / "../shared/realdata/reklab_ankle_stationary").resolve()
+    if not raw.is_dir():
+        import pytest
+
+        pytest.skip("the shared real recordings are not beside the repository")
+    config = yaml.safe_load((REPO / "config/examples/reklab_ankle.yaml").read_text())
+    config["subjects"]["RK1"]["raw_dir"] = str(raw)
+    p = plan.load(config, SCHEMA)
+    outputs = p.all_outputs()
+    assert p.synthetic == [] and p.synthetic_position_refs() == []
+    assert not [f for f in outputs if "recovery" in f or f.startswith("results/synthetic")]
+    assert "results/tables/position_trials.csv" in outputs and "results/validation/position/reklab_ankle.csv" in outputs
+    assert len([f for f in outputs if f.startswith("results/figures/position/RK1_")]) == 5
