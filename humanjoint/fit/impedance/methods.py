@@ -18,11 +18,9 @@ from __future__ import annotations
 
 from ...registry import Registry
 
-_PROFILE = "humanjoint.fit.impedance.profile"
-
 #: name -> schedule function (:func:`.profile.whole_trial`, :func:`.profile.intervals`).
 POSITION_METHODS = Registry("position profile method")
-POSITION_METHODS.register("interval", f"{_PROFILE}:intervals", default=True,
+POSITION_METHODS.register("interval", "humanjoint.fit.impedance.profile:intervals", default=True,
                           description="1 s intervals in sequence, each an exact QP")
-POSITION_METHODS.register("full", f"{_PROFILE}:whole_trial", default=True,
+POSITION_METHODS.register("full", "humanjoint.fit.impedance.profile:whole_trial", default=True,
                           description="the whole trial as one banded QP")
