@@ -116,6 +116,32 @@ def _mm(a, b, out):
 
 
 @njit(cache=True)
+def _scatter(Gi, ptr, idx, val, step, offset, v0, v1, v2):
+    """Add a step's local forcing (v0, v1, v2) to the columns of its map row ``step``."""
+    for e in range(ptr[step], ptr[step + 1]):
+        c = offset + idx[e]
+        w = val[e]
+        Gi[0, c] += w * v0
+        Gi[1, c] += w * v1
+        Gi[2, c] += w * v2
+
+
+@njit(cache=True)
+def _propagate(Theta, Gi, AS, c0, c1):
+    """``Theta[:, c] <- A^S Theta[:, c] + G_i[:, c]`` over the columns [c0, c1), clearing G_i there."""
+    for c in range(c0, c1):
+        t0 = Theta[0, c]
+        t1 = Theta[1, c]
+        t2 = Theta[2, c]
+        Theta[0, c] = AS[0, 0] * t0 + AS[0, 1] * t1 + AS[0, 2] * t2 + Gi[0, c]
+        Theta[1, c] = AS[1, 0] * t0 + AS[1, 1] * t1 + AS[1, 2] * t2 + Gi[1, c]
+        Theta[2, c] = AS[2, 0] * t0 + AS[2, 1] * t1 + AS[2, 2] * t2 + Gi[2, c]
+        Gi[0, c] = 0.0
+        Gi[1, c] = 0.0
+        Gi[2, c] = 0.0
+
+
+@njit(cache=True)
 def jacobian_kernel(
     D_sub,
     target_sub,
@@ -124,10 +150,19 @@ def jacobian_kernel(
     B_steps,
     B_group,
     n_steps,
-    k_col0,
-    k_col1,
+    k_ptr,
+    k_idx,
+    k_val,
+    nk,
     g_col0,
     g_col1,
+    w_ptr,
+    w_idx,
+    w_val,
+    nw,
+    act_k,
+    act_g,
+    act_w,
     J,
     Kp,
     Ki,
@@ -154,22 +189,31 @@ def jacobian_kernel(
         Stiffness [N m/rad] and damping [N m s/rad] per analysis step.
     B_group : ndarray of int, shape (>= n_steps,)
         Damping parameter (group) each step's B belongs to.
-    k_col0, k_col1 : int
-        Steps whose stiffness gets a Jacobian column: ``l in [k_col0, k_col1)``.
+    k_ptr, k_idx, k_val, nk : CSR map (rows: steps) and its number of columns
+        The stiffness columns: ``k(l) = sum_e k_val[e] c[k_idx[e]]`` over
+        ``e in [k_ptr[l], k_ptr[l+1])`` -- one column per step for the identity,
+        a spline's coefficients for a basis; a step without entries is held.
     g_col0, g_col1 : int
         Damping groups that get a column: ``g in [g_col0, g_col1)``.
+    w_ptr, w_idx, w_val, nw : CSR map and its number of columns
+        The same for a torque [N m] added to ``D_sub`` over the substeps of
+        step l (a torque the forward model does not know, like D).
+    act_k, act_g, act_w : ndarray of int, shape (>= n_steps,)
+        Columns of each block that steps ``<= i`` can have touched (the columns
+        are causal): only those are propagated.
     out_theta : ndarray, shape (n_steps + 1,)
         theta at the analysis times t_0 .. t_{n_steps}.
-    out_jac : ndarray, shape (n_steps + 1, (k_col1-k_col0) + (g_col1-g_col0))
-        d theta(i) / d parameter: stiffness columns first, then damping groups.
+    out_jac : ndarray, shape (n_steps + 1, nk + ng + nw)
+        d theta(i) / d parameter: stiffness columns first, then damping groups,
+        then plant torques.
 
     Returns
     -------
     status, fail_step : int
     """
-    nk = k_col1 - k_col0
     ng = g_col1 - g_col0
-    P = nk + ng
+    P = nk + ng + nw
+    has_w = nw > 0
     wsum = w_p + w_v
     ms = np.array([m_p, m_v])
     ws = np.array([w_p, w_v])
@@ -183,6 +227,10 @@ def jacobian_kernel(
     dPw = np.empty((2, S + 1, 4))
     R = np.zeros((S + 1, 2))
     dR = np.zeros((2, S + 1, 2))
+    # the same sums for a unit torque over the step (torque columns): prefix
+    # sums of the current step and suffix sums of every step
+    Rone = np.zeros((S + 1, 2))
+    Hone = np.zeros((N if has_w else 1, S + 1, 2))
     Theta = np.zeros((3, P))
     Gi = np.zeros((3, P))
     # closed-loop substep quantities
@@ -202,6 +250,7 @@ def jacobian_kernel(
     Yp = np.empty((L, 2))
     tmp = np.empty(4)
     tmp2 = np.empty(4)
+    val3 = np.empty(3)
     theta = theta0
     omega = omega0
     integ = 0.0
@@ -227,6 +276,9 @@ def jacobian_kernel(
             d = D_sub[base + r]
             R[r + 1, 0] = f00 * R[r, 0] + f01 * R[r, 1] + g0 * d
             R[r + 1, 1] = f10 * R[r, 0] + f11 * R[r, 1] + g1 * d
+            if has_w:
+                Rone[r + 1, 0] = f00 * Rone[r, 0] + f01 * Rone[r, 1] + g0
+                Rone[r + 1, 1] = f10 * Rone[r, 0] + f11 * Rone[r, 1] + g1
             for p in range(2):
                 _mm(dF[p], Pw[r], tmp)
                 _mm(F, dPw[p, r], tmp2)
@@ -240,6 +292,9 @@ def jacobian_kernel(
             pp = S - 1 - q
             Hh[i, q, 0] = Hh[i, q + 1, 0] + (Pw[pp, 0] * g0 + Pw[pp, 1] * g1) * d
             Hh[i, q, 1] = Hh[i, q + 1, 1] + (Pw[pp, 2] * g0 + Pw[pp, 3] * g1) * d
+            if has_w:
+                Hone[i, q, 0] = Hone[i, q + 1, 0] + Pw[pp, 0] * g0 + Pw[pp, 1] * g1
+                Hone[i, q, 1] = Hone[i, q + 1, 1] + Pw[pp, 2] * g0 + Pw[pp, 3] * g1
             for p in range(2):
                 dHh[i, p, q, 0] = dHh[i, p, q + 1, 0] + (
                     dPw[p, pp, 0] * g0 + dPw[p, pp, 1] * g1 + Pw[pp, 0] * dGm[p, 0] + Pw[pp, 1] * dGm[p, 1]) * d
@@ -291,8 +346,13 @@ def jacobian_kernel(
         cT = np.zeros((2, 4))
         cY = np.zeros((2, 2))
         out_theta[i] = theta
-        for c in range(P):
-            out_jac[i, c] = Theta[0, c]
+        if i > 0:
+            for c in range(act_k[i - 1]):
+                out_jac[i, c] = Theta[0, c]
+            for c in range(nk, nk + act_g[i - 1]):
+                out_jac[i, c] = Theta[0, c]
+            for c in range(nk + ng, nk + ng + act_w[i - 1]):
+                out_jac[i, c] = Theta[0, c]
         for r in range(S):
             n = base + r
             e0 = 0.0
@@ -360,12 +420,9 @@ def jacobian_kernel(
         if not (abs(theta) <= theta_limit):
             out_theta[i + 1] = np.nan
             return STATUS_DIVERGED, i + 1
-        # ---- local forcing g_i over the parameter columns
-        for a_ in range(3):
-            for c in range(P):
-                Gi[a_, c] = 0.0
+        # ---- local forcing g_i over the parameter columns (Gi is zeroed as it is propagated)
         # (a) the current step's k_i and B_i: plant matrices and current-step window parts
-        cur_k = k_col0 <= i < k_col1
+        cur_k = k_ptr[i + 1] > k_ptr[i]
         gi = B_group[i]
         cur_g = g_col0 <= gi < g_col1
         if cur_k or cur_g:
@@ -374,7 +431,6 @@ def jacobian_kernel(
                     continue
                 if p == 1 and not cur_g:
                     continue
-                col = (i - k_col0) if p == 0 else (nk + gi - g_col0)
                 acc0 = 0.0
                 acc1 = 0.0
                 acc2 = 0.0
@@ -410,9 +466,44 @@ def jacobian_kernel(
                     n1 = A[1, 0] * acc0 + A[1, 1] * acc1 + A[1, 2] * acc2 + fx1
                     n2 = A[2, 0] * acc0 + A[2, 1] * acc1 + A[2, 2] * acc2 + fx2
                     acc0, acc1, acc2 = n0, n1, n2
-                Gi[0, col] += acc0
-                Gi[1, col] += acc1
-                Gi[2, col] += acc2
+                if p == 0:
+                    _scatter(Gi, k_ptr, k_idx, k_val, i, 0, acc0, acc1, acc2)
+                else:
+                    col = nk + gi - g_col0
+                    Gi[0, col] += acc0
+                    Gi[1, col] += acc1
+                    Gi[2, col] += acc2
+        # (a') a torque on the current step: directly on the plant (Gam per
+        # substep) and through the current step's prefix sums of the windows
+        if has_w and w_ptr[i + 1] > w_ptr[i]:
+            acc0 = 0.0
+            acc1 = 0.0
+            acc2 = 0.0
+            for r in range(S):
+                de0 = 0.0
+                de1 = 0.0
+                for c in range(2):
+                    la = la_of[c, r]
+                    if la < 0:
+                        continue
+                    if la == i:
+                        qa = qa_of[c, r]
+                        pq = r - qa
+                        dy0 = Rone[r, 0] - (Pw[pq, 0] * Rone[qa, 0] + Pw[pq, 1] * Rone[qa, 1])
+                        dy1 = Rone[r, 1] - (Pw[pq, 2] * Rone[qa, 0] + Pw[pq, 3] * Rone[qa, 1])
+                    else:
+                        dy0 = Rone[r, 0]
+                        dy1 = Rone[r, 1]
+                    de0 += ws[c] * dy0
+                    de1 += ws[c] * dy1
+                fx0 = g0 + e00 * de0 + e01 * de1
+                fx1 = g1 + e10 * de0 + e11 * de1
+                fx2 = e20 * de0
+                n0 = A[0, 0] * acc0 + A[0, 1] * acc1 + A[0, 2] * acc2 + fx0
+                n1 = A[1, 0] * acc0 + A[1, 1] * acc1 + A[1, 2] * acc2 + fx1
+                n2 = A[2, 0] * acc0 + A[2, 1] * acc1 + A[2, 2] * acc2 + fx2
+                acc0, acc1, acc2 = n0, n1, n2
+            _scatter(Gi, w_ptr, w_idx, w_val, i, nk + ng, acc0, acc1, acc2)
         # (b) past steps inside the windows: through M_l, c_l and H_la
         for c in range(2):
             r = 0
@@ -457,9 +548,9 @@ def jacobian_kernel(
                     # l in (la, i): d bracket_r = Suf_l dM_l (Pre_l h_r + Y^(l-1)) + Suf_l dc_l
                     for ls in range(lo, i):
                         if p == 0:
-                            if not (k_col0 <= ls < k_col1):
+                            if k_ptr[ls + 1] == k_ptr[ls]:
                                 continue
-                            col = ls - k_col0
+                            col = -1
                         else:
                             gl = B_group[ls]
                             if not (g_col0 <= gl < g_col1):
@@ -474,13 +565,17 @@ def jacobian_kernel(
                         vv0 = s[0] * v0 + s[1] * v1
                         vv1 = s[2] * v0 + s[3] * v1
                         for a_ in range(3):
-                            val = (X[a_, 0, 0] * tmp2[0] + X[a_, 0, 1] * tmp2[1] + X[a_, 1, 0] * tmp2[2]
-                                   + X[a_, 1, 1] * tmp2[3] + Us[a_, 0] * vv0 + Us[a_, 1] * vv1)
-                            Gi[a_, col] += wc * val
+                            val3[a_] = wc * (X[a_, 0, 0] * tmp2[0] + X[a_, 0, 1] * tmp2[1] + X[a_, 1, 0] * tmp2[2]
+                                             + X[a_, 1, 1] * tmp2[3] + Us[a_, 0] * vv0 + Us[a_, 1] * vv1)
+                        if col < 0:
+                            _scatter(Gi, k_ptr, k_idx, k_val, ls, 0, val3[0], val3[1], val3[2])
+                        else:
+                            for a_ in range(3):
+                                Gi[a_, col] += val3[a_]
                     # l = la: d bracket_r = T dH_la[qa_r]
                     if p == 0:
-                        ok = k_col0 <= la < k_col1
-                        col = la - k_col0
+                        ok = k_ptr[la + 1] > k_ptr[la]
+                        col = -1
                     else:
                         gl = B_group[la]
                         ok = g_col0 <= gl < g_col1
@@ -492,6 +587,7 @@ def jacobian_kernel(
                             for ls in range(la + 1, i):
                                 _mm(Mh[ls], tt, tmp)
                                 tt = tmp.copy()
+                        val3[0] = val3[1] = val3[2] = 0.0
                         for rr in range(r, r1):
                             qa = qa_of[c, rr]
                             dh0 = dHh[la, p, qa, 0]
@@ -499,31 +595,66 @@ def jacobian_kernel(
                             b0 = tt[0] * dh0 + tt[1] * dh1
                             b1 = tt[2] * dh0 + tt[3] * dh1
                             for a_ in range(3):
-                                Gi[a_, col] += wc * (U[rr, a_, 0] * b0 + U[rr, a_, 1] * b1)
+                                val3[a_] += wc * (U[rr, a_, 0] * b0 + U[rr, a_, 1] * b1)
+                        if col < 0:
+                            _scatter(Gi, k_ptr, k_idx, k_val, la, 0, val3[0], val3[1], val3[2])
+                        else:
+                            for a_ in range(3):
+                                Gi[a_, col] += val3[a_]
+                if has_w:
+                    # a torque on step l in (la, i) enters the bracket through
+                    # Suf_l times that step's whole-step sum; on l = la through
+                    # T times its suffix sum from substep qa_r
+                    for ls in range(lo, i):
+                        if w_ptr[ls + 1] == w_ptr[ls]:
+                            continue
+                        s = Suf[ls]
+                        vv0 = s[0] * Hone[ls, 0, 0] + s[1] * Hone[ls, 0, 1]
+                        vv1 = s[2] * Hone[ls, 0, 0] + s[3] * Hone[ls, 0, 1]
+                        _scatter(Gi, w_ptr, w_idx, w_val, ls, nk + ng, wc * (Us[0, 0] * vv0 + Us[0, 1] * vv1),
+                                 wc * (Us[1, 0] * vv0 + Us[1, 1] * vv1), wc * (Us[2, 0] * vv0 + Us[2, 1] * vv1))
+                    if w_ptr[la + 1] > w_ptr[la]:
+                        tt = cT[c] if cached[c] == la else np.array([1.0, 0.0, 0.0, 1.0])
+                        if cached[c] != la:
+                            for ls in range(la + 1, i):
+                                _mm(Mh[ls], tt, tmp)
+                                tt = tmp.copy()
+                        val3[0] = val3[1] = val3[2] = 0.0
+                        for rr in range(r, r1):
+                            qa = qa_of[c, rr]
+                            dh0 = Hone[la, qa, 0]
+                            dh1 = Hone[la, qa, 1]
+                            b0 = tt[0] * dh0 + tt[1] * dh1
+                            b1 = tt[2] * dh0 + tt[3] * dh1
+                            for a_ in range(3):
+                                val3[a_] += wc * (U[rr, a_, 0] * b0 + U[rr, a_, 1] * b1)
+                        _scatter(Gi, w_ptr, w_idx, w_val, la, nk + ng, val3[0], val3[1], val3[2])
                 r = r1
         # ---- propagate: Theta <- A^S Theta + G_i ; A^S = W_0 A
         AS = np.empty((3, 3))
         for a_ in range(3):
             for b_ in range(3):
                 AS[a_, b_] = Wr[0, a_, 0] * A[0, b_] + Wr[0, a_, 1] * A[1, b_] + Wr[0, a_, 2] * A[2, b_]
-        for c in range(P):
-            t0 = Theta[0, c]
-            t1 = Theta[1, c]
-            t2 = Theta[2, c]
-            Theta[0, c] = AS[0, 0] * t0 + AS[0, 1] * t1 + AS[0, 2] * t2 + Gi[0, c]
-            Theta[1, c] = AS[1, 0] * t0 + AS[1, 1] * t1 + AS[1, 2] * t2 + Gi[1, c]
-            Theta[2, c] = AS[2, 0] * t0 + AS[2, 1] * t1 + AS[2, 2] * t2 + Gi[2, c]
+        _propagate(Theta, Gi, AS, 0, act_k[i])
+        _propagate(Theta, Gi, AS, nk, nk + act_g[i])
+        _propagate(Theta, Gi, AS, nk + ng, nk + ng + act_w[i])
     out_theta[N] = theta
-    for c in range(P):
-        out_jac[N, c] = Theta[0, c]
+    if N > 0:
+        for c in range(act_k[N - 1]):
+            out_jac[N, c] = Theta[0, c]
+        for c in range(nk, nk + act_g[N - 1]):
+            out_jac[N, c] = Theta[0, c]
+        for c in range(nk + ng, nk + ng + act_w[N - 1]):
+            out_jac[N, c] = Theta[0, c]
     return STATUS_OK, -1
 
 
 def simulate_jacobian(params, disturbance, target, stiffness, damping, groups, *, dt: float = 0.02,
                       h: float = 0.001, theta0: float = 0.0, n_steps: int | None = None,
                       k_cols: tuple[int, int] | None = None, g_cols: tuple[int, int] | None = None,
+                      w_cols: tuple[int, int] = (0, 0), torque=None, k_basis=None, w_basis=None,
                       theta_limit: float = np.pi):
-    """theta on the analysis grid and its Jacobian w.r.t. stiffness steps and damping groups.
+    """theta on the analysis grid and its Jacobian w.r.t. stiffness, damping groups and plant torque.
 
     Parameters
     ----------
@@ -539,36 +670,124 @@ def simulate_jacobian(params, disturbance, target, stiffness, damping, groups, *
         Simulate only the first ``n_steps`` steps (default N).
     k_cols, g_cols : (int, int), optional
         Half-open ranges of stiffness steps and damping groups that get columns.
+    w_cols : (int, int), optional
+        Half-open range of steps whose plant torque gets a column (none by default).
+    torque : ndarray, shape (N,), optional
+        Torque [N m] added to the plant's over each analysis step (held), unknown
+        to the forward model like D: the unknown-torque term of a profile's noise
+        model (:mod:`humanjoint.fit.profiles.penalized`).
+    k_basis, w_basis : sparse matrix, shape (N, m), optional
+        Columns for the coefficients of a basis instead of one per step
+        (``k_cols`` / ``w_cols`` then ignored): the Jacobian w.r.t. ``c`` of
+        ``k = k_basis @ c`` (added to ``stiffness``'s derivative direction), computed
+        in the same pass, which costs what its columns cost.
 
     Returns
     -------
     theta : ndarray, shape (n_steps + 1,)
         theta(t_0) .. theta(t_{n_steps}) [rad].
-    jac : ndarray, shape (n_steps + 1, n_k + n_g)
-        d theta / d k(l) for l in ``k_cols`` then d theta / d B_g for g in ``g_cols``.
+    jac : ndarray, shape (n_steps + 1, n_k + n_g + n_w)
+        d theta / d (stiffness columns), then d theta / d B_g for g in
+        ``g_cols``, then d theta / d (torque columns).
     status : int
         STATUS_OK or STATUS_DIVERGED.
     """
+    from .simulator import substeps_per_step
+
+    if k_basis is None and w_basis is None and not any(b > a for a, b in (k_cols or (0, 1), g_cols or (0, 1), w_cols)):
+        return simulate_theta(params, disturbance, target, stiffness, damping, dt=dt, h=h, theta0=theta0,
+                              n_steps=n_steps, torque=torque, theta_limit=theta_limit)
+    D = np.asarray(disturbance, dtype=float)
+    N = D.size
+    n_steps = N if n_steps is None else int(n_steps)
+    S = substeps_per_step(dt, h)
+    D_sub = np.interp(np.arange(n_steps * S) * h, np.arange(N) * dt, D)
+    if torque is not None:
+        D_sub += np.repeat(np.asarray(torque, dtype=float)[:n_steps], S)
+    tgt = np.zeros(N) if target is None else np.asarray(target, dtype=float)
+    target_sub = tgt[np.minimum(np.arange(n_steps * S) // S, N - 1)]
+    groups = np.ascontiguousarray(groups, dtype=np.int64)
+    k_map = _column_map(k_basis, (0, n_steps) if k_cols is None else k_cols, n_steps)
+    w_map = _column_map(w_basis, w_cols, n_steps)
+    g0, g1 = (0, int(groups[:n_steps].max()) + 1) if g_cols is None else g_cols
+    ng = g1 - g0
+    act_g = np.clip(np.maximum.accumulate(groups[:max(n_steps, 1)]) - g0 + 1, 0, ng).astype(np.int64)
+    out_theta = np.empty(n_steps + 1)
+    out_jac = np.zeros((n_steps + 1, k_map[3] + ng + w_map[3]))
+    status, _ = jacobian_kernel(
+        D_sub, target_sub, S, np.ascontiguousarray(stiffness, dtype=float), np.ascontiguousarray(damping, dtype=float),
+        groups, n_steps, *k_map[:4], g0, g1, *w_map[:4], k_map[4], act_g, w_map[4], params.J, params.Kp, params.Ki,
+        params.Kd, params.G, params.w_p, params.w_v,
+        int(round(params.tau_p / h)), int(round(params.tau_v / h)), h, float(theta0), 0.0, float(theta_limit),
+        out_theta, out_jac,
+    )
+    return out_theta, out_jac, status
+
+
+def _column_map(basis, cols: tuple[int, int], n_steps: int):
+    """CSR ``(ptr, idx, val, n_columns, active)`` over the steps ``0 .. n_steps-1`` of a basis or of the
+    identity on the steps ``cols``; ``active[i]``: columns that steps ``<= i`` touch (1 + the largest index)."""
+    from scipy import sparse
+
+    rows = max(n_steps, 1)
+    if basis is None:
+        c0, c1 = cols
+        n = max(c1 - c0, 0)
+        steps = np.arange(rows)
+        inside = (steps >= c0) & (steps < c1)
+        ptr = np.concatenate([[0], np.cumsum(inside)]).astype(np.int64)
+        idx = (steps[inside] - c0).astype(np.int64)
+        val = np.ones(idx.size)
+    else:
+        B = sparse.csr_matrix(basis)
+        n = B.shape[1]
+        B = B[:rows] if B.shape[0] >= rows else sparse.vstack([B, sparse.csr_matrix((rows - B.shape[0], n))]).tocsr()
+        B.sort_indices()
+        ptr = B.indptr.astype(np.int64)
+        idx = B.indices.astype(np.int64)
+        val = B.data.astype(float)
+    top = np.full(rows, -1, dtype=np.int64)
+    has = np.diff(ptr) > 0
+    if idx.size:
+        last = np.where(has, idx[np.maximum(ptr[1:] - 1, 0)], -1)
+        top = np.maximum.accumulate(last)
+    active = (top + 1).astype(np.int64)
+    return ptr, idx, val, int(n), active
+
+
+def simulate_theta(params, disturbance, target, stiffness, damping, *, dt: float = 0.02, h: float = 0.001,
+                   theta0: float = 0.0, n_steps: int | None = None, torque=None, theta_limit: float = np.pi):
+    """theta(t_0) .. theta(t_{n_steps}) as :func:`simulate_jacobian` without columns, by the plain simulator kernel.
+
+    Returns ``(theta, empty jacobian, status)``; the same inputs on the simulation
+    step (torque interpolated, target held, ``torque`` added per step) and the
+    same discretization, so the angles agree to round-off.
+    """
+    from .kernel import simulate_kernel
     from .simulator import substeps_per_step
 
     D = np.asarray(disturbance, dtype=float)
     N = D.size
     n_steps = N if n_steps is None else int(n_steps)
     S = substeps_per_step(dt, h)
-    t_in = np.arange(N) * dt
-    t_sub = np.arange(n_steps * S) * h
-    D_sub = np.interp(t_sub, t_in, D)
+    n_out = n_steps + 1  # the kernel reports theta at the start of each step: one step more
+    D_sub = np.interp(np.arange(n_out * S) * h, np.arange(N) * dt, D)
+    if torque is not None:
+        w = np.asarray(torque, dtype=float)
+        D_sub += np.repeat(np.concatenate([w[:n_steps], np.zeros(max(n_out - min(n_steps, w.size), 0))])[:n_out], S)
     tgt = np.zeros(N) if target is None else np.asarray(target, dtype=float)
-    target_sub = tgt[np.minimum(np.arange(n_steps * S) // S, N - 1)]
-    groups = np.ascontiguousarray(groups, dtype=np.int64)
-    k0, k1 = (0, n_steps) if k_cols is None else k_cols
-    g0, g1 = (0, int(groups[:n_steps].max()) + 1) if g_cols is None else g_cols
-    out_theta = np.empty(n_steps + 1)
-    out_jac = np.zeros((n_steps + 1, (k1 - k0) + (g1 - g0)))
-    status, _ = jacobian_kernel(
-        D_sub, target_sub, S, np.ascontiguousarray(stiffness, dtype=float), np.ascontiguousarray(damping, dtype=float),
-        groups, n_steps, k0, k1, g0, g1, params.J, params.Kp, params.Ki, params.Kd, params.G, params.w_p, params.w_v,
-        int(round(params.tau_p / h)), int(round(params.tau_v / h)), h, float(theta0), 0.0, float(theta_limit),
-        out_theta, out_jac,
+    target_sub = np.ascontiguousarray(tgt[np.minimum(np.arange(n_out * S) // S, N - 1)])
+    k = np.zeros(n_out)
+    B = np.zeros(n_out)
+    ks = np.asarray(stiffness, dtype=float)
+    Bs = np.asarray(damping, dtype=float)
+    k[:n_steps], B[:n_steps] = ks[:n_steps], Bs[:n_steps]
+    k[n_steps:], B[n_steps:] = ks[min(n_steps, ks.size - 1)], Bs[min(n_steps, Bs.size - 1)]
+    out = [np.empty(n_out) for _ in range(5)]
+    status, fail, _ = simulate_kernel(
+        D_sub, target_sub, S, k, B, np.zeros((0, 7), dtype=np.int64), np.zeros(0), np.zeros((n_out, 4)), 1,
+        params.J, params.Kp, params.Ki, params.Kd, params.G, params.w_p, params.w_v,
+        int(round(params.tau_p / h)), int(round(params.tau_v / h)), h, float(theta0), 0.0, -np.inf, np.inf,
+        float(theta_limit), *out,
     )
-    return out_theta, out_jac, status
+    return out[0], np.zeros((n_out, 0)), status

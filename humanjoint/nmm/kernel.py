@@ -22,7 +22,10 @@ because F is constant over an analysis step, the part of the window lying in
 earlier analysis steps is a short product of per-step transitions
 ``M_l = F_l^S`` and per-step contributions, recomputed at every analysis step
 (never carried by a long recursion, which would amplify round-off whenever the
-open-loop plant is unstable, i.e. K < 0).
+open-loop plant is unstable, i.e. K < 0). One backward pass over the last
+steps builds the products for every window start both channels need in the
+step, and each channel's window start is advanced substep by substep (no
+integer division in the inner loop).
 """
 
 from __future__ import annotations
@@ -82,6 +85,9 @@ def zoh_plant(K, B, J, h):
         f11 += t11
         gam0 += t01 * g1 / (k + 1)
         gam1 += t11 * g1 / (k + 1)
+        # the remaining terms are below double precision of F (norm <= 1/4 after scaling)
+        if abs(t00) + abs(t01) + abs(t10) + abs(t11) < 1e-18:
+            break
     for _ in range(s):
         # [F, Gam] o [F, Gam] = [F F, F Gam + Gam]
         ng0 = f00 * gam0 + f01 * gam1 + gam0
@@ -180,9 +186,11 @@ def simulate_kernel(
     z = np.zeros(N_SIGNALS)
     ms = np.array([m_p, m_v])
     ws = np.array([w_p, w_v])
-    cache_la = np.full(2, -1)
-    cache_T = np.zeros((2, 4))
-    cache_Y = np.zeros((2, 2))
+    la_first = np.zeros(2, dtype=np.int64)
+    cur_la = np.zeros(2, dtype=np.int64)
+    cur_qa = np.zeros(2, dtype=np.int64)
+    bT = np.zeros((2, 2, 4))
+    bY = np.zeros((2, 2, 2))
     theta = theta0
     omega = omega0
     integ = 0.0
@@ -240,62 +248,95 @@ def simulate_kernel(
         Mh[i, 1] = P[S, 1]
         Mh[i, 2] = P[S, 2]
         Mh[i, 3] = P[S, 3]
-        cache_la[0] = -1
-        cache_la[1] = -1
+        # ---- the window brackets of both channels: for a window starting in
+        # step la < i, y = P[r] (T_la Hh[la, qa] + Y_la) + R[r] with T_la = M_{i-1}..M_{la+1}
+        # and Y_la = sum_{l=la+1}^{i-1} (M_{i-1}..M_{l+1}) Hh[l, 0]; one backward pass over
+        # the steps i-1, i-2, .. builds (T, Y) for every la both channels need this step
+        for c in range(2):
+            a0 = base - ms[c]
+            if a0 < 0:
+                a0 = 0
+            la_first[c] = a0 // S
+        lo_la = min(la_first[0], la_first[1])
+        t00 = 1.0
+        t01 = 0.0
+        t10 = 0.0
+        t11 = 1.0
+        yy0 = 0.0
+        yy1 = 0.0
+        la = i - 1
+        while True:
+            if la < i:
+                for c in range(2):
+                    for sgm in range(2):
+                        if la_first[c] + sgm == la:
+                            bT[c, sgm, 0] = t00
+                            bT[c, sgm, 1] = t01
+                            bT[c, sgm, 2] = t10
+                            bT[c, sgm, 3] = t11
+                            bY[c, sgm, 0] = yy0
+                            bY[c, sgm, 1] = yy1
+            if la <= lo_la or la <= 0:
+                break
+            # (T, Y)_{la-1} = (T_la M_la, Y_la + T_la Hh[la, 0])
+            h0 = Hh[la, 0, 0]
+            h1 = Hh[la, 0, 1]
+            yy0 += t00 * h0 + t01 * h1
+            yy1 += t10 * h0 + t11 * h1
+            m00 = Mh[la, 0]
+            m01 = Mh[la, 1]
+            m10 = Mh[la, 2]
+            m11 = Mh[la, 3]
+            n00 = t00 * m00 + t01 * m10
+            n01 = t00 * m01 + t01 * m11
+            n10 = t10 * m00 + t11 * m10
+            n11 = t10 * m01 + t11 * m11
+            t00, t01, t10, t11 = n00, n01, n10, n11
+            la -= 1
+        for c in range(2):
+            a0 = base - ms[c]
+            if a0 < 0:
+                a0 = 0
+            cur_la[c] = a0 // S
+            cur_qa[c] = a0 - cur_la[c] * S
         # ---- substeps
         for r in range(S):
             n = base + r
             e0 = 0.0  # fused estimate error (theta, omega)
             e1 = 0.0
+            # channels whose window starts before this step share y = P[r] b + R[r]:
+            # their weighted brackets are summed first, one product serves them all
+            bs0 = 0.0
+            bs1 = 0.0
+            wsr = 0.0
             for c in range(2):
                 m = ms[c]
                 if m == 0:
                     continue
-                a = n - m
-                if a < 0:
-                    a = 0
-                la = a // S
-                qa = a - la * S
+                la = cur_la[c]
+                qa = cur_qa[c]
+                wc = ws[c]
                 if la == i:
                     pq = r - qa
-                    y0 = R[r, 0] - (P[pq, 0] * R[qa, 0] + P[pq, 1] * R[qa, 1])
-                    y1 = R[r, 1] - (P[pq, 2] * R[qa, 0] + P[pq, 3] * R[qa, 1])
+                    e0 += wc * (R[r, 0] - (P[pq, 0] * R[qa, 0] + P[pq, 1] * R[qa, 1]))
+                    e1 += wc * (R[r, 1] - (P[pq, 2] * R[qa, 0] + P[pq, 3] * R[qa, 1]))
                 else:
-                    if cache_la[c] != la:
-                        t00 = 1.0
-                        t01 = 0.0
-                        t10 = 0.0
-                        t11 = 1.0
-                        yy0 = 0.0
-                        yy1 = 0.0
-                        for ls in range(la + 1, i):
-                            m00 = Mh[ls, 0]
-                            m01 = Mh[ls, 1]
-                            m10 = Mh[ls, 2]
-                            m11 = Mh[ls, 3]
-                            n0 = m00 * yy0 + m01 * yy1 + Hh[ls, 0, 0]
-                            yy1 = m10 * yy0 + m11 * yy1 + Hh[ls, 0, 1]
-                            yy0 = n0
-                            n00 = m00 * t00 + m01 * t10
-                            n01 = m00 * t01 + m01 * t11
-                            n10 = m10 * t00 + m11 * t10
-                            n11 = m10 * t01 + m11 * t11
-                            t00, t01, t10, t11 = n00, n01, n10, n11
-                        cache_la[c] = la
-                        cache_T[c, 0] = t00
-                        cache_T[c, 1] = t01
-                        cache_T[c, 2] = t10
-                        cache_T[c, 3] = t11
-                        cache_Y[c, 0] = yy0
-                        cache_Y[c, 1] = yy1
+                    sgm = la - la_first[c]
                     h0 = Hh[la, qa, 0]
                     h1 = Hh[la, qa, 1]
-                    b0 = cache_T[c, 0] * h0 + cache_T[c, 1] * h1 + cache_Y[c, 0]
-                    b1 = cache_T[c, 2] * h0 + cache_T[c, 3] * h1 + cache_Y[c, 1]
-                    y0 = P[r, 0] * b0 + P[r, 1] * b1 + R[r, 0]
-                    y1 = P[r, 2] * b0 + P[r, 3] * b1 + R[r, 1]
-                e0 += ws[c] * y0
-                e1 += ws[c] * y1
+                    bs0 += wc * (bT[c, sgm, 0] * h0 + bT[c, sgm, 1] * h1 + bY[c, sgm, 0])
+                    bs1 += wc * (bT[c, sgm, 2] * h0 + bT[c, sgm, 3] * h1 + bY[c, sgm, 1])
+                    wsr += wc
+                # the window start moves one substep (not before the first sample)
+                if n >= m:
+                    qa += 1
+                    if qa == S:
+                        qa = 0
+                        la += 1
+                    cur_la[c] = la
+                    cur_qa[c] = qa
+            e0 += P[r, 0] * bs0 + P[r, 1] * bs1 + wsr * R[r, 0]
+            e1 += P[r, 2] * bs0 + P[r, 3] * bs1 + wsr * R[r, 1]
             theta_hat = wsum * theta - e0
             omega_hat = wsum * omega - e1
             nr = n - m_v

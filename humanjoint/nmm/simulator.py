@@ -188,7 +188,13 @@ def simulate(
         D_sub = _signals.resample_linear(t_in, D_in, t_sub)
     else:
         D_sub = _as_series("plant_torque", plant_torque, N * S)
-    target_sub = _signals.resample_hold(t_in, target_in, t_sub)
+    if target is None:
+        target_sub = np.zeros(N * S)
+    elif input_dt == dt and target_in.size >= N:
+        # inputs on the analysis grid: the held target of substep n is sample n // S
+        target_sub = np.repeat(target_in[:N], S)
+    else:
+        target_sub = _signals.resample_hold(t_in, target_in, t_sub)
 
     exps, coefs = law_arrays(law)
     if stiffness is None:
