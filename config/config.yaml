@@ -58,7 +58,11 @@ profiles:                 # optimized k(t) and B per disturbance trial (thesis C
     max_reuse: 8          # ... for at most this many steps in a row (0: a fresh Jacobian every step)
     interval: {max_iter: 100}
     full: {atol: 3.0e-8, damping_floor: 0.03, max_iter: 60}  # one exact QP per step (exact_qp: true)
+  regularization:         # how closely each profile fits its trial (docs/methods/chapter4.md)
+    method: reml          # reml: noise model and smoothness from the trial itself; fixed: the solver's stopping rule
+    reml: {knot_steps: 2, torque_knot_steps: 4, level: 0.95}   # spline knots of k and of the unknown torque [steps]; band level
   recovery_min_abs_theta_rad: 0.05  # k(t) is compared with the truth only where |theta| >= this
+  recovery_skip_s: 1.0    # ... and after the first second
 
 validation:               # laws on trials and subjects they were not fitted on (thesis Sections 5.4, 7.1)
   strategies: [as_is, refit_constants, refit_law, constants_only]   # docs/methods/validation.md explains each
@@ -66,6 +70,7 @@ validation:               # laws on trials and subjects they were not fitted on 
   refit_constants_free: [G, B0]   # NMM constants re-fitted with the law kept (the thesis's hypothesis)
   mixed_model: combined   # whose kept terms the mixed model of Section 7.1 tests
   mixed_stride: 5         # one sample in 5 (autocorrelation)
+  mixed_samples: identifiable   # as laws.screen.samples
   mixed_min_abs_theta_rad: 0.05
   mixed_skip_s: 3.0       # after the early stiffness swing
   mixed_alpha: 0.01       # a term is subject-specific when its between-subject shift is significant at this level
@@ -99,7 +104,8 @@ laws:                     # how a model's law is found (thesis Chapter 5)
     criterion: bic
     max_terms: 12         # at most this many terms (the constant included) leave the screen
     profile_method: full  # which Chapter 4 profile is the k_optimized of Eq. 5.1
-    min_abs_theta_rad: 0.05   # screen only samples where k is identifiable (|theta| >= this) ...
+    samples: identifiable     # screen only samples where k is identifiable: where the profile's band says so ...
+    min_abs_theta_rad: 0.05   # ... (samples: abs_theta: where |theta| >= this) ...
     skip_s: 3.0               # ... after the early stiffness swing of thesis Fig. 4.1
   prune: {threshold: 0.03, keep_constant: true}   # Eq. 5.2: the 3 % rule
   refit: {nfev_per_term: 40}

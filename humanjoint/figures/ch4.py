@@ -27,18 +27,34 @@ def fig4_1(profiles: dict, truth: pd.DataFrame | None = None, min_abs_theta: flo
     truth : DataFrame, optional
         The synthetic trial's ground truth on the analysis grid (``t k``).
     min_abs_theta : float
-        Samples where |theta| < this [rad] (k barely moves theta there, so it
-        is not identifiable) are shaded.
+        Without a profile that has a band, samples where |theta| < this [rad]
+        (k barely moves theta there, so it is not identifiable) are shaded.
+
+    A profile with a pointwise band (``k_lo``, ``k_hi``) is drawn inside it, and
+    the samples its band marks not identifiable (column ``identifiable``) are
+    shaded instead of the fixed |theta| threshold.
     """
     frames, meta = _split(profiles)
     first = next(iter(meta.values()))
     synthetic = bool(first.get("synthetic"))
     fig, ax = new_figure(7.0, 4.2)
-    any_frame = next(iter(frames.values()))
+    banded = {m: f for m, f in frames.items() if "k_lo" in f and np.isfinite(f.k_lo.to_numpy()).all()
+              and meta[m].get("status") == st.OK}
+    any_frame = next(iter(banded.values()), next(iter(frames.values())))
     t = any_frame.t.to_numpy()
-    hidden = np.abs(any_frame.theta_data.to_numpy()) < min_abs_theta
+    if banded and "identifiable" in any_frame:
+        hidden = ~any_frame.identifiable.to_numpy(dtype=bool)
+        label = "band wider than the profile's spread: k not identifiable"
+    else:
+        hidden = np.abs(any_frame.theta_data.to_numpy()) < min_abs_theta
+        label = f"|θ| < {np.degrees(min_abs_theta):.1f}°: k not identifiable"
     ax.fill_between(t, 0, 1, where=hidden, transform=ax.get_xaxis_transform(), color="0.92", step="mid",
-                    label=f"|θ| < {np.degrees(min_abs_theta):.1f}°: k not identifiable")
+                    label=label)
+    for method, frame in banded.items():
+        color = METHOD_STYLE.get(method, ("k",))[0]
+        level = float(meta[method].get("noise", {}).get("level", 0.95))
+        ax.fill_between(frame.t, frame.k_lo, frame.k_hi, color=color, alpha=0.18, lw=0, step="mid",
+                        label=f"{100 * level:.0f} % band, {METHOD_STYLE.get(method, ('', '', method))[2]}")
     if truth is not None:
         n = min(len(truth), len(t))
         ax.plot(truth.t[:n], truth.k[:n], color=COLORS["truth"], lw=1.4, label="true k(t) (hidden law + transient)")

@@ -31,14 +31,18 @@ class NMMParadigm:
         return trial_constants(params, trials, free=free, bounds=bounds)
 
     def fit_profile(self, params, trial, method: str, constraints, solver: Mapping | None = None,
-                    k_start: float | None = None, regularization: str = "fixed"):
+                    k_start: float | None = None, regularization: str = "fixed",
+                    regularization_settings: Mapping | None = None, filter_record=None):
         """One trial's optimized k(t) and B with a profile method (:data:`humanjoint.fit.profiles.METHODS`),
-        fitted as closely as ``regularization`` chooses (:data:`humanjoint.fit.profiles.regularization.REGULARIZATION`)."""
+        fitted as closely as ``regularization`` chooses (:data:`humanjoint.fit.profiles.regularization.REGULARIZATION`,
+        with its ``regularization_settings``); ``filter_record`` is the trial's ingest filter
+        (:class:`humanjoint.fit.profiles.noise.FilterRecord`), from which its sensor noise is estimated."""
         from .profiles.methods import make_optimizer
         from .profiles.regularization import REGULARIZATION
 
         optimizer = make_optimizer(method, constraints, dict(solver or {}))
-        return REGULARIZATION.create(regularization).fit(optimizer, params, trial, k_start=k_start).result_
+        choice = REGULARIZATION.create(regularization, **dict(regularization_settings or {}))
+        return choice.fit(optimizer, params, trial, k_start=k_start, filter_record=filter_record).result_
 
 
 #: name -> paradigm class.

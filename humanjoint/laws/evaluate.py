@@ -63,13 +63,15 @@ def settings_from_config(laws_cfg: Mapping | None) -> dict:
     method = screen_cfg.pop("method", "stepwise")
     min_abs = float(screen_cfg.pop("min_abs_theta_rad", 0.05))
     skip = float(screen_cfg.pop("skip_s", 3.0))
+    samples = str(screen_cfg.pop("samples", "abs_theta"))
     screen_cfg.pop("profile_method", None)
     options = {"criterion": "bic", "max_terms": 12, **screen_cfg}
     prune_cfg = dict(cfg.get("prune") or {})
     refit_cfg = dict(cfg.get("refit") or {})
     return {
         "library": Library.from_config(cfg.get("library")),
-        "screen": ScreenSettings(method=method, min_abs_theta_rad=min_abs, skip_s=skip, options=options),
+        "screen": ScreenSettings(method=method, min_abs_theta_rad=min_abs, skip_s=skip, options=options,
+                                 samples=samples),
         "threshold": float(prune_cfg.get("threshold", 0.03)),
         "selector": str(prune_cfg.get("method", "three_percent")),
         "keep_constant": bool(prune_cfg.get("keep_constant", True)),
@@ -121,6 +123,7 @@ def model_summary(name: str, train: Sequence[Mapping], fit: LawFit, settings: Ma
         "n_pinned": [int(v) for v in fit.final.score.n_pinned],
         "screen": {"method": settings["screen"].method, **settings["screen"].options,
                    "min_abs_theta_rad": settings["screen"].min_abs_theta_rad, "skip_s": settings["screen"].skip_s,
+                   "samples": settings["screen"].samples,
                    "n_samples": fit.n_samples, "n_candidates": len(settings["library"].terms),
                    "n_aliases": len(fit.aliases), "terms": list(fit.screen.terms_)},
         "refit_start": {"status": fit.start.status, "sse": fit.start.sse, "terms": list(fit.start.law.terms)},

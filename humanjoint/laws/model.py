@@ -64,12 +64,20 @@ class TrainingTrial:
         Optimized stiffness k(i) of the trial (Chapter 4) [N m/rad].
     K_const : float
         The trial's optimized constant stiffness [N m/rad] (a refit start).
+    identifiable : ndarray of bool, shape (N,), optional
+        Where the profile's band says k(i) is determined by the data (Chapter 4's
+        ``identifiable`` column); the screen's ``samples: identifiable`` reads it.
     """
 
     params: NMMParams
     trial: Trial
     k: np.ndarray
     K_const: float
+    identifiable: np.ndarray | None = None
+
+
+#: the rules :class:`ScreenSettings` ``samples`` may name
+SAMPLE_RULES = ("abs_theta", "identifiable")
 
 
 @dataclass(frozen=True)
@@ -84,8 +92,13 @@ class ScreenSettings:
     min_abs_theta_rad: float = MIN_ABS_THETA_RAD
     skip_s: float = SKIP_S
     options: dict = field(default_factory=lambda: {"criterion": "bic", "max_terms": 12})
+    #: which samples are identifiable: ``abs_theta`` (|theta| >= min_abs_theta_rad) or
+    #: ``identifiable`` (the profile's band, Chapter 4)
+    samples: str = "abs_theta"
 
     def __post_init__(self) -> None:
+        if self.samples not in SAMPLE_RULES:
+            raise ValueError(f"samples must be one of {', '.join(SAMPLE_RULES)}, got {self.samples!r}")
         if not self.min_abs_theta_rad >= 0:
             raise ValueError(f"min_abs_theta_rad must be >= 0, got {self.min_abs_theta_rad!r}")
         if not self.skip_s >= 0:
@@ -127,14 +140,23 @@ def screen_samples(training: Sequence[TrainingTrial], settings: ScreenSettings, 
     """Eq. 5.1's data: k(i) of every training trial against the signals at i - delay.
 
     Returns ``(y, z)``: ``y`` shape (n,) [N m/rad], ``z`` shape (n, 7) SI, the
-    rows where ``|theta(i - delay)| >= min_abs_theta_rad`` and ``t(i) >= skip_s``.
+    rows where ``|theta(i - delay)| >= min_abs_theta_rad`` (or, with
+    ``samples: identifiable``, where the profile marks k(i) identifiable) and
+    ``t(i) >= skip_s``.
     """
     ys, zs = [], []
     for item in training:
         trial = item.trial
         n = min(trial.n, item.k.size)
         y, z = lagged(item.k[:n], trial_signals(trial.head(n)), delay)
-        keep = (np.abs(z[:, 0]) >= settings.min_abs_theta_rad) & (trial.t[delay:n] >= settings.skip_s - 1e-9)
+        if settings.samples == "identifiable":
+            if item.identifiable is None:
+                raise ValueError(f"{trial.subject} trial {trial.number}: its profile has no identifiable column; "
+                                 "screen with samples: abs_theta")
+            seen = np.asarray(item.identifiable, dtype=bool)[delay:n]
+        else:
+            seen = np.abs(z[:, 0]) >= settings.min_abs_theta_rad
+        keep = seen & (trial.t[delay:n] >= settings.skip_s - 1e-9)
         ys.append(y[keep])
         zs.append(z[keep])
     return np.concatenate(ys), np.vstack(zs)

@@ -36,8 +36,14 @@ def _signals(trial: Trial) -> np.ndarray:
 
 
 def stack_samples(pairs: Sequence[tuple[Trial, pd.DataFrame]], terms: Sequence[str], *, min_abs_theta: float,
-                  t_min: float, stride: int, delay: int = 1) -> pd.DataFrame:
-    """Rows (subject, trial, k, term values) of the identifiable, thinned samples of every trial."""
+                  t_min: float, stride: int, delay: int = 1, samples: str = "abs_theta") -> pd.DataFrame:
+    """Rows (subject, trial, k, term values) of the identifiable, thinned samples of every trial.
+
+    Identifiable: ``|theta(i - delay)| >= min_abs_theta`` [rad] (``samples="abs_theta"``), or where
+    the profile's band marks k(i) so (``samples="identifiable"``, its ``identifiable`` column).
+    """
+    if samples not in ("abs_theta", "identifiable"):
+        raise ValueError(f"samples must be abs_theta or identifiable, got {samples!r}")
     exps = np.array([parse_term(t) for t in terms], dtype=np.int64).reshape(-1, len(SIGNALS))
     frames = []
     for trial, profile in pairs:
@@ -45,7 +51,13 @@ def stack_samples(pairs: Sequence[tuple[Trial, pd.DataFrame]], terms: Sequence[s
         z = _signals(trial)
         n = min(len(k), len(z))
         idx = np.arange(delay, n)
-        keep = (np.abs(trial.theta[idx - delay]) >= min_abs_theta) & (trial.t[idx] >= t_min)
+        if samples == "identifiable":
+            if "identifiable" not in profile:
+                raise ValueError(f"{trial.subject} trial {trial.number}: its profile has no identifiable column")
+            seen = profile.identifiable.to_numpy(dtype=bool)[idx]
+        else:
+            seen = np.abs(trial.theta[idx - delay]) >= min_abs_theta
+        keep = seen & (trial.t[idx] >= t_min)
         idx = idx[keep][::stride]
         X = design_matrix(z[idx - delay], exps)
         frame = pd.DataFrame(X, columns=list(terms))
@@ -83,7 +95,13 @@ def mixed_effects(data: pd.DataFrame, terms: Sequence[str], *, alpha: float = 0.
     model = MixedLM(data.k.to_numpy(), exog, groups=data.trial.to_numpy(), exog_re=Xs)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # convergence chatter; the flag below is what counts
-        fit = model.fit(reml=True, free=free, method=["lbfgs", "powell"])
+        try:
+            fit = model.fit(reml=True, free=free, method=["lbfgs", "powell"])
+        except np.linalg.LinAlgError:
+            # Powell's line search can step onto a singular random-effects covariance
+            # after L-BFGS stopped short; L-BFGS's own end point is then the result,
+            # and its convergence flag says whether it converged
+            fit = model.fit(reml=True, free=free, method="lbfgs")
     fe = np.asarray(fit.fe_params)
     cov = np.asarray(fit.cov_params())[:p, :p]
     trial_sd = np.sqrt(np.clip(np.diag(np.asarray(fit.cov_re)), 0, None)) / scale

@@ -155,8 +155,10 @@ class Plan:
                        "ddk_max": p["ddk_max"], "interval_steps": int(round(p["interval_s"] / dt)),
                        "optimize_damping": p["optimize_damping"], "B_min": p["B_bounds"][0],
                        "B_max": p["B_bounds"][1]}
-        return {"constraints": constraints, "solver": p["solver"], "regularization": p["regularization"]["method"],
-                "analysis_steps": int(round(p["analysis_s"] / dt))}
+        method = p["regularization"]["method"]
+        return {"constraints": constraints, "solver": p["solver"], "regularization": method,
+                "regularization_settings": p["regularization"].get(method, {}),
+                "min_abs_theta": p["recovery_min_abs_theta_rad"], "analysis_steps": int(round(p["analysis_s"] / dt))}
 
     def profile_rows(self) -> list[str]:
         return [PATHS["profile_row"].format(subject=s, nn=f"{n:02d}", method=m)

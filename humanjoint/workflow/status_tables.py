@@ -12,8 +12,9 @@ from ..status import ALL, OK
 STATUS_TABLES = {
     "constant/*.csv": ("sse", "K_stderr", "B_stderr"),
     "sensitivity/*.csv": ("sse",),
-    "profiles/summary.csv": ("sse_profile", "ratio"),
-    "profiles/recovery.csv": ("corr", "rmse", "rmse_rel", "bias"),
+    "profiles/summary.csv": ("sse_profile", "ratio", "sse_fit", "sse_sensor", "sse_noise", "sigma_w"),
+    "profiles/recovery.csv": ("corr", "rmse", "rmse_rel", "bias", "coverage", "coverage_all", "band_halfwidth",
+                              "corr_identifiable", "rmse_rel_identifiable"),
     "bench/summary.csv": ("final_theta", "max_abs_deviation", "rms_deviation"),
     # a law's status on a trial: pinned and diverged rows keep their diagnostics but no score
     "models/*/performance.csv": ("improvement",),

@@ -53,6 +53,7 @@ rule profile_recovery:
     params:
         code=code("profile_recovery.py"),
         min_abs_theta=config["profiles"]["recovery_min_abs_theta_rad"],
+        skip_s=config["profiles"]["recovery_skip_s"],
     resources:
         **JOB["short"],
     conda:

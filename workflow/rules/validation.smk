@@ -52,6 +52,7 @@ rule mixed_effects:
     params:
         code=code("mixed_effects.py"),
         min_abs_theta=PLAN.validation["mixed_min_abs_theta_rad"],
+        samples=PLAN.validation["mixed_samples"],
         skip_s=PLAN.validation["mixed_skip_s"],
         stride=PLAN.validation["mixed_stride"],
         alpha=PLAN.validation["mixed_alpha"],

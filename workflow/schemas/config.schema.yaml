@@ -292,11 +292,32 @@ properties:
         additionalProperties: false
         properties:
           method: {x-registry: profile_regularization, x-registry-default: profile_regularization}
+          reml:
+            type: object
+            default: {}
+            description: Settings of the reml regularization (docs/methods/chapter4.md).
+            additionalProperties: false
+            properties:
+              knot_steps: {type: integer, minimum: 1, default: 2, description: "knot spacing of k(t)'s spline in a whole-trial fit [analysis steps]; 1 = one value per step"}
+              torque_knot_steps: {type: integer, minimum: 1, default: 4, description: "knot spacing of the unknown torque's spline [analysis steps]"}
+              level: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 0.95, description: "coverage of the pointwise band of k(t)"}
+              hyper_tol: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 0.01, description: "REML's balance must hold to this (relative) for the weights to count as settled"}
+              hyper_steps: {type: integer, minimum: 1, default: 2, description: "Newton steps of the weights per check of a settled fit"}
+          fixed:
+            type: object
+            default: {}
+            description: The fixed regularization has no settings.
+            additionalProperties: false
       recovery_min_abs_theta_rad:
         type: number
         minimum: 0
         default: 0.05
-        description: "k(t) is compared with the synthetic truth only where |theta| >= this [rad]"
+        description: "k(t) is compared with the synthetic truth only where |theta| >= this [rad]; profiles without a band mark smaller |theta| not identifiable"
+      recovery_skip_s:
+        type: number
+        minimum: 0
+        default: 1.0
+        description: "... and after this many seconds [s]"
 
   models:
     description: >
@@ -354,6 +375,7 @@ properties:
           profile_method: {x-registry: profile_method, default: full, description: "the Chapter 4 profile screened; must be in profiles.methods"}
           min_abs_theta_rad: {type: number, minimum: 0, default: 0.05, description: "screen only samples with |theta| >= this [rad]"}
           skip_s: {type: number, minimum: 0, default: 3.0, description: "and not the first seconds of a trial [s]"}
+          samples: {enum: [abs_theta, identifiable], default: identifiable, description: "identifiable samples: |theta| >= min_abs_theta_rad, or where the profile's band says so (its identifiable column)"}
       prune:
         description: Eq. 5.2, the 3 % rule.
         type: object
@@ -411,6 +433,7 @@ properties:
       mixed_stride: {type: integer, minimum: 1, default: 5}
       mixed_min_abs_theta_rad: {type: number, minimum: 0, default: 0.05}
       mixed_skip_s: {type: number, minimum: 0, default: 3.0}
+      mixed_samples: {enum: [abs_theta, identifiable], default: identifiable, description: "as laws.screen.samples"}
       mixed_alpha: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 0.01}
 
   bench:

@@ -9,4 +9,5 @@ with logged(snakemake.log[0]) as log:
     truth = {Path(p).name: p for p in snakemake.input.get("truth", [])} if "truth" in snakemake.input.keys() else None
     run_mixed(snakemake.input.trials, snakemake.input.profiles, snakemake.input.coefficients, snakemake.output[0],
               min_abs_theta=snakemake.params.min_abs_theta, skip_s=snakemake.params.skip_s,
-              stride=snakemake.params.stride, alpha=snakemake.params.alpha, truth_dirs=truth, log=log)
+              stride=snakemake.params.stride, alpha=snakemake.params.alpha, truth_dirs=truth, log=log,
+              samples=snakemake.params.samples)

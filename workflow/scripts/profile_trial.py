@@ -8,4 +8,6 @@ with logged(snakemake.log[0]) as log:
     run_profile(snakemake.input.trial, snakemake.input.nmm, snakemake.input.constant, snakemake.wildcards.method,
                 ProfileConstraints(**snakemake.params.constraints), snakemake.output.profile, snakemake.output.row,
                 solver=snakemake.params.solver, analysis_steps=snakemake.params.analysis_steps,
-                regularization=snakemake.params.regularization, log=log)
+                regularization=snakemake.params.regularization,
+                regularization_settings=snakemake.params.regularization_settings,
+                min_abs_theta=snakemake.params.min_abs_theta, log=log)

@@ -96,6 +96,11 @@ class ProfileResult:
     iterations : int                   Gauss-Newton iterations (all windows)
     seconds : float                    wall time of the solve [s]
     message : str
+    k_lo, k_hi : ndarray, shape (N,), or None
+        Pointwise band of k(i) [N m/rad] at the regularization's level (the
+        ``reml`` regularization's whole-trial fits), None otherwise.
+    noise : dict
+        The regularization's noise estimate, weights and noise SSE (``reml``).
     """
 
     k: np.ndarray
@@ -108,6 +113,11 @@ class ProfileResult:
     seconds: float
     message: str = ""
     history: list = field(default_factory=list)
+    #: pointwise band of k [N m/rad] (None where the method does not compute one)
+    k_lo: np.ndarray | None = None
+    k_hi: np.ndarray | None = None
+    #: the regularization's noise estimate and weights (empty for the fixed tolerance)
+    noise: dict = field(default_factory=dict)
 
 
 class ProfileOptimizer(ABC):
@@ -159,7 +169,7 @@ class ProfileOptimizer(ABC):
         self.qp_backend = qp_backend
 
     def fit(self, params: NMMParams, trial: Trial, k_start: float | None = None,
-            B_start: float | None = None) -> ProfileOptimizer:
+            B_start: float | None = None, *, noise_model=None) -> ProfileOptimizer:
         """Optimize k(i) (and B per interval) for one trial.
 
         Parameters
@@ -171,6 +181,9 @@ class ProfileOptimizer(ABC):
         k_start, B_start : float, optional
             Constant start values, e.g. the trial's optimized constant
             stiffness; default ``params.K0`` and ``params.B0``.
+        noise_model : humanjoint.fit.profiles.penalized.NoiseModel, optional
+            Fit the regularized problem with this noise model (the ``reml``
+            regularization) instead of the plain SSE to the method's stopping rule.
         """
         c = self.constraints
         N = trial.n
@@ -188,6 +201,12 @@ class ProfileOptimizer(ABC):
                 raise QPError("the start profile (constant stiffness) diverges")
             # the stopping tolerance of every window refers to this one SSE
             problem.f_ref = float(np.sum((theta0 - trial.theta) ** 2))
+            if noise_model is not None:
+                from .penalized import pilot
+
+                problem.reg = noise_model
+                problem.v = np.zeros(noise_model.basis_w.shape[1])
+                noise_model.lam, _ = pilot(problem)
             iterations, converged, message = self._solve(problem)
             theta, ok = problem.simulate()
             status = st.OK if converged else st.NOT_CONVERGED
@@ -196,11 +215,16 @@ class ProfileOptimizer(ABC):
         except QPError as exc:
             theta, ok = problem.simulate()
             iterations, status, message = 0, st.FAILED, str(exc)
+        k_lo = k_hi = None
+        noise: dict = {}
+        if problem.reg is not None and status != st.FAILED:
+            k_lo, k_hi, noise = _band(problem, c)
         seconds = time.perf_counter() - start
         sse = float(np.sum((theta - trial.theta) ** 2)) if ok else float("inf")
         self.result_ = ProfileResult(
             k=problem.k.copy(), B=problem.B.copy(), B_steps=problem.B_steps(), theta_model=theta, sse=sse,
             status=status, iterations=iterations, seconds=seconds, message=message, history=problem.history,
+            k_lo=k_lo, k_hi=k_hi, noise=noise,
         )
         self.k_, self.B_, self.sse_, self.status_ = self.result_.k, self.result_.B, sse, status
         return self
@@ -208,3 +232,19 @@ class ProfileOptimizer(ABC):
     @abstractmethod
     def _solve(self, problem: Problem) -> tuple[int, bool, str]:
         """Optimize ``problem.k``/``problem.B`` in place; return (iterations, converged, message)."""
+
+
+def _band(problem: Problem, c: ProfileConstraints):
+    """The regularized fit's band (k +- z sd, within the k bounds) and its noise figures."""
+    from scipy.stats import norm
+
+    reg = problem.reg
+    noise = {"sensor_raw_sd": float(reg.sensor.raw_sd), "sensor_grid_var": float(reg.sensor.grid_var),
+             "sigma2": reg.sigma2, "level": float(reg.level), **reg.info}
+    theta_w, ok_w = problem.simulate(with_torque=True)
+    if ok_w:
+        noise["sse_with_torque"] = float(np.sum((theta_w - problem.trial.theta) ** 2))
+    if reg.band_sd is None:
+        return None, None, noise
+    half = float(norm.ppf(0.5 + 0.5 * reg.level)) * reg.band_sd
+    return np.clip(problem.k - half, c.k_min, c.k_max), np.clip(problem.k + half, c.k_min, c.k_max), noise

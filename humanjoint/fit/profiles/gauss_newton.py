@@ -25,6 +25,10 @@ class GaussNewton:
 
     def solve(self, method, problem: Problem, c0: int, c1: int, groups: tuple[int, int],
               rows: tuple[int, int]) -> tuple[int, bool, str]:
+        if problem.reg is not None:
+            from .penalized import penalized_gauss_newton
+
+            return penalized_gauss_newton(method, problem, c0, c1, groups, rows)
         return gauss_newton(method, problem, c0, c1, groups, rows)
 
 

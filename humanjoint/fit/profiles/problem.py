@@ -47,17 +47,28 @@ class Problem:
         self.k_start = 0.0
         self.n_groups = n_groups
         self.history: list = []
+        #: the regularization's state (:class:`.penalized.NoiseModel`), None for the fixed tolerance
+        self.reg = None
+        #: unknown torque per step [N m] of the noise model (zero without one)
+        self.w = np.zeros(N)
 
     def B_steps(self) -> np.ndarray:
         return self.B[self.groups]
 
-    def run(self, k, B_steps, n_steps, k_cols, g_cols):
+    def run(self, k, B_steps, n_steps, k_cols, g_cols, w_cols=(0, 0), torque=None, k_basis=None, w_basis=None):
         return simulate_jacobian(self.params, self.trial.D, self.trial.target, k, B_steps, self.groups,
                                  dt=self.trial.dt, h=self.h, theta0=float(self.trial.theta[0]), n_steps=n_steps,
-                                 k_cols=k_cols, g_cols=g_cols)
+                                 k_cols=k_cols, g_cols=g_cols, w_cols=w_cols, torque=torque, k_basis=k_basis,
+                                 w_basis=w_basis)
 
-    def simulate(self) -> tuple[np.ndarray, bool]:
-        theta, _, status = self.run(self.k, self.B_steps(), self.N - 1, (0, 0), (0, 0))
+    def simulate(self, with_torque: bool = False) -> tuple[np.ndarray, bool]:
+        """The NMM with the current profile: theta on the grid and whether it stayed in range.
+
+        ``with_torque`` adds the noise model's fitted unknown torque (the profile
+        itself, what every result reports, is without it).
+        """
+        theta, _, status = self.run(self.k, self.B_steps(), self.N - 1, (0, 0), (0, 0),
+                                    torque=self.w if with_torque else None)
         return theta[: self.N], status == STATUS_OK
 
 

@@ -1,7 +1,9 @@
 """What a profile fit reports: its table on the analysis grid, its summary row, its recovery of a known k(t).
 
 The recovery compares an optimized k(t) with the hidden true k(t) of a
-synthetic trial, where theta is far enough from 0 for k to matter.
+synthetic trial, where theta is far enough from 0 for k to matter and after
+the first second (the scoring mask, fixed), and counts how often the
+profile's band holds the truth.
 """
 
 from __future__ import annotations
@@ -14,55 +16,126 @@ from ...io.trial import Trial
 from .base import ProfileResult
 
 SUMMARY_COLUMNS = ("subject", "trial", "method", "sse_const", "sse_profile", "ratio", "seconds", "status",
-                   "iterations", "k_start", "message")
-PROFILE_COLUMNS = ("t", "k", "B", "theta_model", "theta_data")
+                   "iterations", "k_start", "regularization", "sse_fit", "sse_sensor", "sse_noise", "sensor_sd", "sigma_w",
+                   "message")
+PROFILE_COLUMNS = ("t", "k", "B", "theta_model", "theta_data", "k_lo", "k_hi", "identifiable")
+#: recovery.csv's score columns (NaN unless the profile is ok)
+RECOVERY_SCORES = ("corr", "rmse", "rmse_rel", "bias", "coverage", "coverage_all", "band_halfwidth",
+                   "corr_identifiable", "rmse_rel_identifiable")
 
 
 def summary_row(trial: Trial, method: str, result: ProfileResult, sse_const: float, k_start: float,
-                const_status: str = st.OK) -> dict:
-    """The row of ``profiles/summary.csv`` for one trial and method (scores only when the fit is ``ok``)."""
+                const_status: str = st.OK, regularization: str = "fixed") -> dict:
+    """The row of ``profiles/summary.csv`` for one trial and method (scores only when the fit is ``ok``).
+
+    ``sse_fit`` is the SSE of the regularized fit with its noise model's
+    fitted torque, ``sse_sensor`` the sensor noise's expected SSE over the
+    fitted samples, ``sse_noise`` the SSE the noise model expects of the
+    profile (sensor noise plus the unknown torque's response), ``sensor_sd``
+    the raw sensor noise SD [rad] and ``sigma_w`` the torque noise's SD [N m]
+    (``reml``; NaN otherwise) [rad^2 for the SSEs].
+    """
     message = result.message
     if const_status != st.OK:
         message = f"constant fit {const_status}: started from K0, no sse_const; " + message
+    ok = result.status == st.OK
+    noise = result.noise or {}
+
+    def score(key):
+        return float(noise[key]) if ok and key in noise else float("nan")
+
     return {
         "subject": trial.subject,
         "trial": trial.number,
         "method": method,
         "sse_const": sse_const,
-        "sse_profile": result.sse if result.status == st.OK else float("nan"),
-        "ratio": result.sse / sse_const if result.status == st.OK and np.isfinite(sse_const) else float("nan"),
+        "sse_profile": result.sse if ok else float("nan"),
+        "ratio": result.sse / sse_const if ok and np.isfinite(sse_const) else float("nan"),
         "seconds": result.seconds,
         "status": result.status,
         "iterations": result.iterations,
         "k_start": k_start,
+        "regularization": regularization,
+        "sse_fit": score("sse_with_torque"),
+        "sse_sensor": score("sensor_sse"),
+        "sse_noise": score("sse_noise"),
+        "sensor_sd": float(noise["sensor_raw_sd"]) if "sensor_raw_sd" in noise else float("nan"),
+        "sigma_w": score("sigma_w_nm"),
         "message": message,
     }
 
 
-def profile_frame(result: ProfileResult, trial: Trial) -> pd.DataFrame:
-    """The profile on the analysis grid: ``t k B theta_model theta_data`` (SI)."""
+def identifiable(k: np.ndarray, k_lo: np.ndarray | None, k_hi: np.ndarray | None, theta: np.ndarray,
+                 min_abs_theta: float) -> np.ndarray:
+    """Where the data determine k(i): its band is narrower than the profile's own spread.
+
+    With a band, sample i is identifiable when the band's half-width is below
+    the standard deviation of k over the trial -- the data tell k(i) apart
+    from the trial's typical stiffness. Without one (a method that computes
+    none), where ``|theta| >= min_abs_theta`` [rad], the fixed threshold.
+    """
+    if k_lo is None or k_hi is None or not np.all(np.isfinite(k_lo)) or not np.all(np.isfinite(k_hi)):
+        return np.abs(theta) >= min_abs_theta
+    half = 0.5 * (np.asarray(k_hi) - np.asarray(k_lo))
+    return half < float(np.std(k))
+
+
+def profile_frame(result: ProfileResult, trial: Trial, min_abs_theta: float = 0.05) -> pd.DataFrame:
+    """The profile on the analysis grid: ``t k B theta_model theta_data k_lo k_hi identifiable`` (SI).
+
+    ``k_lo``, ``k_hi`` are NaN where the method computes no band.
+    """
+    nan = np.full(trial.n, np.nan)
+    k_lo = nan if result.k_lo is None else result.k_lo
+    k_hi = nan if result.k_hi is None else result.k_hi
     return pd.DataFrame({"t": trial.t, "k": result.k, "B": result.B_steps, "theta_model": result.theta_model,
-                         "theta_data": trial.theta})
+                         "theta_data": trial.theta, "k_lo": k_lo, "k_hi": k_hi,
+                         "identifiable": identifiable(result.k, result.k_lo, result.k_hi, trial.theta,
+                                                      min_abs_theta)})
 
 
-def recovery(profile: pd.DataFrame, meta: dict, truth: pd.DataFrame, min_abs_theta: float) -> dict:
-    """Optimized vs hidden true k(t) where |theta_data| >= ``min_abs_theta`` [rad].
+def recovery(profile: pd.DataFrame, meta: dict, truth: pd.DataFrame, min_abs_theta: float,
+             skip_s: float = 1.0) -> dict:
+    """Optimized vs hidden true k(t) where |theta_data| >= ``min_abs_theta`` [rad] and t >= ``skip_s`` [s].
 
     ``profile`` and ``meta`` are a profile table and its metadata, ``truth`` the
     synthetic trial's ground truth on the analysis grid (``k``). Returns the
-    number of identifiable samples, Pearson correlation, RMS error [N m/rad],
-    RMS error relative to the true k's standard deviation there, and the mean
-    error (bias).
+    number of samples compared, Pearson correlation, RMS error [N m/rad], RMS
+    error relative to the true k's standard deviation there, the mean error
+    (bias); the band's coverage of the true k there (``coverage``) and on every
+    sample after ``skip_s`` (``coverage_all``), its median half-width; and the
+    correlation and relative RMS error on the samples the profile marks
+    identifiable after ``skip_s`` instead.
     """
     n = min(len(profile), len(truth))
     k = profile.k.to_numpy()[:n]
     k_true = truth.k.to_numpy()[:n]
-    mask = np.abs(profile.theta_data.to_numpy()[:n]) >= min_abs_theta
+    t = profile.t.to_numpy()[:n]
+    late = t >= skip_s - 1e-9
+    mask = (np.abs(profile.theta_data.to_numpy()[:n]) >= min_abs_theta) & late
     out = {"subject": meta.get("subject"), "trial": meta.get("trial"), "method": meta.get("method"),
            "status": meta.get("status"), "n_identifiable": int(mask.sum()), "fraction_identifiable": float(mask.mean())}
+    ident = profile["identifiable"].to_numpy(dtype=bool)[:n] & late if "identifiable" in profile else mask
+    out["fraction_band_identifiable"] = float(ident.mean())
+    nan = {c: np.nan for c in RECOVERY_SCORES}
     if mask.sum() < 3 or meta.get("status") != st.OK:
-        return {**out, "corr": np.nan, "rmse": np.nan, "rmse_rel": np.nan, "bias": np.nan}
+        return {**out, **nan}
     err = k[mask] - k_true[mask]
-    return {**out, "corr": float(np.corrcoef(k[mask], k_true[mask])[0, 1]), "rmse": float(np.sqrt(np.mean(err**2))),
-            "rmse_rel": float(np.sqrt(np.mean(err**2)) / max(np.std(k_true[mask]), 1e-12)),
-            "bias": float(err.mean())}
+    out.update({"corr": float(np.corrcoef(k[mask], k_true[mask])[0, 1]), "rmse": float(np.sqrt(np.mean(err**2))),
+                "rmse_rel": float(np.sqrt(np.mean(err**2)) / max(np.std(k_true[mask]), 1e-12)),
+                "bias": float(err.mean())})
+    lo = profile.k_lo.to_numpy()[:n] if "k_lo" in profile else np.full(n, np.nan)
+    hi = profile.k_hi.to_numpy()[:n] if "k_hi" in profile else np.full(n, np.nan)
+    if np.all(np.isfinite(lo[late])) and np.all(np.isfinite(hi[late])):
+        inside = (k_true >= lo) & (k_true <= hi)
+        out.update({"coverage": float(inside[mask].mean()), "coverage_all": float(inside[late].mean()),
+                    "band_halfwidth": float(np.median(0.5 * (hi - lo)[mask]))})
+    else:
+        out.update({"coverage": np.nan, "coverage_all": np.nan, "band_halfwidth": np.nan})
+    if ident.sum() >= 3:
+        e = k[ident] - k_true[ident]
+        out.update({"corr_identifiable": float(np.corrcoef(k[ident], k_true[ident])[0, 1]),
+                    "rmse_rel_identifiable": float(np.sqrt(np.mean(e**2)) / max(np.std(k_true[ident]), 1e-12))})
+    else:
+        out.update({"corr_identifiable": np.nan, "rmse_rel_identifiable": np.nan})
+    return out

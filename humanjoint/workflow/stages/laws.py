@@ -61,8 +61,9 @@ def load_training(trial_paths: Sequence, profile_paths: Sequence, nmm_paths: Seq
                                                 profile_path, meta.get("status"))
         params = NMMParams.load(nmm_path)
         row = constant_row(pd.read_csv(constant_path), "disturbance", trial.number)
+        ident = profile.identifiable.to_numpy(dtype=bool) if "identifiable" in profile else None
         out.append(TrainingTrial(params, trial, profile.k.to_numpy(dtype=float),
-                                 row["K"] if np.isfinite(row["K"]) else params.K0))
+                                 row["K"] if np.isfinite(row["K"]) else params.K0, ident))
     return out
 
 

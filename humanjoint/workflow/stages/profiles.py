@@ -11,9 +11,10 @@ import pandas as pd
 from ... import status as st
 from ...fit.paradigms import paradigm_for
 from ...fit.profiles import ProfileConstraints, ProfileResult
+from ...fit.profiles.noise import FilterRecord
 from ...fit.profiles.report import PROFILE_COLUMNS, SUMMARY_COLUMNS, profile_frame, recovery, summary_row
 from ...io.trial import Trial
-from ...io.trials import read_table
+from ...io.trials import read_table, read_trial
 from ...nmm import NMMParams
 from ..atomic import write_csv, write_json, write_table
 from ..truth import truth_trial
@@ -33,37 +34,57 @@ def constant_start(constant_csv, trial_number: int) -> tuple[float | None, float
 
 def fit_trial_profile(trial_path, nmm_json, constant_csv, method: str, constraints: ProfileConstraints,
                       solver: dict | None = None, analysis_steps: int | None = None,
-                      regularization: str = "fixed") -> tuple[ProfileResult, dict, Trial]:
+                      regularization: str = "fixed",
+                      regularization_settings: dict | None = None) -> tuple[ProfileResult, dict, Trial]:
     """Optimize one trial's profile with one method from the workflow's files; returns (result, summary row, trial).
 
     The trial's paradigm (:func:`humanjoint.fit.paradigms.paradigm_for`) fits it,
     its closeness to the data chosen by ``regularization``
-    (:data:`humanjoint.fit.profiles.regularization.REGULARIZATION`).
+    (:data:`humanjoint.fit.profiles.regularization.REGULARIZATION`, with its
+    settings ``regularization_settings``); the trial's metadata gives the
+    ingest filter its sensor noise is estimated through.
     """
-    trial = Trial.load(trial_path)
+    frame, trial_meta = read_trial(trial_path)
+    trial = Trial.from_frame(frame, trial_meta)
     if analysis_steps is not None and trial.n > analysis_steps:
         trial = trial.head(analysis_steps)
+    try:
+        record = FilterRecord.from_metadata(trial_meta)
+    except ValueError:
+        record = None  # the reml regularization then says why it cannot run
     params = NMMParams.load(nmm_json)
     K, sse_const, const_status = constant_start(constant_csv, trial.number)
     result = paradigm_for(trial.task).fit_profile(params, trial, method, constraints, solver, k_start=K,
-                                                  regularization=regularization)
-    return result, summary_row(trial, method, result, sse_const, params.K0 if K is None else K, const_status), trial
+                                                  regularization=regularization,
+                                                  regularization_settings=regularization_settings,
+                                                  filter_record=record)
+    row = summary_row(trial, method, result, sse_const, params.K0 if K is None else K, const_status, regularization)
+    return result, row, trial
 
 
 def run_profile(trial_path, nmm_json, constant_csv, method, constraints: ProfileConstraints, out_parquet,
                 out_row, solver=None, analysis_steps=None, regularization: str = "fixed",
+                regularization_settings: dict | None = None, min_abs_theta: float = 0.05,
                 log: logging.Logger | None = None) -> dict:
-    """Rule ``profile_trial``: write ``profiles/{subject}/trial{NN}.{method}.parquet`` and its summary row."""
+    """Rule ``profile_trial``: write ``profiles/{subject}/trial{NN}.{method}.parquet`` and its summary row.
+
+    ``min_abs_theta`` [rad]: where a method computes no band, samples with
+    smaller |theta| are marked not identifiable.
+    """
     log = log or logging.getLogger(__name__)
     result, row, trial = fit_trial_profile(trial_path, nmm_json, constant_csv, method, constraints, solver,
-                                           analysis_steps, regularization)
+                                           analysis_steps, regularization, regularization_settings)
     log.info("%s trial %02d %s: %s, SSE %.4g (constant %.4g, ratio %.3g) in %.3f s, %d iterations; %s",
              trial.subject, trial.number, method, row["status"], result.sse, row["sse_const"], row["ratio"],
              result.seconds, result.iterations, result.message)
+    if result.noise:
+        log.info("noise model: sensor SD %.3g rad (raw), torque SD %.3g N m; SSE with the torque %.3g, "
+                 "expected noise SSE %.3g", row["sensor_sd"], row["sigma_w"], row["sse_fit"], row["sse_noise"])
     meta = {"subject": trial.subject, "trial": trial.number, "method": method, "synthetic": trial.synthetic,
             "status": result.status, "sse": result.sse, "B_intervals": result.B.tolist(),
-            "constraints": constraints.__dict__}
-    write_table(profile_frame(result, trial), out_parquet, meta, required=PROFILE_COLUMNS)
+            "constraints": constraints.__dict__, "regularization": regularization,
+            "noise": {k: float(v) for k, v in result.noise.items()}}
+    write_table(profile_frame(result, trial, min_abs_theta), out_parquet, meta, required=PROFILE_COLUMNS)
     write_json(row, out_row)
     return row
 
@@ -76,13 +97,14 @@ def write_summary(row_files, out_csv) -> pd.DataFrame:
     return table
 
 
-def write_recovery(profile_files, truth_dirs: dict, min_abs_theta: float, out_csv) -> pd.DataFrame:
-    """Rule ``profile_recovery``: one row per synthetic (subject, trial, method)."""
+def write_recovery(profile_files, truth_dirs: dict, min_abs_theta: float, out_csv, skip_s: float = 1.0) -> pd.DataFrame:
+    """Rule ``profile_recovery``: one row per synthetic (subject, trial, method), scored where
+    |theta| >= ``min_abs_theta`` [rad] after ``skip_s`` [s]."""
     rows = []
     for path in profile_files:
         profile, meta = read_table(path)
         truth = truth_trial(truth_dirs[meta["subject"]], "disturbance", meta["trial"])
-        rows.append(recovery(profile, meta, truth, min_abs_theta))
+        rows.append(recovery(profile, meta, truth, min_abs_theta, skip_s))
     table = pd.DataFrame(rows).sort_values(["subject", "trial", "method"])
     write_csv(table, out_csv)
     return table

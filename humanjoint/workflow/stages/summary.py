@@ -29,17 +29,29 @@ def _table(frame: pd.DataFrame, title: str, notes: Sequence[str] = ()) -> list[s
 def profile_part(summary_csv, recovery_csv=None, synthetic: Sequence[str] = ()) -> list[str]:
     """Chapter 4: solve status and fit per method; recovery of the hidden k(t) (synthetic subjects)."""
     table = pd.read_csv(summary_csv)
-    per_method = table.groupby("method").agg(trials=("trial", "size"), ok=("status", lambda s: int((s == "ok").sum())),
-                                             median_ratio=("ratio", "median"))
-    lines = _table(per_method.reset_index(), "Profiles: per method",
-                   ("`median_ratio`: profile SSE / constant-stiffness SSE, medians over trials (results/profiles/"
-                    "summary.csv).",))
+    aggs = {"trials": ("trial", "size"), "ok": ("status", lambda s: int((s == "ok").sum())),
+            "median_ratio": ("ratio", "median")}
+    notes = ["`median_ratio`: profile SSE / constant-stiffness SSE, medians over trials (results/profiles/"
+             "summary.csv)."]
+    if {"sse_noise", "sse_sensor", "sse_fit"} <= set(table.columns):
+        table = table.assign(profile_over_noise=table.sse_profile / table.sse_noise,
+                             fit_over_sensor=table.sse_fit / table.sse_sensor)
+        aggs.update(median_profile_over_noise=("profile_over_noise", "median"),
+                    median_fit_over_sensor=("fit_over_sensor", "median"))
+        notes.append("`median_profile_over_noise`: the profile's SSE over the SSE its noise model expects (sensor "
+                     "noise and the unknown torque's response); `median_fit_over_sensor`: the SSE of the fit with "
+                     "its fitted torque over the sensor noise's expected SSE (regularized fits only).")
+    per_method = table.groupby("method").agg(**aggs)
+    lines = _table(per_method.reset_index(), "Profiles: per method", tuple(notes))
     if recovery_csv is not None:
         rec = pd.read_csv(recovery_csv)
         rec = rec[rec.subject.isin(synthetic)]
-        med = rec.groupby("method")[["corr", "rmse", "rmse_rel"]].median().reset_index()
+        cols = [c for c in ("corr", "rmse", "rmse_rel", "coverage", "coverage_all") if c in rec]
+        med = rec.groupby("method")[cols].median().reset_index()
         lines += _table(med, "Profiles: recovery of the hidden k(t), synthetic subjects (medians)",
-                        ("Where |theta| >= the recovery threshold, after results/profiles/recovery.csv.",))
+                        ("Where |theta| >= the recovery threshold after the first second (results/profiles/"
+                         "recovery.csv); `coverage`: share of those samples whose true k lies in the profile's "
+                         "band, `coverage_all`: of every sample after the first second (NaN: no band).",))
     return lines
 
 

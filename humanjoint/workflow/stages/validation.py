@@ -47,7 +47,8 @@ def write_cross_subject(row_files, out_csv) -> pd.DataFrame:
 
 
 def run_mixed(trial_paths, profile_paths, coefficients_csv, out_csv, *, min_abs_theta: float, skip_s: float,
-              stride: int, alpha: float, truth_dirs: dict | None = None, log=None) -> pd.DataFrame:
+              stride: int, alpha: float, truth_dirs: dict | None = None, log=None,
+              samples: str = "abs_theta") -> pd.DataFrame:
     """Rule ``mixed_effects``: the model's kept terms on every subject's optimized k(t).
 
     With ``truth_dirs`` (synthetic subjects) the hidden laws' coefficients and
@@ -55,7 +56,7 @@ def run_mixed(trial_paths, profile_paths, coefficients_csv, out_csv, *, min_abs_
     """
     terms = list(pd.read_csv(coefficients_csv).term)
     pairs = [(Trial.load(t), read_table(p)[0]) for t, p in zip(trial_paths, profile_paths)]
-    data = stack_samples(pairs, terms, min_abs_theta=min_abs_theta, t_min=skip_s, stride=stride)
+    data = stack_samples(pairs, terms, min_abs_theta=min_abs_theta, t_min=skip_s, stride=stride, samples=samples)
     table = mixed_effects(data, terms, alpha=alpha)
     if truth_dirs:
         hidden = {s: truth_subject(d)["law"] for s, d in truth_dirs.items()}
