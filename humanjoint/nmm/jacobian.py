@@ -35,6 +35,18 @@ def zoh_plant_d(K, B, J, h):
     derivatives is d/dK and row 1 is d/dB (forward-mode through the same
     scaled Taylor series and squarings).
     """
+    F = np.empty(4)
+    Gm = np.empty(2)
+    dF = np.empty((2, 4))
+    dGm = np.empty((2, 2))
+    _zoh_plant_d_into(K, B, J, h, F, Gm, dF, dGm, np.empty(4), np.empty((2, 4)), np.empty(4), np.empty((2, 4)),
+                      np.empty(4), np.empty((2, 4)), np.empty(4), np.empty(2), np.empty((2, 4)), np.empty((2, 2)))
+    return F, Gm, dF, dGm
+
+
+@njit(cache=True)
+def _zoh_plant_d_into(K, B, J, h, F, Gm, dF, dGm, X, dX, T, dT, nT, ndT, nF, nG, ndF, ndG):
+    """:func:`zoh_plant_d` into given arrays (the rest are scratch): no allocation per analysis step."""
     a10 = -K / J * h
     a11 = -B / J * h
     norm = max(abs(a10), h + abs(a11))
@@ -43,19 +55,17 @@ def zoh_plant_d(K, B, J, h):
         norm *= 0.5
         s += 1
     sc = 0.5**s
-    X = np.array([0.0, h * sc, a10 * sc, a11 * sc])
-    dX = np.zeros((2, 4))
+    X[0], X[1], X[2], X[3] = 0.0, h * sc, a10 * sc, a11 * sc
+    dX[:, :] = 0.0
     dX[0, 2] = -h * sc / J
     dX[1, 3] = -h * sc / J
     g1 = h * sc / J
-    F = np.array([1.0, 0.0, 0.0, 1.0])
-    T = F.copy()
-    dF = np.zeros((2, 4))
-    dT = np.zeros((2, 4))
-    Gm = np.array([0.0, g1])
-    dGm = np.zeros((2, 2))
-    nT = np.empty(4)
-    ndT = np.empty((2, 4))
+    F[0], F[1], F[2], F[3] = 1.0, 0.0, 0.0, 1.0
+    T[0], T[1], T[2], T[3] = 1.0, 0.0, 0.0, 1.0
+    dF[:, :] = 0.0
+    dT[:, :] = 0.0
+    Gm[0], Gm[1] = 0.0, g1
+    dGm[:, :] = 0.0
     for k in range(1, 17):
         # T_k = T_{k-1} X / k ; dT_k = (dT_{k-1} X + T_{k-1} dX) / k
         nT[0] = (T[0] * X[0] + T[1] * X[2]) / k
@@ -76,10 +86,16 @@ def zoh_plant_d(K, B, J, h):
         for p in range(2):
             dGm[p, 0] += dT[p, 1] * g1 / (k + 1)
             dGm[p, 1] += dT[p, 3] * g1 / (k + 1)
-    nF = np.empty(4)
-    nG = np.empty(2)
-    ndF = np.empty((2, 4))
-    ndG = np.empty((2, 2))
+        # the remaining terms are below double precision (norm <= 1/4 after scaling)
+        small = abs(T[0]) + abs(T[1]) + abs(T[2]) + abs(T[3]) < 1e-18
+        dsize = 0.0
+        dterm = 0.0
+        for p in range(2):
+            for c in range(4):
+                dsize += abs(dF[p, c])
+                dterm += abs(dT[p, c])
+        if small and dterm < 1e-18 * dsize:
+            break
     for _ in range(s):
         nG[0] = F[0] * Gm[0] + F[1] * Gm[1] + Gm[0]
         nG[1] = F[2] * Gm[0] + F[3] * Gm[1] + Gm[1]
@@ -99,7 +115,8 @@ def zoh_plant_d(K, B, J, h):
         Gm[:] = nG
         dF[:, :] = ndF
         dGm[:, :] = ndG
-    return F, Gm, dF, dGm
+
+
 
 
 @njit(cache=True)
@@ -251,13 +268,27 @@ def jacobian_kernel(
     tmp = np.empty(4)
     tmp2 = np.empty(4)
     val3 = np.empty(3)
+    cached = np.full(2, -1)
+    cT = np.zeros((2, 4))
+    cY = np.zeros((2, 2))
+    X = np.zeros((3, 2, 2))
+    Us = np.zeros((3, 2))
+    tt = np.empty(4)
+    AS = np.empty((3, 3))
+    F = np.empty(4)
+    Gm = np.empty(2)
+    dF = np.empty((2, 4))
+    dGm = np.empty((2, 2))
+    zX, zdX, zT, zdT = np.empty(4), np.empty((2, 4)), np.empty(4), np.empty((2, 4))
+    znT, zndT, znF, znG = np.empty(4), np.empty((2, 4)), np.empty(4), np.empty(2)
+    zndF, zndG = np.empty((2, 4)), np.empty((2, 2))
     theta = theta0
     omega = omega0
     integ = 0.0
     for i in range(N):
         k = k_steps[i]
         Bi = B_steps[i]
-        F, Gm, dF, dGm = zoh_plant_d(k, Bi, J, h)
+        _zoh_plant_d_into(k, Bi, J, h, F, Gm, dF, dGm, zX, zdX, zT, zdT, znT, zndT, znF, znG, zndF, zndG)
         f00, f01, f10, f11 = F[0], F[1], F[2], F[3]
         g0, g1 = Gm[0], Gm[1]
         base = i * S
@@ -342,9 +373,8 @@ def jacobian_kernel(
             for r in range(S):
                 ybr[c, r, 0] = 0.0
                 ybr[c, r, 1] = 0.0
-        cached = np.full(2, -1)
-        cT = np.zeros((2, 4))
-        cY = np.zeros((2, 2))
+        cached[0] = -1
+        cached[1] = -1
         out_theta[i] = theta
         if i > 0:
             for c in range(act_k[i - 1]):
@@ -530,9 +560,14 @@ def jacobian_kernel(
                     Suf[i - 1, 0], Suf[i - 1, 1], Suf[i - 1, 2], Suf[i - 1, 3] = 1.0, 0.0, 0.0, 1.0
                     for ls in range(i - 2, lo - 1, -1):
                         _mm(Suf[ls + 1], Mh[ls + 1], Suf[ls])
+                # T_la = M_{i-1}..M_{la+1} = Suf_lo M_lo (the identity when the window starts in step i-1)
+                if i - 1 >= lo:
+                    _mm(Suf[lo], Mh[lo], tt)
+                else:
+                    tt[0], tt[1], tt[2], tt[3] = 1.0, 0.0, 0.0, 1.0
                 # X[a, b, d] = sum_r U_r[a, b] h_r[d];  Usum = sum_r U_r
-                X = np.zeros((3, 2, 2))
-                Us = np.zeros((3, 2))
+                X[:, :, :] = 0.0
+                Us[:, :] = 0.0
                 for rr in range(r, r1):
                     qa = qa_of[c, rr]
                     h0 = Hh[la, qa, 0]
@@ -581,12 +616,6 @@ def jacobian_kernel(
                         ok = g_col0 <= gl < g_col1
                         col = nk + gl - g_col0
                     if ok:
-                        tt = cT[c] if cached[c] == la else np.array([1.0, 0.0, 0.0, 1.0])
-                        if cached[c] != la:
-                            # T = Suf_{la}: product M_{i-1}..M_{la+1}
-                            for ls in range(la + 1, i):
-                                _mm(Mh[ls], tt, tmp)
-                                tt = tmp.copy()
                         val3[0] = val3[1] = val3[2] = 0.0
                         for rr in range(r, r1):
                             qa = qa_of[c, rr]
@@ -614,11 +643,6 @@ def jacobian_kernel(
                         _scatter(Gi, w_ptr, w_idx, w_val, ls, nk + ng, wc * (Us[0, 0] * vv0 + Us[0, 1] * vv1),
                                  wc * (Us[1, 0] * vv0 + Us[1, 1] * vv1), wc * (Us[2, 0] * vv0 + Us[2, 1] * vv1))
                     if w_ptr[la + 1] > w_ptr[la]:
-                        tt = cT[c] if cached[c] == la else np.array([1.0, 0.0, 0.0, 1.0])
-                        if cached[c] != la:
-                            for ls in range(la + 1, i):
-                                _mm(Mh[ls], tt, tmp)
-                                tt = tmp.copy()
                         val3[0] = val3[1] = val3[2] = 0.0
                         for rr in range(r, r1):
                             qa = qa_of[c, rr]
@@ -631,7 +655,6 @@ def jacobian_kernel(
                         _scatter(Gi, w_ptr, w_idx, w_val, la, nk + ng, val3[0], val3[1], val3[2])
                 r = r1
         # ---- propagate: Theta <- A^S Theta + G_i ; A^S = W_0 A
-        AS = np.empty((3, 3))
         for a_ in range(3):
             for b_ in range(3):
                 AS[a_, b_] = Wr[0, a_, 0] * A[0, b_] + Wr[0, a_, 1] * A[1, b_] + Wr[0, a_, 2] * A[2, b_]

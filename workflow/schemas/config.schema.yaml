@@ -298,7 +298,7 @@ properties:
             description: Settings of the reml regularization (docs/methods/chapter4.md).
             additionalProperties: false
             properties:
-              knot_steps: {type: integer, minimum: 1, default: 2, description: "knot spacing of k(t)'s spline in a whole-trial fit [analysis steps]; 1 = one value per step"}
+              knot_steps: {type: integer, minimum: 1, default: 3, description: "knot spacing of k(t)'s spline in a whole-trial fit [analysis steps]; 1 = one value per step"}
               torque_knot_steps: {type: integer, minimum: 1, default: 4, description: "knot spacing of the unknown torque's spline [analysis steps]"}
               level: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 0.95, description: "coverage of the pointwise band of k(t)"}
               hyper_tol: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 0.01, description: "REML's balance must hold to this (relative) for the weights to count as settled"}

@@ -31,6 +31,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from scipy import sparse
+from scipy.linalg import cho_solve
 
 from . import reml
 from .noise import SensorNoise
@@ -156,6 +157,7 @@ class PenalizedWindow:
             C = sparse.vstack([C, CB], format="csr")
         self.C = C
         self.A_qp, _ = stack_rows(self.n, None, None, C, np.zeros(C.shape[0]), np.zeros(C.shape[0]))
+        self._last = None
 
     # ---- the variables and the profile
     def z_from_problem(self) -> np.ndarray:
@@ -171,6 +173,9 @@ class PenalizedWindow:
         return np.concatenate([c, p.B[self.g0:self.g1], p.v[self.own]])
 
     def profile(self, z: np.ndarray):
+        """(k, B, torque coefficients) of the whole trial at z; the last is kept (z repeats in a line search)."""
+        if self._last is not None and self._last[0].shape == z.shape and np.array_equal(self._last[0], z):
+            return self._last[1]
         p = self.p
         k = p.k.copy()
         k[self.c0:self.c1] = self.Phi @ z[: self.mk]
@@ -178,11 +183,13 @@ class PenalizedWindow:
         B[self.g0:self.g1] = z[self.mk:self.mk + self.nb]
         v = p.v.copy()
         v[self.own] = z[self.mk + self.nb:]
+        self._last = (z.copy(), (k, B, v))
         return k, B, v
 
     def store(self, z: np.ndarray) -> None:
-        k, B, v = self.profile(z)
+        k, B, v = (a.copy() for a in self.profile(z))
         self.p.k[:], self.p.B[:], self.p.v[:] = k, B, v
+        self._last = None
         self.p.w[:] = self.reg.basis_w @ v
 
     # ---- objective
@@ -251,13 +258,18 @@ def penalized_gauss_newton(method, problem: Problem, c0: int, c1: int, groups: t
                            rows: tuple[int, int]) -> tuple[int, bool, str]:
     """Optimize the regularized window ``[c0, c1)`` in place (Gauss-Newton with a backtracking line search).
 
-    Each iteration linearizes the NMM at z, takes the penalized least-squares
-    step of the linear model (its QP under the thesis's rows when the plain
-    step leaves them), and, in a whole-trial window, moves the weights by
-    Fellner-Schall steps on the same linearization. Converged when an
-    iteration lowers Q by less than ``method.rtol`` of itself and, in a
-    whole-trial window, REML's balance holds at the weights to ``reg.hyper_tol``
-    (otherwise Newton steps move them and the iterations go on).
+    Each iteration takes the penalized least-squares step of the NMM's linear
+    model (its QP under the thesis's rows when the plain step leaves them).
+    Where the model predicted the last step's decrease of Q to within
+    ``method.reuse_tol``, the next step keeps the Jacobian and the
+    factorization and refreshes only the residual (a chord step, at most
+    ``method.max_reuse`` in a row). A whole-trial window also checks its
+    weights: once an iteration lowers Q by less than ``sqrt(method.rtol)`` of
+    itself, REML's balance is tested on a fresh linearization and, where it
+    does not hold to ``reg.hyper_tol``, Newton steps move the weights.
+    Converged when a step from a fresh linearization lowers Q by less than
+    ``method.rtol`` of itself at weights found balanced since they last moved;
+    the band is that linearization's.
     """
     reg = problem.reg
     if not (c0 == 0 and c1 == problem.N) and c0 >= 2:
@@ -268,40 +280,43 @@ def penalized_gauss_newton(method, problem: Problem, c0: int, c1: int, groups: t
     if not np.isfinite(f):
         return 0, False, f"the start profile diverges on steps {c0}-{c1}"
     lam = reg.lam.copy()
-    check_weights, Q_settled = False, float("nan")
     offset0 = win.penalty_offset()
     sigma2 = reg.sigma2
     bounds = reg.lam_bounds()
+    loose = np.sqrt(method.rtol)
+    balanced = not win.whole  # a short window holds the trial's weights
+    check, fresh, kept = False, True, 0
+    G = fit = offset = None
     for it in range(1, method.max_iter + 1):
-        G = reml.gram(A)
+        if fresh:
+            G = reml.gram(A)
+            offset = offset0.copy()
+            offset[: win.mk] *= lam[0]
         y = A @ z - r
         Aty = A.T @ y
-        yty = float(y @ y)
-        offset = offset0.copy()
-        offset[: win.mk] *= lam[0]
         try:
-            fit = reml.solve(G, Aty, yty, sigma2, win.blocks, lam, offset)
-            if check_weights:
-                # the profile has settled at these weights: are they still REML's at this linearization?
-                fit, steps = reml.choose_weights(G, Aty, yty, sigma2, win.blocks, lam, max_steps=reg.hyper_steps,
-                                                 tol=reg.hyper_tol, offset=offset, lam_range=bounds, start=fit)
-                lam = fit.lam.copy()
-                if steps == 0:
-                    win.store(z)
-                    _finish(reg, win, fit, lam, A)
-                    return it - 1, True, (f"converged: Q {Q_settled:.4g}, lam_k {lam[0]:.3g}, "
-                                          f"sigma_w {1.0 / np.sqrt(lam[1]) if len(lam) > 1 else 0.0:.3g} N m")
-                check_weights = False
+            if fresh:
+                fit = reml.solve(G, Aty, float(y @ y), sigma2, win.blocks, lam, offset)
+                if check:
+                    # the profile has nearly settled at these weights: are they REML's at this linearization?
+                    fit, steps = reml.choose_weights(G, Aty, float(y @ y), sigma2, win.blocks, lam,
+                                                     max_steps=reg.hyper_steps, tol=reg.hyper_tol, offset=offset,
+                                                     lam_range=bounds, start=fit)
+                    balanced, lam, check = steps == 0, fit.lam.copy(), False
+                    offset = offset0.copy()
+                    offset[: win.mk] *= lam[0]
+                z_hat = fit.z
+            else:
+                z_hat = cho_solve(fit.factor, Aty / sigma2 - offset, check_finite=False)
         except np.linalg.LinAlgError:
             win.store(z)
             return it, False, f"the penalized Gauss-Newton matrix is singular on steps {c0}-{c1}"
         Q = f / sigma2 + win.penalty(z, lam)
-        d = fit.z - z
+        d = z_hat - z
         if not win.is_feasible(z + d):
-            M = fit.factor
             g = -(Aty / sigma2 - offset) + _apply(fit, z)
             try:
-                d, _, _ = active_set_qp(None, g, win.A_qp, win.constraint_bounds(z), factor=M, exact=True)
+                d, _, _ = active_set_qp(None, g, win.A_qp, win.constraint_bounds(z), factor=fit.factor, exact=True)
             except QPError as exc:
                 win.store(z)
                 return it, False, f"no feasible step on steps {c0}-{c1}: {exc}"
@@ -314,35 +329,55 @@ def penalized_gauss_newton(method, problem: Problem, c0: int, c1: int, groups: t
                 break
             t *= 0.25
         else:
+            if not fresh:  # the kept model has gone stale: re-linearize at z
+                A, fresh = win.evaluate(z, jacobian=True)[2], True
+                continue
             win.store(z)
             return it, False, f"no decrease on steps {c0}-{c1}"
+        rl = r + A @ (t * d)
+        predicted = Q - (float(rl @ rl) / sigma2 + win.penalty(zn, lam))
         z, f, r = zn, f_new, r_new
         problem.history.append((c0, it, f))
-        settled = (Q - Q_new) <= method.rtol * max(Q_new, 1.0)
-        if settled and not win.whole:
+        decrease = (Q - Q_new) / max(Q_new, 1.0)
+        if fresh and decrease <= method.rtol and balanced:
             win.store(z)
+            if win.whole:
+                _finish(reg, win, fit, lam, A, G)
+                return it, True, (f"converged: Q {Q_new:.4g}, lam_k {lam[0]:.3g}, "
+                                  f"sigma_w {1.0 / np.sqrt(lam[1]) if len(lam) > 1 else 0.0:.3g} N m")
             return it, True, f"converged: Q {Q_new:.4g}"
-        A = win.evaluate(z, jacobian=True)[2]
-        if A is None:
-            win.store(z)
-            return it, False, f"the Jacobian's simulation diverged on steps {c0}-{c1}"
-        if settled:
-            check_weights, Q_settled = True, Q_new
+        check = win.whole and not balanced and decrease <= loose
+        ratio = (Q - Q_new) / max(predicted, 1e-300)
+        if (not check and decrease > method.rtol and abs(ratio - 1.0) <= method.reuse_tol
+                and kept < method.max_reuse):
+            fresh, kept = False, kept + 1
+        else:
+            A = win.evaluate(z, jacobian=True)[2]
+            fresh, kept = True, 0
+            if A is None:
+                win.store(z)
+                return it, False, f"the Jacobian's simulation diverged on steps {c0}-{c1}"
     win.store(z)
-    if win.whole and A is not None:
+    if win.whole:
+        if not fresh:
+            A = win.evaluate(z, jacobian=True)[2]
         G = reml.gram(A)
         y = A @ z - r
-        _finish(reg, win, reml.solve(G, A.T @ y, float(y @ y), sigma2, win.blocks, lam), lam, A)
+        _finish(reg, win, reml.solve(G, A.T @ y, float(y @ y), sigma2, win.blocks, lam), lam, A, G)
     return method.max_iter, False, f"stopped after {method.max_iter} iterations on steps {c0}-{c1}"
 
 
 def _apply(fit: reml.Fit, z: np.ndarray) -> np.ndarray:
-    """``M z`` from the lower Cholesky factor of M."""
-    L = np.tril(fit.factor[0])
-    return L @ (L.T @ z)
+    """``M z`` from the lower Cholesky factor of M (its strict upper triangle holds leftovers of M)."""
+    from scipy.linalg import blas
+
+    c = fit.factor[0]
+    u = blas.dtrmv(c, z, lower=1, trans=1)
+    return blas.dtrmv(c, u, lower=1, trans=0)
 
 
-def _finish(reg: NoiseModel, win: PenalizedWindow, fit: reml.Fit, lam: np.ndarray, A: np.ndarray) -> None:
+def _finish(reg: NoiseModel, win: PenalizedWindow, fit: reml.Fit, lam: np.ndarray, A: np.ndarray,
+            G: np.ndarray) -> None:
     """A whole-trial window's band and figures: posterior SD of k, weights, the noise SSE the fit aims at."""
     reg.lam = lam.copy()
     cov = fit.covariance()
@@ -352,8 +387,8 @@ def _finish(reg: NoiseModel, win: PenalizedWindow, fit: reml.Fit, lam: np.ndarra
     if win.mv:
         Aw = A[:, win.mk + win.nb:]
         torque_sse = float(np.sum(Aw * Aw)) / lam[1]
-    edf = float(np.sum(cov * reml.gram(A))) / reg.sigma2
-    reg.info = {"lam_k": float(lam[0]), "sigma_w_nm": float(1.0 / np.sqrt(lam[1])) if win.mv else 0.0,
+    edf = reml.lower_inner(cov, G) / reg.sigma2
+    reg.info = {"reml_criterion": float(fit.criterion), "lam_k": float(lam[0]), "sigma_w_nm": float(1.0 / np.sqrt(lam[1])) if win.mv else 0.0,
                 "sensor_sse": n_rows * float(reg.sensor.grid_var), "torque_sse": torque_sse,
                 "sse_noise": n_rows * float(reg.sensor.grid_var) + torque_sse, "edf": edf,
                 "n_rows": int(n_rows)}
@@ -369,6 +404,7 @@ def pilot(problem: Problem) -> tuple[np.ndarray, int]:
     if not np.isfinite(f):
         raise QPError("the start profile (constant stiffness) diverges")
     y = A @ z - r
-    fit, steps = reml.choose_weights(reml.gram(A), A.T @ y, float(y @ y), reg.sigma2, win.blocks, reg.lam,
-                                     max_steps=reg.pilot_steps, tol=reg.hyper_tol, lam_range=reg.lam_bounds())
+    G, Aty, yty = reml.gram(A), A.T @ y, float(y @ y)
+    fit, steps = reml.choose_weights(G, Aty, yty, reg.sigma2, win.blocks, reg.lam, max_steps=reg.pilot_steps,
+                                     tol=reg.hyper_tol, lam_range=reg.lam_bounds())
     return fit.lam, steps

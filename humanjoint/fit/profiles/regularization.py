@@ -46,7 +46,7 @@ class RestrictedLikelihood:
         Fellner-Schall steps per Gauss-Newton linearization.
     """
 
-    def __init__(self, knot_steps: int = 2, torque_knot_steps: int = 4, level: float = 0.95,
+    def __init__(self, knot_steps: int = 3, torque_knot_steps: int = 4, level: float = 0.95,
                  hyper_tol: float = 0.01, hyper_steps: int = 2):
         for name, value in (("knot_steps", knot_steps), ("torque_knot_steps", torque_knot_steps),
                             ("hyper_steps", hyper_steps)):

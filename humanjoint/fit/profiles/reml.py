@@ -87,19 +87,25 @@ class Fit:
             inv, info = lapack.dpotri(c, lower=lower)
             if info != 0:
                 raise np.linalg.LinAlgError("M is not positive definite")
-            inv = np.tril(inv) if lower else np.triu(inv)
-            self.cov = inv + inv.T - np.diag(np.diag(inv))
+            # dpotri fills one triangle; mirror it
+            half = np.tril(inv) if lower else np.triu(inv)
+            full = half + half.T
+            full[np.diag_indices_from(full)] *= 0.5
+            self.cov = full
         return self.cov
 
 
 def gram(A: np.ndarray) -> np.ndarray:
-    """``A'A`` (symmetric, both triangles), by one BLAS rank-k update: half the products of a matrix product."""
+    """The lower triangle of ``A'A`` (the strict upper one is 0), by one BLAS rank-k update: half the
+    products of a matrix product. :func:`solve` reads only the lower triangle."""
     from scipy.linalg import blas
 
-    A = np.asfortranarray(A)
-    G = blas.dsyrk(1.0, A, trans=1, lower=1)
-    G = np.tril(G)
-    return G + np.tril(G, -1).T
+    return blas.dsyrk(1.0, np.asfortranarray(A), trans=1, lower=1)
+
+
+def lower_inner(C: np.ndarray, G_lower: np.ndarray) -> float:
+    """``sum(C * G)`` for a symmetric ``C`` and a symmetric ``G`` given by its lower triangle (0 above)."""
+    return float(2.0 * np.sum(C * G_lower) - np.sum(np.diag(C) * np.diag(G_lower)))
 
 
 def penalty_matrix(n: int, blocks: list[Block], lam: np.ndarray) -> np.ndarray:
@@ -116,7 +122,7 @@ def solve(AtA: np.ndarray, Aty: np.ndarray, yty: float, sigma2: float, blocks: l
 
     Parameters
     ----------
-    AtA, Aty, yty : the Gram matrix ``A'A`` (its lower triangle is read), ``A'y`` and ``y'y``.
+    AtA, Aty, yty : the Gram matrix ``A'A`` (only its lower triangle is read), ``A'y`` and ``y'y``.
     sigma2 : float
         The noise variance of one sample.
     blocks : list of Block
