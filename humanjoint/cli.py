@@ -205,6 +205,7 @@ def run_benchmark(args: argparse.Namespace) -> int:
         baseline = args.baseline_trial or "results/trials/S2/disturbance/trial02.parquet"
         baseline = None if baseline == "none" else baseline
         table, summary = perf.bench_profiles(trials, baseline_trial=baseline, solver=perf.workflow_solver(args.configfile),
+                                             regularization=perf.workflow_regularization(args.configfile),
                                              log=lambda m: print(m, flush=True))
         out = Path(args.out if args.out != "results/benchmarks/cohort_growth.csv" else "results/benchmarks/profiles.csv")
         out.parent.mkdir(parents=True, exist_ok=True)

@@ -7,8 +7,8 @@ from pathlib import Path
 import pandas as pd
 
 
-def workflow_solver(configfile) -> dict:
-    """``profiles.solver`` of a workflow config, schema defaults filled in: the settings the build uses."""
+def _workflow_profiles(configfile) -> dict:
+    """``profiles`` of a workflow config, checked and with the schema's defaults, as the workflow loads it."""
     import yaml
 
     from ..workflow.config import validate_schema
@@ -17,16 +17,30 @@ def workflow_solver(configfile) -> dict:
         config = yaml.safe_load(fh) or {}
     # as the workflow loads it (common.smk): checked, defaults filled
     validate_schema(config, Path(__file__).resolve().parents[2] / "workflow" / "schemas" / "config.schema.yaml")
-    return config["profiles"]["solver"]
+    return config["profiles"]
+
+
+def workflow_solver(configfile) -> dict:
+    """``profiles.solver`` of a workflow config, schema defaults filled in: the settings the build uses."""
+    return _workflow_profiles(configfile)["solver"]
+
+
+def workflow_regularization(configfile) -> tuple[str, dict]:
+    """``profiles.regularization`` of a workflow config: the choice the build makes and its settings."""
+    reg = _workflow_profiles(configfile)["regularization"]
+    return reg["method"], dict(reg.get(reg["method"], {}))
 
 
 def bench_profiles(trial_paths, methods=("interval", "full"), baseline_trial=None, solver=None,
-                   log=print) -> tuple[pd.DataFrame, dict]:
+                   regularization: tuple[str, dict] = ("fixed", {}), log=print) -> tuple[pd.DataFrame, dict]:
     """Time the profile methods on built trials, and the SLSQP baseline on one (thesis Ch. 4).
 
     Each trial's subject constants and constant-stiffness start come from the
-    workflow's ``results/constant/`` files next to ``results/trials/``.
-    Returns the per-run table and a summary (medians, baseline ratios).
+    workflow's ``results/constant/`` files next to ``results/trials/``. The
+    methods run with ``regularization`` (name, settings), as the build does;
+    the baseline solves the thesis's own problem (``fixed``), what a user
+    would write first. Returns the per-run table and a summary (medians,
+    baseline ratios).
     """
     from ..fit.profiles import ProfileConstraints
     from ..workflow.stages.profiles import fit_trial_profile
@@ -38,8 +52,10 @@ def bench_profiles(trial_paths, methods=("interval", "full"), baseline_trial=Non
         path = Path(path)
         results = path.parents[3]
         subject = path.parents[1].name
+        name, settings = ("fixed", {}) if method == "interval_slsqp" else regularization
         result, row, _ = fit_trial_profile(path, results / "constant" / f"{subject}_nmm.json",
-                                           results / "constant" / f"{subject}.csv", method, constraints, solver)
+                                           results / "constant" / f"{subject}.csv", method, constraints, solver,
+                                           regularization=name, regularization_settings=settings)
         log(f"{subject} trial {row['trial']:02d} {method:15s} {row['status']:13s} {result.seconds:8.3f} s "
             f"ratio {row['ratio']:.2e}")
         rows.append({**row, "sse": result.sse})

@@ -88,6 +88,44 @@ def test_jacobian_matches_finite_differences():
         np.testing.assert_allclose(jac[:N, N + g], fd, rtol=1e-5, atol=1e-6 * np.abs(fd).max())
 
 
+def test_torque_and_basis_columns_match_finite_differences():
+    """Torque columns (a torque on the plant the forward model does not know) against central differences of
+    the simulator with that torque; basis columns equal the per-step columns contracted with the basis; the
+    pass without columns (the plain simulator) gives the same angles."""
+    from humanjoint.fit.profiles.reml import spline_basis
+    from humanjoint.nmm.jacobian import simulate_theta
+
+    N = 120
+    t = np.arange(N) * 0.02
+    D = _disturbance(t)
+    target = np.where(t > 0.5, 0.1, 0.0)
+    k, B, w = 2 + np.sin(3 * t), 0.25 + 0.1 * np.cos(t), 0.01 * np.sin(5 * t)
+    groups = np.arange(N) // 50
+    theta, jac, status = simulate_jacobian(P, D, target, k, B, groups, theta0=0.01, w_cols=(0, N), torque=w)
+    assert status == 0
+    S = 20
+    D_sub = np.interp(np.arange(N * S) * 0.001, t, D)
+
+    def run(ww):
+        return simulate(P, D, target, stiffness=k, damping=B, theta0=0.01, plant_torque=D_sub + np.repeat(ww, S)).theta
+
+    np.testing.assert_allclose(theta[:N], run(w), atol=1e-14)
+    eps = 1e-4
+    for j in (0, 3, 17, 79, 118):
+        wp, wm = w.copy(), w.copy()
+        wp[j] += eps
+        wm[j] -= eps
+        fd = (run(wp) - run(wm)) / (2 * eps)
+        np.testing.assert_allclose(jac[:N, N + 3 + j], fd, rtol=1e-7, atol=1e-8 * np.abs(fd).max())
+        assert np.all(jac[: j + 1, N + 3 + j] == 0)
+    Pk, Pw = spline_basis(N, 3), spline_basis(N, 4)
+    _, jb, _ = simulate_jacobian(P, D, target, k, B, groups, theta0=0.01, torque=w, k_basis=Pk, w_basis=Pw)
+    dense = np.hstack([jac[:, :N] @ Pk.toarray(), jac[:, N:N + 3], jac[:, N + 3:] @ Pw.toarray()])
+    np.testing.assert_allclose(jb, dense, atol=1e-12 * np.abs(dense).max())
+    plain, _, _ = simulate_theta(P, D, target, k, B, theta0=0.01, n_steps=N - 1, torque=w)
+    np.testing.assert_allclose(plain, theta[:N], atol=1e-14)
+
+
 @pytest.mark.parametrize("seed", range(5))
 def test_active_set_qp_meets_kkt(seed):
     rng = np.random.default_rng(seed)

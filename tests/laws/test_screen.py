@@ -56,3 +56,21 @@ def test_bad_settings_are_refused(bad):
         make_screen("stepwise", **bad)
     with pytest.raises(ValueError, match="unknown screen method"):
         make_screen("forward")
+
+
+def test_the_screen_reads_the_profiles_identifiable_samples(known_trial, params):
+    """``samples: identifiable`` keeps the samples the profile's band marks (after skip_s), not |theta|'s."""
+    from humanjoint.laws.model import ScreenSettings, TrainingTrial, screen_samples
+
+    trial, k = known_trial
+    mask = np.zeros(trial.n, dtype=bool)
+    mask[200:500] = True
+    item = TrainingTrial(params, trial, k, 1.5, mask)
+    y, _ = screen_samples([item], ScreenSettings(samples="identifiable", skip_s=3.0))
+    assert y.size == 300  # steps 200-499, all after 3 s
+    y_theta, _ = screen_samples([item], ScreenSettings(skip_s=3.0))
+    assert y_theta.size == int(((np.abs(trial.theta[:-1]) >= 0.05) & (trial.t[1:] >= 3.0)).sum())
+    with pytest.raises(ValueError, match="identifiable column"):
+        screen_samples([TrainingTrial(params, trial, k, 1.5)], ScreenSettings(samples="identifiable"))
+    with pytest.raises(ValueError, match="samples"):
+        ScreenSettings(samples="everything")

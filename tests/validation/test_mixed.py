@@ -38,3 +38,20 @@ def test_shared_terms_are_general_and_the_differing_one_specific():
     assert table.agrees.all()
     a = table[(table.term == "theta^2") & (table.subject == "A")].coefficient.iloc[0]
     assert abs(a - 6.0) < 0.5
+
+
+def test_identifiable_samples_come_from_the_profile_column():
+    """``samples="identifiable"`` keeps the samples the profile marks so (after ``t_min``), whatever |theta|."""
+    pairs = _pairs()[:2]
+    marked = []
+    for trial, profile in pairs:
+        mask = np.zeros(trial.n, dtype=bool)
+        mask[100:400] = True
+        marked.append((trial, profile.assign(identifiable=mask)))
+    data = stack_samples(marked, ["1"], min_abs_theta=10.0, t_min=1.0, stride=1, samples="identifiable")
+    assert len(data) == 2 * 300  # steps 100-399 (all after 1 s), none by the impossible |theta| threshold
+    assert stack_samples(marked, ["1"], min_abs_theta=10.0, t_min=1.0, stride=1).empty
+    import pytest
+
+    with pytest.raises(ValueError, match="identifiable"):
+        stack_samples(pairs, ["1"], min_abs_theta=0.05, t_min=1.0, stride=1, samples="identifiable")

@@ -40,19 +40,22 @@ class FilterRecord:
     ----------
     raw_rate_hz : float
         Sample rate of the raw recording [Hz].
-    cutoff_hz : float
-        Cut-off of the zero-phase Butterworth low-pass [Hz].
+    cutoff_hz : float or None
+        Cut-off of the zero-phase Butterworth low-pass [Hz]; None for a signal
+        that was not filtered (white noise stays white).
     order : int
         Order of one pass (the zero-phase filter runs it twice).
     """
 
     raw_rate_hz: float
-    cutoff_hz: float = 10.0
+    cutoff_hz: float | None = 10.0
     order: int = 4
 
     def __post_init__(self) -> None:
         if not (np.isfinite(self.raw_rate_hz) and self.raw_rate_hz > 0):
             raise ValueError(f"raw_rate_hz must be a positive number, got {self.raw_rate_hz!r}")
+        if self.cutoff_hz is None:
+            return
         if not 0 < self.cutoff_hz < 0.5 * self.raw_rate_hz:
             raise ValueError(f"filter cut-off {self.cutoff_hz} Hz must lie in (0, {0.5 * self.raw_rate_hz}) Hz")
         if int(self.order) != self.order or self.order < 1:
@@ -109,12 +112,15 @@ def noise_shape(f: np.ndarray, record: FilterRecord, grid_rate_hz: float) -> np.
     f = np.atleast_1d(np.asarray(f, dtype=float))
     fs = record.raw_rate_hz
     nyq = 0.5 * fs
-    tc = np.tan(np.pi * record.cutoff_hz / fs)
+    tc = None if record.cutoff_hz is None else np.tan(np.pi * record.cutoff_hz / fs)
     total = np.zeros_like(f)
     n_alias = int(np.ceil(nyq / grid_rate_hz)) + 1
     for j in range(-n_alias, n_alias + 1):
         fa = np.abs(f + j * grid_rate_hz)
         inside = fa < nyq
+        if tc is None:
+            total[inside] += 1.0
+            continue
         one_pass = 1.0 / (1.0 + (np.tan(np.pi * fa[inside] / fs) / tc) ** (2 * int(record.order)))
         total[inside] += one_pass**2
     return 2.0 * total / fs
@@ -144,6 +150,9 @@ def sensor_noise(x: np.ndarray, dt: float, record: FilterRecord) -> SensorNoise:
     ValueError
         If the grid has no bins above the filter's cut-off (the cut-off is not
         below its Nyquist frequency), or ``x`` is too short or not finite.
+
+    For an unfiltered signal (``record.cutoff_hz`` None) the level comes from
+    the top half of the grid's band.
     """
     from scipy import signal
 
@@ -152,7 +161,8 @@ def sensor_noise(x: np.ndarray, dt: float, record: FilterRecord) -> SensorNoise:
         raise ValueError("the noise estimate needs a finite signal of at least 64 samples")
     fs = 1.0 / float(dt)
     f, P = signal.periodogram(np.diff(x), fs=fs, window="hann", detrend="linear")
-    lo, hi = record.cutoff_hz, 0.5 * fs
+    # an unfiltered signal: the top half of the grid's band, far above an elbow's own content
+    lo, hi = (0.25 * fs if record.cutoff_hz is None else record.cutoff_hz), 0.5 * fs
     use = (f >= lo) & (f < hi - 2.0 * fs / x.size)  # the last bins hold the taper's edge
     if use.sum() < 16:
         raise ValueError(f"the {fs:g} Hz grid has {int(use.sum())} periodogram bins between the filter's cut-off "

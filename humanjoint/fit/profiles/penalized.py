@@ -58,8 +58,8 @@ class NoiseModel:
     level : float
         Coverage of the pointwise band.
     hyper_steps, hyper_tol : int, float
-        Fellner-Schall steps per linearization, and the relative change of the
-        weights below which they count as settled.
+        Newton steps of the weights per check, and the relative precision to
+        which REML's balance must hold for the weights to count as settled.
     """
 
     sensor: SensorNoise
@@ -71,6 +71,8 @@ class NoiseModel:
     hyper_steps: int = 2
     hyper_tol: float = 0.01
     pilot_steps: int = 30
+    #: estimate the weights (REML); False holds ``lam`` as given (a weight chosen by hand, e.g. to compare)
+    estimate: bool = True
     #: set by a whole-trial window: posterior SD of k(i) [N m/rad] and the fit's figures
     band_sd: np.ndarray | None = None
     info: dict = field(default_factory=dict)
@@ -284,7 +286,7 @@ def penalized_gauss_newton(method, problem: Problem, c0: int, c1: int, groups: t
     sigma2 = reg.sigma2
     bounds = reg.lam_bounds()
     loose = np.sqrt(method.rtol)
-    balanced = not win.whole  # a short window holds the trial's weights
+    balanced = not (win.whole and reg.estimate)  # a short window holds the trial's weights
     check, fresh, kept = False, True, 0
     G = fit = offset = None
     for it in range(1, method.max_iter + 1):
@@ -398,6 +400,8 @@ def pilot(problem: Problem) -> tuple[np.ndarray, int]:
     """The trial's weights by REML on the whole-trial linearization at the start profile (Fellner-Schall to
     convergence); the start of the ``full`` method's own estimate and the weights of every ``interval`` window."""
     reg = problem.reg
+    if not reg.estimate:
+        return reg.lam.copy(), 0
     win = PenalizedWindow(problem, 0, problem.N, (0, problem.n_groups), (1, problem.N))
     z = win.z_from_problem()
     f, r, A = win.evaluate(z, jacobian=True)

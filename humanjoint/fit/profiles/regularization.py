@@ -19,6 +19,8 @@ import numpy as np
 
 from ...registry import Registry
 
+TORQUE_START = 0.01
+
 
 class FixedTolerance:
     """Fit once, to the method's configured stopping rule."""
@@ -75,7 +77,7 @@ class RestrictedLikelihood:
         N = trial.n
         # data-free starts: k'' (Eq. 4.9) as the prior SD of k's second difference,
         # and 1 % of the disturbance's RMS as the unknown torque's SD
-        torque_scale = max(0.01 * float(np.sqrt(np.mean(trial.D**2))), 1e-6)
+        torque_scale = max(TORQUE_START * float(np.sqrt(np.mean(trial.D**2))), 1e-9)
         lam_start = np.array([1.0 / constraints.ddk_max**2, 1.0 / torque_scale**2])
         return NoiseModel(sensor=sensor, basis_k=spline_basis(N, self.knot_steps),
                           basis_w=spline_basis(N, self.torque_knot_steps), lam=lam_start.copy(),
