@@ -229,3 +229,24 @@ def test_recovery_scores_after_the_first_second_and_counts_the_band():
     assert 0.0 <= row["coverage"] <= 1.0 and np.isfinite(row["corr_identifiable"])
     bad = recovery(frame, {**meta, "status": "not_converged"}, pd.DataFrame({"k": k_true}), 0.05)
     assert np.isnan(bad["coverage"]) and np.isnan(bad["corr"])
+
+
+def test_a_linear_profile_uses_the_same_principle_and_its_band_covers():
+    """A model linear in k(t) (an imposed-position trial's torque, tau = I alpha + B omega + k theta + T0): the
+    REML weights, the fixed coefficients within their bands, k(t)'s band covering the truth on many seeds."""
+    n = 500
+    t = np.arange(n) * 0.02
+    theta = 0.2 * np.sin(2 * np.pi * 0.5 * t) + 0.1 * np.sin(2 * np.pi * 1.3 * t)
+    omega, alpha = np.gradient(theta, 0.02), np.gradient(np.gradient(theta, 0.02), 0.02)
+    k_true = 3.0 + 1.0 * np.sin(2 * np.pi * 0.15 * t)
+    cover, fixed_ok = [], []
+    for seed in range(20):
+        tau = 0.06 * alpha + 0.3 * omega + k_true * theta + 0.05 + np.random.default_rng(seed).normal(0, 0.01, n)
+        prof = reml.linear_profile(theta, np.column_stack([alpha, omega, np.ones(n)]), tau, 0.01**2)
+        seen = np.abs(theta) > 0.05
+        cover.append(np.mean((k_true[seen] >= prof.k_lo[seen]) & (k_true[seen] <= prof.k_hi[seen])))
+        fixed_ok.append(np.all(np.abs(prof.fixed - [0.06, 0.3, 0.05]) < 3 * prof.fixed_sd))
+    assert 0.85 <= np.mean(cover) <= 0.995, np.mean(cover)
+    assert np.mean(fixed_ok) >= 0.8
+    with pytest.raises(ValueError, match="sigma2"):
+        reml.linear_profile(theta, np.ones((n, 1)), theta, 0.0)

@@ -266,3 +266,87 @@ def pointwise_sd(basis: sparse.spmatrix, cov: np.ndarray) -> np.ndarray:
     basis = sparse.csr_matrix(basis)
     BC = basis @ cov
     return np.sqrt(np.maximum(np.asarray(basis.multiply(BC).sum(axis=1)).ravel(), 0.0))
+
+
+@dataclass
+class LinearProfile:
+    """A profile fitted by :func:`linear_profile`: k(t) per sample with its band, the fixed coefficients.
+
+    Attributes
+    ----------
+    k, k_lo, k_hi : ndarray, shape (n,)
+        The profile and its pointwise band at ``level`` [unit of k].
+    k_sd : ndarray, shape (n,)
+        Its posterior standard deviation.
+    fixed : ndarray, shape (p,)
+        The unpenalized coefficients (e.g. inertia, damping, offset), and ``fixed_sd`` their SDs.
+    lam : ndarray
+        The weights (smoothness of k; and the process block's precision, when there is one).
+    fit : Fit
+        The underlying fit (mode, factor, criterion).
+    """
+
+    k: np.ndarray
+    k_lo: np.ndarray
+    k_hi: np.ndarray
+    k_sd: np.ndarray
+    fixed: np.ndarray
+    fixed_sd: np.ndarray
+    lam: np.ndarray
+    fit: Fit
+    steps: int
+
+
+def linear_profile(x: np.ndarray, fixed: np.ndarray, y: np.ndarray, sigma2: float, *, knot_steps: int = 3,
+                   process: sparse.spmatrix | None = None, level: float = 0.95, lam0=None,
+                   tol: float = 0.01) -> LinearProfile:
+    """A time-varying coefficient k(t) of a model linear in its unknowns, by the same principle as the NMM's profiles.
+
+    Model (one row per analysis sample i)::
+
+        y_i = x_i k(i) + fixed_i . beta + (process @ v)_i + e_i,   e ~ N(0, sigma2)
+
+    e.g. an imposed-position trial's torque, ``y = tau``, ``x = theta - theta_op``,
+    ``fixed = [alpha, omega, 1]`` for inertia, damping and offset. k is a
+    cubic spline with knots every ``knot_steps`` samples under the second-
+    difference smoothness penalty of the profiles (thesis Eq. 4.9's stencil);
+    ``process`` (n x m, optional) is the design of a random process the model
+    does not explain (a spline basis of an unknown torque), with a ridge prior.
+    ``sigma2`` is the sensor noise per sample (:func:`humanjoint.fit.profiles.noise.sensor_noise`,
+    its ``band_var``). The weights maximize the restricted likelihood
+    (:func:`choose_weights`); the band is the posterior's pointwise
+    ``level`` interval.
+    """
+    from scipy.stats import norm
+
+    x = np.asarray(x, dtype=float)
+    y = np.asarray(y, dtype=float)
+    fixed = np.atleast_2d(np.asarray(fixed, dtype=float))
+    if fixed.shape[0] != x.size:
+        fixed = fixed.T
+    n = x.size
+    if y.size != n or fixed.shape[0] != n:
+        raise ValueError(f"x, fixed and y must have one row per sample ({n}); got {y.size} and {fixed.shape[0]}")
+    if not (np.isfinite(sigma2) and sigma2 > 0):
+        raise ValueError(f"sigma2 must be a positive noise variance, got {sigma2!r}")
+    Phi = spline_basis(n, knot_steps)
+    mk = Phi.shape[1]
+    parts = [Phi.multiply(x[:, None]).toarray(), fixed]
+    D2 = second_difference(n) @ Phi
+    blocks = [Block("k", 0, mk, sparse.csr_matrix(D2.T @ D2), mk - 2)]
+    if process is not None:
+        process = sparse.csr_matrix(process)
+        start = mk + fixed.shape[1]
+        parts.append(process.toarray())
+        blocks.append(Block("process", start, start + process.shape[1], sparse.identity(process.shape[1]),
+                            process.shape[1]))
+    A = np.hstack(parts)
+    lam0 = np.ones(len(blocks)) if lam0 is None else np.asarray(lam0, dtype=float)
+    fit, steps = choose_weights(gram(A), A.T @ y, float(y @ y), sigma2, blocks, lam0, tol=tol)
+    cov = fit.covariance()
+    sd = pointwise_sd(Phi, cov[:mk, :mk])
+    k = Phi @ fit.z[:mk]
+    half = float(norm.ppf(0.5 + 0.5 * level)) * sd
+    p = fixed.shape[1]
+    return LinearProfile(k=k, k_lo=k - half, k_hi=k + half, k_sd=sd, fixed=fit.z[mk:mk + p],
+                         fixed_sd=np.sqrt(np.diag(cov)[mk:mk + p]), lam=fit.lam, fit=fit, steps=steps)
