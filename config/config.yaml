@@ -70,7 +70,7 @@ validation:               # laws on trials and subjects they were not fitted on 
   refit_constants_free: [G, B0]   # NMM constants re-fitted with the law kept (the thesis's hypothesis)
   mixed_model: combined   # whose kept terms the mixed model of Section 7.1 tests
   mixed_stride: 5         # one sample in 5 (autocorrelation)
-  mixed_samples: identifiable   # as laws.screen.samples
+  mixed_samples: abs_theta     # samples where |theta| >= mixed_min_abs_theta_rad (identifiable: the profile's band)
   mixed_min_abs_theta_rad: 0.05
   mixed_skip_s: 3.0       # after the early stiffness swing
   mixed_alpha: 0.01       # a term is subject-specific when its between-subject shift is significant at this level

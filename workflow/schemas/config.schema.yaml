@@ -433,7 +433,7 @@ properties:
       mixed_stride: {type: integer, minimum: 1, default: 5}
       mixed_min_abs_theta_rad: {type: number, minimum: 0, default: 0.05}
       mixed_skip_s: {type: number, minimum: 0, default: 3.0}
-      mixed_samples: {enum: [abs_theta, identifiable], default: identifiable, description: "as laws.screen.samples"}
+      mixed_samples: {enum: [abs_theta, identifiable], default: abs_theta, description: "as laws.screen.samples"}
       mixed_alpha: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 0.01}
 
   bench:
