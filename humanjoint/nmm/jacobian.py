@@ -24,7 +24,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from .kernel import STATUS_DIVERGED, STATUS_OK
+from .kernel import STATUS_DIVERGED, STATUS_OK, grid_to_substeps
 
 
 @njit(cache=True)
@@ -724,7 +724,7 @@ def simulate_jacobian(params, disturbance, target, stiffness, damping, groups, *
     N = D.size
     n_steps = N if n_steps is None else int(n_steps)
     S = substeps_per_step(dt, h)
-    D_sub = np.interp(np.arange(n_steps * S) * h, np.arange(N) * dt, D)
+    D_sub = grid_to_substeps(D, float(dt), n_steps, S, float(h))
     if torque is not None:
         D_sub += np.repeat(np.asarray(torque, dtype=float)[:n_steps], S)
     tgt = np.zeros(N) if target is None else np.asarray(target, dtype=float)
@@ -794,7 +794,7 @@ def simulate_theta(params, disturbance, target, stiffness, damping, *, dt: float
     n_steps = N if n_steps is None else int(n_steps)
     S = substeps_per_step(dt, h)
     n_out = n_steps + 1  # the kernel reports theta at the start of each step: one step more
-    D_sub = np.interp(np.arange(n_out * S) * h, np.arange(N) * dt, D)
+    D_sub = grid_to_substeps(D, float(dt), n_out, S, float(h))
     if torque is not None:
         w = np.asarray(torque, dtype=float)
         D_sub += np.repeat(np.concatenate([w[:n_steps], np.zeros(max(n_out - min(n_steps, w.size), 0))])[:n_out], S)

@@ -102,6 +102,34 @@ def zoh_plant(K, B, J, h):
 
 
 @njit(cache=True)
+def grid_to_substeps(D, dt, N, S, h):
+    """``np.interp(arange(N * S) * h, arange(len(D)) * dt, D)``, operation for operation (so bit for bit the
+    same), without the search: the torque of ``N`` analysis steps on their ``S`` simulation steps each."""
+    M = D.size
+    out = np.empty(N * S)
+    x_last = (M - 1) * dt
+    for i in range(N):
+        j0 = min(i, M - 1)
+        x0 = j0 * dt
+        slope0 = (D[j0 + 1] - D[j0]) / ((j0 + 1) * dt - x0) if j0 + 1 < M else 0.0
+        for r in range(S):
+            n = i * S + r
+            x = n * h
+            j, xj, slope = j0, x0, slope0
+            if x < xj:  # the float product fell just below the grid time: the search's answer
+                j -= 1
+                xj = j * dt
+                slope = (D[j + 1] - D[j]) / ((j + 1) * dt - xj)
+            if x >= x_last:
+                out[n] = D[M - 1]
+            elif x == xj:
+                out[n] = D[j]
+            else:
+                out[n] = slope * (x - xj) + D[j]
+    return out
+
+
+@njit(cache=True)
 def _law_value(exps, coefs, z):
     total = 0.0
     for t in range(coefs.shape[0]):

@@ -15,7 +15,7 @@ import numpy as np
 import pandas as pd
 
 from .. import signals as _signals
-from .kernel import STATUS_DIVERGED, simulate_kernel
+from .kernel import STATUS_DIVERGED, grid_to_substeps, simulate_kernel
 from .law import StiffnessLaw
 from .params import ANALYSIS_DT, K_MAX, K_MIN, SIMULATION_DT, SIMULATION_DT_MAX, NMMParams
 
@@ -181,20 +181,22 @@ def simulate(
     if N < 1:
         raise SimulationError(f"inputs cover {duration} s, less than one analysis step of {dt} s")
     t_in = np.arange(D_in.size) * input_dt
-    t_sub = np.arange(N * S) * h
     t_grid = np.arange(N) * dt
+    on_grid = input_dt == dt and D_in.size >= N  # inputs on the analysis grid: no search needed
 
-    if plant_torque is None:
-        D_sub = _signals.resample_linear(t_in, D_in, t_sub)
-    else:
+    if plant_torque is not None:
         D_sub = _as_series("plant_torque", plant_torque, N * S)
+    elif on_grid:
+        D_sub = grid_to_substeps(D_in, float(dt), N, S, float(h))
+    else:
+        D_sub = _signals.resample_linear(t_in, D_in, np.arange(N * S) * h)
     if target is None:
         target_sub = np.zeros(N * S)
-    elif input_dt == dt and target_in.size >= N:
-        # inputs on the analysis grid: the held target of substep n is sample n // S
+    elif on_grid:
+        # the held target of substep n is sample n // S
         target_sub = np.repeat(target_in[:N], S)
     else:
-        target_sub = _signals.resample_hold(t_in, target_in, t_sub)
+        target_sub = _signals.resample_hold(t_in, target_in, np.arange(N * S) * h)
 
     exps, coefs = law_arrays(law)
     if stiffness is None:

@@ -192,3 +192,19 @@ def test_non_finite_input_is_refused():
     D[17] = np.nan
     with pytest.raises(SimulationError, match="sample 17"):
         simulate(NMMParams(), D)
+
+
+def test_the_substep_torque_is_linear_interpolation_bit_for_bit():
+    """The simulator's torque on its substeps is ``np.interp`` at the substep times, exactly (the law refit
+    resamples with ``np.interp`` and must see the same simulation), including past the last sample."""
+    from humanjoint.nmm.kernel import grid_to_substeps
+
+    rng = np.random.default_rng(0)
+    for _ in range(60):
+        S = int(rng.choice([1, 4, 5, 20]))
+        dt = float(rng.choice([0.02, 0.01, 0.03]))
+        M = int(rng.integers(2, 400))
+        N = M + int(rng.integers(-1, 3))  # up to two steps past the last sample
+        D = rng.normal(size=M)
+        expected = np.interp(np.arange(N * S) * (dt / S), np.arange(M) * dt, D)
+        np.testing.assert_array_equal(grid_to_substeps(D, dt, N, S, dt / S), expected)
