@@ -19,9 +19,10 @@ under the thesis's own constraints (Eqs. 4.3-4.15, unchanged), where
   explain that torque as stiffness (``-w / theta``), worst where theta is small.
 
 The weights ``lam_k, lam_w`` are those of restricted maximum likelihood
-(:mod:`.reml`), re-estimated at every linearization of a window that covers
-the whole trial (the ``full`` method) and held at the trial's pilot estimate
-by the ``interval`` method's short windows. The profile's pointwise band comes
+(:mod:`.reml`): estimated by a pilot on the whole trial's linearization at
+the start, checked again (and moved) when a whole-trial fit (the ``full``
+method) has nearly settled, and held at the pilot's values by the
+``interval`` method's short windows. The profile's pointwise band comes
 from the same curvature: the posterior covariance ``M^-1`` at the solution.
 """
 
@@ -60,6 +61,13 @@ class NoiseModel:
     hyper_steps, hyper_tol : int, float
         Newton steps of the weights per check, and the relative precision to
         which REML's balance must hold for the weights to count as settled.
+    pilot_steps : int
+        Newton steps the pilot may take from the data-free start.
+    estimate : bool
+        Estimate the weights; False holds ``lam`` as given.
+    band_sd, info
+        Set by a whole-trial fit: the posterior SD of k(i) [N m/rad], and the
+        weights, the SSEs of the noise model and the effective degrees of freedom.
     """
 
     sensor: SensorNoise
@@ -71,9 +79,7 @@ class NoiseModel:
     hyper_steps: int = 2
     hyper_tol: float = 0.01
     pilot_steps: int = 30
-    #: estimate the weights (REML); False holds ``lam`` as given (a weight chosen by hand, e.g. to compare)
     estimate: bool = True
-    #: set by a whole-trial window: posterior SD of k(i) [N m/rad] and the fit's figures
     band_sd: np.ndarray | None = None
     info: dict = field(default_factory=dict)
 
@@ -85,8 +91,8 @@ class NoiseModel:
     def w_starts(self) -> np.ndarray:
         """First step each torque coefficient moves (its support's start)."""
         B = sparse.csc_matrix(self.basis_w)
-        return np.array([B.indices[B.indptr[j]] if B.indptr[j + 1] > B.indptr[j] else B.shape[0]
-                         for j in range(B.shape[1])])
+        return np.array([B.indices[B.indptr[j]:B.indptr[j + 1]].min() if B.indptr[j + 1] > B.indptr[j]
+                         else B.shape[0] for j in range(B.shape[1])])
 
     def lam_bounds(self) -> tuple[np.ndarray, np.ndarray]:
         """The range the weights may take: ``LOG10_WEIGHT_RANGE`` decades either side of their data-free start."""
@@ -397,7 +403,7 @@ def _finish(reg: NoiseModel, win: PenalizedWindow, fit: reml.Fit, lam: np.ndarra
 
 
 def pilot(problem: Problem) -> tuple[np.ndarray, int]:
-    """The trial's weights by REML on the whole-trial linearization at the start profile (Fellner-Schall to
+    """The trial's weights by REML on the whole-trial linearization at the start profile (Newton's method to
     convergence); the start of the ``full`` method's own estimate and the weights of every ``interval`` window."""
     reg = problem.reg
     if not reg.estimate:

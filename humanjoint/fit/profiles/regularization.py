@@ -19,6 +19,7 @@ import numpy as np
 
 from ...registry import Registry
 
+#: the unknown torque's SD at the pilot's data-free start, as a share of the disturbance's RMS
 TORQUE_START = 0.01
 
 
@@ -43,9 +44,9 @@ class RestrictedLikelihood:
     level : float
         Coverage of the pointwise band of k(t).
     hyper_tol : float
-        The weights have settled when a Fellner-Schall step moves each by less than this (relative).
+        The weights have settled when REML's balance holds to this (relative).
     hyper_steps : int
-        Fellner-Schall steps per Gauss-Newton linearization.
+        Newton steps of the weights per check of a nearly settled fit.
     """
 
     def __init__(self, knot_steps: int = 3, torque_knot_steps: int = 4, level: float = 0.95,
@@ -75,8 +76,8 @@ class RestrictedLikelihood:
                              "filter of the trial (its metadata) to estimate the sensor noise")
         sensor = sensor_noise(trial.theta, trial.dt, filter_record)
         N = trial.n
-        # data-free starts: k'' (Eq. 4.9) as the prior SD of k's second difference,
-        # and 1 % of the disturbance's RMS as the unknown torque's SD
+        # data-free starts of the pilot: k'' (Eq. 4.9) as the prior SD of k's second
+        # difference, and TORQUE_START of the disturbance's RMS as the unknown torque's SD
         torque_scale = max(TORQUE_START * float(np.sqrt(np.mean(trial.D**2))), 1e-9)
         lam_start = np.array([1.0 / constraints.ddk_max**2, 1.0 / torque_scale**2])
         return NoiseModel(sensor=sensor, basis_k=spline_basis(N, self.knot_steps),

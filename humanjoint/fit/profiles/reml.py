@@ -22,9 +22,11 @@ At its maximum every penalized block meets ``lam_j (z_j' S_j z_j + tr(M^-1 S_j))
 penalty each block pays equals the degrees of freedom its prior allows less
 those the data take -- the discrepancy principle's balance, with the scale of
 every unknown component estimated from the data instead of given. The
-maximum is found by the Fellner-Schall fixed point (Wood and Fasiolo 2017),
+maximum is found by Newton's method in ``log lam`` with the exact gradient
+and Hessian (:func:`gradient_hessian`); where the Hessian is not positive
+definite, a step of the Fellner-Schall fixed point (Wood and Fasiolo 2017),
 ``lam_j <- (rank_j - lam_j tr(M^-1 S_j)) / (z_j' S_j z_j)``, which raises the
-likelihood at every step and needs one factorization of M per step.
+likelihood, takes its place.
 
 Everything here is linear algebra on arrays: the nonlinear profile fit
 applies it to each Gauss-Newton linearization (:mod:`.penalized`), and a
