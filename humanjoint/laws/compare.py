@@ -1,8 +1,8 @@
 """How much a law rests on the choices of its method: the sensitivity table and the comparison of screens.
 
 * :func:`sensitivity_rows` -- one model's law found again with other caps on
-  the screen (``max_terms``) and other sample filters (``min_abs_theta_rad``,
-  ``skip_s``): the law, whether it equals the one of the configured settings,
+  the screen (``max_terms``) and other sample filters (``samples``,
+  ``min_abs_theta_rad``, ``skip_s``): the law, whether it equals the one of the configured settings,
   its improvement on the training trials and on the training subject's other
   trials (``results/laws/sensitivity.csv``).
 * :func:`comparison_rows` -- one model's law found with each selection method
@@ -35,7 +35,7 @@ from .model import LawFit, TooManyTerms, TrainingTrial, fit_law
 #: 3 % rule refits every term's reduced law in every round, so its cost grows with the square of the terms.
 MAX_REFIT_TERMS = 30
 
-SENSITIVITY_COLUMNS = ("model", "varied", "max_terms", "min_abs_theta_rad", "skip_s", "n_screened", "n_terms", "terms",
+SENSITIVITY_COLUMNS = ("model", "varied", "max_terms", "samples", "min_abs_theta_rad", "skip_s", "n_screened", "n_terms", "terms",
                        "same_law", "improvement_train", "improvement_other", "status", "seconds")
 COMPARISON_COLUMNS = ("model", "subject", "method", "rule", "n_screened", "screen_found", "screen_missed",
                       "screen_extra", "n_terms", "found", "missed", "extra", "terms", "missed_terms", "extra_terms",
@@ -66,13 +66,15 @@ def _train_improvement(fit: LawFit, training: Sequence[TrainingTrial], constants
 
 def sensitivity_rows(model: str, training: Sequence[TrainingTrial], steps: Sequence[Trial],
                      other: Sequence[Trial], constants: pd.DataFrame, settings: Mapping,
-                     max_terms: Sequence[int | None], filters: Sequence[Sequence[float]]) -> list[dict]:
+                     max_terms: Sequence[int | None], filters: Sequence[Sequence]) -> list[dict]:
     """The law of one model under other caps and filters (rows of :data:`SENSITIVITY_COLUMNS`).
 
     ``settings`` are :func:`fit_law`'s keyword arguments of the configuration
     (the reference row, ``varied`` = ``none``); each cap is tried with the
-    configured filter, each filter with the configured cap. ``other``: the
-    training subject's disturbance trials the model was not trained on.
+    configured filter, each filter with the configured cap. A filter is
+    ``[rule, skip_s]``: ``rule`` a number is ``samples: abs_theta`` with that
+    threshold [rad], a name (``identifiable``, ``band``) that sample rule.
+    ``other``: the training subject's disturbance trials the model was not trained on.
     """
     base = settings["screen"]
     runs = [("none", base)]
@@ -80,8 +82,12 @@ def sensitivity_rows(model: str, training: Sequence[TrainingTrial], steps: Seque
         options = {**base.options, "max_terms": cap} if "max_terms" in screen_options(base.method, {"max_terms": 1}) \
             else base.options
         runs.append(("max_terms", dataclasses.replace(base, options=options)))
-    for min_abs, skip in filters:
-        runs.append(("filter", dataclasses.replace(base, min_abs_theta_rad=float(min_abs), skip_s=float(skip))))
+    for rule, skip in filters:
+        if isinstance(rule, str):
+            runs.append(("filter", dataclasses.replace(base, samples=rule, skip_s=float(skip))))
+        else:
+            runs.append(("filter", dataclasses.replace(base, samples="abs_theta", min_abs_theta_rad=float(rule),
+                                                       skip_s=float(skip))))
     rows, reference = [], None
     for varied, screen in runs:
         t0 = time.perf_counter()
@@ -89,7 +95,7 @@ def sensitivity_rows(model: str, training: Sequence[TrainingTrial], steps: Seque
             fit = fit_law(training, **{**settings, "screen": screen}, steps=steps)
         except ValueError as exc:  # e.g. a filter that leaves too few samples
             rows.append({"model": model, "varied": varied, "max_terms": screen.options.get("max_terms"),
-                         "min_abs_theta_rad": screen.min_abs_theta_rad, "skip_s": screen.skip_s,
+                         "samples": screen.samples, "min_abs_theta_rad": screen.min_abs_theta_rad, "skip_s": screen.skip_s,
                          "status": st.FAILED, "terms": str(exc)[:200], "seconds": time.perf_counter() - t0})
             continue
         terms = " ".join(sorted(fit.final.law.terms))
@@ -97,7 +103,7 @@ def sensitivity_rows(model: str, training: Sequence[TrainingTrial], steps: Seque
         ok = fit.status == st.OK
         rows.append({
             "model": model, "varied": varied, "max_terms": screen.options.get("max_terms"),
-            "min_abs_theta_rad": screen.min_abs_theta_rad, "skip_s": screen.skip_s,
+            "samples": screen.samples, "min_abs_theta_rad": screen.min_abs_theta_rad, "skip_s": screen.skip_s,
             "n_screened": len(fit.screen.terms_), "n_terms": len(fit.final.law.terms), "terms": terms,
             "same_law": terms == reference,
             "improvement_train": _train_improvement(fit, training, constants) if ok else np.nan,

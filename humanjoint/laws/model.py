@@ -53,8 +53,6 @@ log = logging.getLogger(__name__)
 #: seconds skipped at the start of each trial (the early swing of thesis Fig. 4.1).
 MIN_ABS_THETA_RAD = 0.05
 SKIP_S = 3.0
-#: How a profile's own uncertainty columns, when it has them, enter the screen (:class:`ScreenSettings`).
-PROFILE_FILTERS = ("none", "identifiable", "band")
 
 
 @dataclass(frozen=True)
@@ -71,18 +69,24 @@ class TrainingTrial:
         Optimized stiffness k(i) of the trial (Chapter 4) [N m/rad].
     K_const : float
         The trial's optimized constant stiffness [N m/rad] (a refit start).
+    identifiable : ndarray of bool, shape (N,), optional
+        Where the profile's band says k(i) is determined by the data (Chapter 4's
+        ``identifiable`` column); the screen's ``samples: identifiable`` reads it.
     """
 
     params: NMMParams
     trial: Trial
     k: np.ndarray
     K_const: float
-    #: the profile's own per-sample uncertainty, when its table has it: ``identifiable``
-    #: (bool), ``k_lo`` and ``k_hi`` (a 95 % band [N m/rad]); None otherwise
     identifiable: np.ndarray | None = None
+    #: the profile's 95 % band, shape (N, 2): ``k_lo``, ``k_hi`` [N m/rad]; None without one
     k_band: np.ndarray | None = None
     #: status of the trial's constant fit (its SSE_const is the law's yardstick)
     const_status: str = st.OK
+
+
+#: the rules :class:`ScreenSettings` ``samples`` may name
+SAMPLE_RULES = ("abs_theta", "identifiable", "band")
 
 
 @dataclass(frozen=True)
@@ -97,19 +101,18 @@ class ScreenSettings:
     min_abs_theta_rad: float = MIN_ABS_THETA_RAD
     skip_s: float = SKIP_S
     options: dict = field(default_factory=lambda: {"criterion": "bic", "max_terms": 12})
-    #: ``"identifiable"``: screen only samples a profile marks identifiable (its ``identifiable``
-    #: column), on top of the |theta| and time filter; ``"band"``: weight each sample by the
-    #: inverse square width of the profile's 95 % band (``k_lo``, ``k_hi``); ``"none"``: neither.
-    #: Profiles without those columns are screened by the |theta| and time filter alone.
-    profile_filter: str = "identifiable"
+    #: which samples are screened: ``abs_theta`` (|theta| >= min_abs_theta_rad),
+    #: ``identifiable`` (those the profile's band marks so, Chapter 4), or ``band``
+    #: (every sample with a band, weighted by the inverse square of its width)
+    samples: str = "abs_theta"
 
     def __post_init__(self) -> None:
+        if self.samples not in SAMPLE_RULES:
+            raise ValueError(f"samples must be one of {', '.join(SAMPLE_RULES)}, got {self.samples!r}")
         if not self.min_abs_theta_rad >= 0:
             raise ValueError(f"min_abs_theta_rad must be >= 0, got {self.min_abs_theta_rad!r}")
         if not self.skip_s >= 0:
             raise ValueError(f"skip_s must be >= 0, got {self.skip_s!r}")
-        if self.profile_filter not in PROFILE_FILTERS:
-            raise ValueError(f"profile_filter {self.profile_filter!r}: choose one of {', '.join(PROFILE_FILTERS)}")
         make_screen(self.method, **self.options)  # checks the method and its settings
 
 
@@ -195,12 +198,13 @@ def screen_samples(training: Sequence[TrainingTrial], settings: ScreenSettings, 
     """Eq. 5.1's data: k(i) of every training trial against the signals at i - delay.
 
     Returns ``(y, z)``: ``y`` shape (n,) [N m/rad], ``z`` shape (n, 7) SI, the
-    rows where ``|theta(i - delay)| >= min_abs_theta_rad`` and ``t(i) >= skip_s``
-    (and, with ``settings.profile_filter == "identifiable"``, where the profile
-    marks k(i) identifiable). With ``with_segments``, also ``weights`` (ones,
-    or the inverse squared band widths with ``profile_filter == "band"``) and
-    ``segments``, shape (n,): the label of the contiguous run of samples each
-    row belongs to (a new run after every gap the filter leaves and at every new trial).
+    rows where ``|theta(i - delay)| >= min_abs_theta_rad`` (or, with
+    ``samples: identifiable``, where the profile marks k(i) identifiable; with
+    ``samples: band``, where it has a band of positive width) and ``t(i) >= skip_s``.
+    With ``with_segments``, also ``weights`` (ones, or the inverse squared band
+    widths [(N m/rad)^-2] with ``samples: band``) and ``segments``, shape (n,):
+    the label of the contiguous run of samples each row belongs to (a new run
+    after every gap the filter leaves and at every new trial).
     """
     ys, zs, ws, segs = [], [], [], []
     label = 0
@@ -208,15 +212,22 @@ def screen_samples(training: Sequence[TrainingTrial], settings: ScreenSettings, 
         trial = item.trial
         n = min(trial.n, item.k.size)
         y, z = lagged(item.k[:n], trial_signals(trial.head(n)), delay)
-        keep = (np.abs(z[:, 0]) >= settings.min_abs_theta_rad) & (trial.t[delay:n] >= settings.skip_s - 1e-9)
         w = np.ones(y.size)
-        if settings.profile_filter == "identifiable" and item.identifiable is not None:
-            keep &= np.asarray(item.identifiable[delay:n], dtype=bool)
-        if settings.profile_filter == "band" and item.k_band is not None:
+        if settings.samples == "identifiable":
+            if item.identifiable is None:
+                raise ValueError(f"{trial.subject} trial {trial.number}: its profile has no identifiable column; "
+                                 "screen with samples: abs_theta")
+            seen = np.asarray(item.identifiable, dtype=bool)[delay:n]
+        elif settings.samples == "band":
+            if item.k_band is None:
+                raise ValueError(f"{trial.subject} trial {trial.number}: its profile has no k_lo, k_hi band; "
+                                 "screen with samples: abs_theta")
             width = np.asarray(item.k_band[delay:n, 1] - item.k_band[delay:n, 0], dtype=float)
-            good = np.isfinite(width) & (width > 0)
-            keep &= good
-            w = np.where(good, 1.0 / np.where(good, width, 1.0) ** 2, 0.0)
+            seen = np.isfinite(width) & (width > 0)
+            w = np.where(seen, 1.0 / np.where(seen, width, 1.0) ** 2, 0.0)
+        else:
+            seen = np.abs(z[:, 0]) >= settings.min_abs_theta_rad
+        keep = seen & (trial.t[delay:n] >= settings.skip_s - 1e-9)
         idx = np.flatnonzero(keep)
         run = np.concatenate([[0], np.cumsum(np.diff(idx) > 1)]) if idx.size else np.zeros(0, dtype=int)
         segs.append(run + label)

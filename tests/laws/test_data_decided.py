@@ -49,13 +49,13 @@ def test_a_profile_that_marks_its_identifiable_samples_or_bands_is_screened_by_t
     marked[300:700] = True
     band = np.column_stack([k - 1.0, k + np.where(np.arange(trial.n) < 500, 1.0, 3.0)])
     item = TrainingTrial(params, trial, k, 1.6, marked, band)
-    plain = screen_samples([item], ScreenSettings(profile_filter="none", skip_s=0, min_abs_theta_rad=0))[0]
-    only = screen_samples([item], ScreenSettings(profile_filter="identifiable", skip_s=0, min_abs_theta_rad=0))[0]
+    plain = screen_samples([item], ScreenSettings(samples="abs_theta", skip_s=0, min_abs_theta_rad=0))[0]
+    only = screen_samples([item], ScreenSettings(samples="identifiable", skip_s=0, min_abs_theta_rad=0))[0]
     assert plain.size == trial.n - 1 and only.size == 400
-    y, _, w, seg = screen_samples([item], ScreenSettings(profile_filter="band", skip_s=0, min_abs_theta_rad=0),
+    y, _, w, seg = screen_samples([item], ScreenSettings(samples="band", skip_s=0, min_abs_theta_rad=0),
                                   with_segments=True)
     assert set(np.round(w, 6)) == {round(1 / 4, 6), round(1 / 16, 6)}  # 1 / (band width)^2
-    # without those columns the |theta| and time filter alone; the runs it leaves are labelled
+    # the |theta| and time filter; the runs it leaves are labelled
     y, z, w, seg = screen_samples([TrainingTrial(params, trial, k, 1.6)], ScreenSettings(min_abs_theta_rad=0.05),
                                   with_segments=True)
     assert np.all(np.abs(z[:, 0]) >= 0.05) and np.all(w == 1) and seg.max() > 0 and np.all(np.diff(seg) >= 0)

@@ -21,7 +21,10 @@ def test_the_default_cohort_builds_every_stage():
     p = default_plan()
     outputs = p.all_outputs()
     trials = [f for f in outputs if f.startswith("results/trials/")]
-    assert len(trials) == 12 * 6 + 2 * 10  # 12 subjects with 6 step trials, S1 and S2 with 10 disturbance trials
+    # 12 subjects with 6 step trials, S1 and S2 with 10 disturbance trials, the synthetic ankles A1, A2 with 3 + 2
+    # position trials
+    assert len(trials) == 12 * 6 + 2 * 10 + 3 + 2
+    assert len([f for f in outputs if "/position/" in f and f.startswith("results/profiles/")]) == 5 * 2
     assert len([f for f in outputs if f.startswith("results/profiles/S")]) == 2 * 10 * 2  # two methods
     assert "results/profiles/recovery.csv" in outputs  # S1 and S2 are synthetic
     assert list(p.law_figures()) == ["fig5_2", "fig5_3", "fig5_4", "fig5_5", "fig5_6"]
@@ -67,3 +70,19 @@ def test_the_sensitivity_and_comparison_targets_are_planned_apart_from_the_defau
     # their settings are not the law stage's: changing them re-runs no model
     assert set(p.law_settings()) == set(p.config["laws"]) - {"sensitivity", "comparison"}
     assert p.model_train_inputs(SimpleNamespace(model="model1"))["steps"] == files["model1__steps"]
+
+
+def test_a_cohort_of_measured_position_trials_alone_plans_no_recovery():
+    raw = (REPO / "../shared/realdata/reklab_ankle_stationary").resolve()
+    if not raw.is_dir():
+        import pytest
+
+        pytest.skip("the shared real recordings are not beside the repository")
+    config = yaml.safe_load((REPO / "config/examples/reklab_ankle.yaml").read_text())
+    config["subjects"]["RK1"]["raw_dir"] = str(raw)
+    p = plan.load(config, SCHEMA)
+    outputs = p.all_outputs()
+    assert p.synthetic == [] and p.synthetic_position_refs() == []
+    assert not [f for f in outputs if "recovery" in f or f.startswith("results/synthetic")]
+    assert "results/tables/position_trials.csv" in outputs and "results/validation/position/reklab_ankle.csv" in outputs
+    assert len([f for f in outputs if f.startswith("results/figures/position/RK1_")]) == 5
