@@ -285,8 +285,8 @@ def fit_position_law(training: Sequence[PositionTraining], *, library: Sequence[
                      k_bounds: tuple[float, float] = (0.0, 1000.0)) -> PositionLawFit:
     """Screen the profiles, refit on the torque, prune by the 3 % rule (module docstring)."""
     started = time.perf_counter()
-    rows, ys = [], []
-    for item in training:
+    rows, ys, segs = [], [], []
+    for number, item in enumerate(training):
         dt = item.trial.dt
         stride = max(1, int(round(stride_s / dt)))
         first = int(round(skip_s / dt))
@@ -294,10 +294,12 @@ def fit_position_law(training: Sequence[PositionTraining], *, library: Sequence[
         rows.append(PositionLaw(tuple(library), tuple(np.zeros(len(library)))).features(
             law_signals(item.trial, item.T0)[take]))
         ys.append(np.asarray(item.k, dtype=float)[take])
+        segs.append(np.full(take.size, number, dtype=np.int64))  # one contiguous run per trial (blocked CV)
     X = np.vstack(rows)
     y = np.concatenate(ys)
     terms, X_kept, aliases = drop_aliases(list(library), X)
-    screen = make_screen(screen_method, **dict(screen_options or {})).fit(terms, X_kept, y)
+    screen = make_screen(screen_method, **dict(screen_options or {})).fit(terms, X_kept, y,
+                                                                          segments=np.concatenate(segs))
     start = refit_terms(screen.terms_, training, k_bounds)
 
     def refit_without(current: PositionRefit, term: str) -> PositionRefit:

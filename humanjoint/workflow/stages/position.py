@@ -32,6 +32,7 @@ from ...fit.impedance.report import (
 from ...fit.paradigms import paradigm_for
 from ...io.trial import Trial
 from ...io.trials import read_table
+from ...laws.methods import screen_options
 from ...laws.position import (
     PositionLaw,
     PositionTraining,
@@ -159,9 +160,11 @@ def law_settings(position_cfg: Mapping, laws_cfg: Mapping) -> dict:
     screen = dict((laws_cfg or {}).get("screen") or {})
     prune = dict((laws_cfg or {}).get("prune") or {})
     bounds = tuple((position_cfg.get("profiles") or {}).get("k_bounds", (0.0, 1000.0)))
-    options = {k: screen[k] for k in ("criterion", "max_terms", "n_alphas", "alpha_min_ratio") if k in screen}
+    method = screen.get("method", "stepwise")
+    options = screen_options(method, {k: v for k, v in screen.items()
+                                      if k not in ("method", "profile_method", "samples", "min_abs_theta_rad", "skip_s")})
     return {"library": position_library(lib.get("max_factors", 4), lib.get("max_power", 3), lib.get("max_degree", 4)),
-            "screen_method": screen.get("method", "stepwise"), "screen_options": options,
+            "screen_method": method, "screen_options": options,
             "skip_s": float(lib.get("skip_s", 1.0)), "stride_s": float(lib.get("stride_s", 0.02)),
             "selector": prune.get("method", "three_percent"), "threshold": float(prune.get("threshold", 0.03)),
             "keep_constant": bool(prune.get("keep_constant", True)), "k_bounds": (float(bounds[0]), float(bounds[1]))}
