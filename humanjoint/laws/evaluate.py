@@ -163,15 +163,28 @@ def controller_summary(fit: LawFit) -> dict:
 
 def controller_table(fit: LawFit, subject: str, start: NMMParams) -> pd.DataFrame:
     """``controller.csv``: each candidate constant of the joint refit, its value, standard error, whether the
-    identifiability check freed it, and the joint fit's status (value and error only when ``ok``)."""
+    identifiability check freed it, and a status.
+
+    When the last joint refit is ``ok``: its values and standard errors, the
+    status of the check. When it is not (``pinned``, ...) but the model keeps
+    the constants its cut law was fitted with: those values, no standard error,
+    and the last refit's status on every freed constant, so that no row says
+    ``ok`` of a value the last fit did not confirm.
+    """
     joint = fit.joint
+    last_ok = joint is not None and joint.status == st.OK
     rows = []
     for row in fit.controller_rows:
         name = row["constant"]
-        ok = joint is not None and joint.status == st.OK and name in joint.values
-        rows.append({"subject": subject, "constant": name, "value": joint.values[name] if ok else np.nan,
-                     "stderr": joint.stderr.get(name, np.nan) if ok else np.nan, "chosen": bool(row["chosen"]),
-                     "status": row["status"], "start": float(getattr(start, name))})
+        value, stderr, status = np.nan, np.nan, row["status"]
+        if last_ok and name in joint.values:
+            value, stderr = joint.values[name], joint.stderr.get(name, np.nan)
+        elif row["chosen"] and joint is not None:
+            status = joint.status
+            if fit.params is not None:
+                value = float(getattr(fit.params, name))
+        rows.append({"subject": subject, "constant": name, "value": value, "stderr": stderr,
+                     "chosen": bool(row["chosen"]), "status": status, "start": float(getattr(start, name))})
     return pd.DataFrame(rows, columns=list(CONTROLLER_COLUMNS))
 
 
