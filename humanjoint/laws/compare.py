@@ -176,3 +176,14 @@ def comparison_rows(model: str, subject: str, training: Sequence[TrainingTrial],
             "hidden_improvement_other": held_out(hidden, params, other, constants),
             "status": fit.status, "screen_seconds": fit.seconds.get("screen", np.nan), "seconds": seconds})
     return rows
+
+
+def describe_comparison_row(row: Mapping) -> str:
+    """One line of the comparison's log; a screen too large for the closed loop gives its counts and the reason."""
+    head = f"{row['model']}, {row['method']}:{row['rule']}: "
+    screen = f"screen {row['screen_found']}/{row['screen_missed']}/{row['screen_extra']}"
+    if "found" not in row:
+        return f"{head}{row['terms']} ({screen} found/missed/extra), {row['status']}, {row['seconds']:.1f} s"
+    return (f"{head}found {row['found']} missed {row['missed']} extra {row['extra']} ({screen}), coefficient error "
+            f"{row['coefficient_error']:.3f}, held-out {row['improvement_other']:.3f} (hidden law "
+            f"{row['hidden_improvement_other']:.3f}), {row['status']}, {row['seconds']:.1f} s")

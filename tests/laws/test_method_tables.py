@@ -7,7 +7,13 @@ import pandas as pd
 from known_laws import KNOWN_LAW, law_trial
 
 from humanjoint import status as st
-from humanjoint.laws.compare import COMPARISON_COLUMNS, SENSITIVITY_COLUMNS, comparison_rows, sensitivity_rows
+from humanjoint.laws.compare import (
+    COMPARISON_COLUMNS,
+    SENSITIVITY_COLUMNS,
+    comparison_rows,
+    describe_comparison_row,
+    sensitivity_rows,
+)
 from humanjoint.laws.evaluate import settings_from_config
 from humanjoint.laws.model import TrainingTrial
 from humanjoint.nmm import StiffnessLaw
@@ -32,3 +38,11 @@ def test_the_comparison_and_the_sensitivity_of_a_known_law(multisine_20s, params
                          columns=list(SENSITIVITY_COLUMNS))
     assert list(table.varied) == ["none", "max_terms", "filter"] and table.same_law.all()
     assert table.terms.iloc[0] == " ".join(sorted(KNOWN_LAW))
+    assert "found 3 missed 0 extra 0" in describe_comparison_row(rows.iloc[0].to_dict())
+
+
+def test_a_screen_too_large_for_the_closed_loop_is_logged_with_its_reason():
+    row = {"model": "m", "method": "lasso_path", "rule": "cv", "screen_found": 3, "screen_missed": 0,
+           "screen_extra": 40, "status": st.FAILED, "terms": "the screen kept 43 terms (at most 30)", "seconds": 1.0}
+    line = describe_comparison_row(row)
+    assert "43 terms" in line and "3/0/40" in line and st.FAILED in line

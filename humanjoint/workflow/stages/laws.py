@@ -282,7 +282,7 @@ def run_comparison(models: Mapping[str, Mapping], laws_cfg: Mapping, out_csv,
     ``models`` maps each model to its inputs as :func:`run_sensitivity`, plus ``truth`` (the folder of
     its synthetic training subject's ground truth).
     """
-    from ...laws.compare import COMPARISON_COLUMNS, comparison_rows
+    from ...laws.compare import COMPARISON_COLUMNS, comparison_rows, describe_comparison_row
 
     log = log or logging.getLogger(__name__)
     settings = settings_from_config(laws_cfg)
@@ -296,11 +296,7 @@ def run_comparison(models: Mapping[str, Mapping], laws_cfg: Mapping, out_csv,
         new = comparison_rows(model, training[0].trial.subject, training, steps, other, constants, settings,
                               methods, hidden)
         for row in new:
-            log.info("%s, %s:%s: found %d missed %d extra %d (screen %d/%d/%d), coefficient error %.3f, "
-                     "held-out %.3f (hidden law %.3f), %s, %.1f s", model, row["method"], row["rule"], row["found"],
-                     row["missed"], row["extra"], row["screen_found"], row["screen_missed"], row["screen_extra"],
-                     row["coefficient_error"], row["improvement_other"], row["hidden_improvement_other"],
-                     row["status"], row["seconds"])
+            log.info("%s", describe_comparison_row(row))
         rows += new
     table = pd.DataFrame(rows, columns=list(COMPARISON_COLUMNS))
     write_csv(table, out_csv)
