@@ -64,7 +64,7 @@ def settings_from_config(laws_cfg: Mapping | None) -> dict:
     method = screen_cfg.pop("method", "stepwise")
     min_abs = float(screen_cfg.pop("min_abs_theta_rad", 0.05))
     skip = float(screen_cfg.pop("skip_s", 3.0))
-    samples = str(screen_cfg.pop("samples", "abs_theta"))
+    samples = str(screen_cfg.pop("samples", "abs_theta"))  # the workflow's validated config always names it
     screen_cfg.pop("profile_method", None)
     options = screen_options(method, screen_cfg)
     prune_cfg = dict(cfg.get("prune") or {})
@@ -168,8 +168,9 @@ def controller_table(fit: LawFit, subject: str, start: NMMParams) -> pd.DataFram
     When the last joint refit is ``ok``: its values and standard errors, the
     status of the check. When it is not (``pinned``, ...) but the model keeps
     the constants its cut law was fitted with: those values, no standard error,
-    and the last refit's status on every freed constant, so that no row says
-    ``ok`` of a value the last fit did not confirm.
+    and the status of the last fit that ran with them (the joint refit's, or
+    the cut law's when there was none) on every freed constant, so that no row
+    says ``ok`` of a value the last fit did not confirm.
     """
     joint = fit.joint
     last_ok = joint is not None and joint.status == st.OK
@@ -179,8 +180,9 @@ def controller_table(fit: LawFit, subject: str, start: NMMParams) -> pd.DataFram
         value, stderr, status = np.nan, np.nan, row["status"]
         if last_ok and name in joint.values:
             value, stderr = joint.values[name], joint.stderr.get(name, np.nan)
-        elif row["chosen"] and joint is not None:
-            status = joint.status
+        elif row["chosen"] and (joint is not None or fit.params is not None):
+            # the last fit that ran with these constants was not ok: the joint refit, or else the cut law's
+            status = joint.status if joint is not None else fit.final.status
             if fit.params is not None:
                 value = float(getattr(fit.params, name))
         rows.append({"subject": subject, "constant": name, "value": value, "stderr": stderr,

@@ -292,8 +292,13 @@ def fit_law(training: Sequence[TrainingTrial], *, library: Library | None = None
     t0 = time.perf_counter()
     y, z, weights, segments = screen_samples(training, screen, with_segments=True)
     if y.size < 10:
-        raise ValueError(f"only {y.size} samples pass the screen's selection (|theta| >= "
-                         f"{screen.min_abs_theta_rad} rad after {screen.skip_s} s); lower laws.screen.min_abs_theta_rad")
+        rule = {"abs_theta": f"|theta| >= {screen.min_abs_theta_rad} rad",
+                "identifiable": "where the profiles' bands mark k identifiable",
+                "band": "where the profiles have a band"}[screen.samples]
+        advice = "lower laws.screen.min_abs_theta_rad" if screen.samples == "abs_theta" else \
+            "check the profiles' bands (profiles.regularization) or set laws.screen.samples: abs_theta"
+        raise ValueError(f"only {y.size} samples pass the screen's selection ({rule}, after {screen.skip_s} s); "
+                         f"{advice}")
     terms, X, aliases = drop_aliases(list(library.terms), design(library.terms, z))
     options = dict(screen.options)
     options.setdefault("keep_constant", keep_constant)

@@ -335,8 +335,8 @@ class Plan:
     def comparison_models(self) -> list[str]:
         """Models the comparison weighs: ``laws.comparison.models``, else those trained on one synthetic subject."""
         chosen = (self.config["laws"].get("comparison") or {}).get("models")
-        if chosen:
-            return [m for m in chosen if m in self.models]
+        if chosen:  # only models of the thesis's tasks trained on a synthetic subject can be scored
+            return [m for m in chosen if m in self.nmm_models and self.recovery_subjects(m)]
         return [m for m in self.nmm_models if len({r["subject"] for r in self.models[m]}) == 1
                 and self.recovery_subjects(m)]
 

@@ -30,3 +30,11 @@ def test_a_last_refit_that_is_not_ok_flags_the_constants_kept_from_before():
     b0 = table.iloc[0]
     assert b0.value == 0.29 and np.isnan(b0.stderr) and b0.status == st.PINNED
     assert table.iloc[1].status == st.NOT_IDENTIFIABLE  # not freed: the check's verdict stays
+
+
+def test_a_cut_law_that_is_not_ok_flags_the_constants_of_the_first_joint_refit():
+    """The first joint refit was ok, the cut law is not (no second joint refit): the kept values, its status."""
+    kept = NMMParams().replace(B0=0.29)
+    fit = SimpleNamespace(joint=None, controller_rows=ROWS, params=kept, final=SimpleNamespace(status=st.PINNED))
+    b0 = controller_table(fit, "S9", NMMParams()).iloc[0]
+    assert b0.value == 0.29 and np.isnan(b0.stderr) and b0.status == st.PINNED

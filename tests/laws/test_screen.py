@@ -78,3 +78,18 @@ def test_the_screen_reads_the_profiles_identifiable_samples(known_trial, params)
         screen_samples([TrainingTrial(params, trial, k, 1.5)], ScreenSettings(samples="identifiable"))
     with pytest.raises(ValueError, match="samples"):
         ScreenSettings(samples="everything")
+
+
+def test_a_profile_without_a_band_gives_the_screen_neither_band_nor_mask():
+    """Its identifiable column is then the |theta| fallback; samples: identifiable must refuse it, not use it."""
+    import pandas as pd
+
+    from humanjoint.workflow.stages.laws import profile_band
+
+    k = np.linspace(1.0, 2.0, 5)
+    banded = pd.DataFrame({"k": k, "k_lo": k - 0.1, "k_hi": k + 0.1, "identifiable": [True, False, True, True, False]})
+    ident, band = profile_band(banded)
+    assert ident.tolist() == [True, False, True, True, False] and band.shape == (5, 2)
+    no_band = banded.assign(k_lo=np.nan, k_hi=np.nan)
+    assert profile_band(no_band) == (None, None)
+    assert profile_band(banded.drop(columns=["k_lo", "k_hi"])) == (None, None)

@@ -86,3 +86,11 @@ def test_a_cohort_of_measured_position_trials_alone_plans_no_recovery():
     assert not [f for f in outputs if "recovery" in f or f.startswith("results/synthetic")]
     assert "results/tables/position_trials.csv" in outputs and "results/validation/position/reklab_ankle.csv" in outputs
     assert len([f for f in outputs if f.startswith("results/figures/position/RK1_")]) == 5
+
+
+def test_the_comparison_weighs_only_named_models_it_can_score():
+    """A position model or one without a synthetic subject, named in laws.comparison.models, is left out."""
+    config = yaml.safe_load((REPO / "config" / "config.yaml").read_text())
+    config["laws"]["comparison"] = {"models": ["ankle_synthetic", "model1", "no_such_model"]}
+    p = plan.load(config, SCHEMA)
+    assert "ankle_synthetic" in p.models and p.comparison_models() == ["model1"]

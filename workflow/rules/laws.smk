@@ -147,7 +147,7 @@ rule position_law_recovery:
         models=PLAN.position_models,
         recovered=PLAN.position_recovery_models(),
         position={**config["position"], "constraints": PLAN.position_profile_params()["constraints"]},
-        laws=config["laws"],
+        laws=PLAN.law_settings(),
     resources:
         **JOB["short"],
     conda:

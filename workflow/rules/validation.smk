@@ -114,7 +114,7 @@ rule validate_position:
         code=code("validate_position.py"),
         train=lambda w: MODELS[w.model],
         position=config["position"],
-        laws=config["laws"],
+        laws=PLAN.law_settings(),
     resources:
         **JOB["short"],
     conda:

@@ -64,13 +64,26 @@ def load_training(trial_paths: Sequence, profile_paths: Sequence, nmm_paths: Seq
                                                 profile_path, meta.get("status"))
         params = NMMParams.load(nmm_path)
         row = constant_row(pd.read_csv(constant_path), "disturbance", trial.number)
-        # a profile that says where its k(t) is identified (or gives its 95 % band) lets the screen use it
-        identifiable = profile["identifiable"].to_numpy(dtype=bool) if "identifiable" in profile else None
-        band = profile[["k_lo", "k_hi"]].to_numpy(dtype=float) if {"k_lo", "k_hi"} <= set(profile) else None
+        identifiable, band = profile_band(profile)
         out.append(TrainingTrial(params, trial, profile.k.to_numpy(dtype=float),
                                  row["K"] if np.isfinite(row["K"]) else params.K0, identifiable, band,
                                  row["status"]))
     return out
+
+
+def profile_band(profile: pd.DataFrame) -> tuple[np.ndarray | None, np.ndarray | None]:
+    """A profile table's ``identifiable`` mask and 95 % band ``(k_lo, k_hi)`` [N m/rad], shape (N,), (N, 2).
+
+    A profile without a band (columns missing or all NaN: no noise model, or a
+    failed fit) gives neither: its ``identifiable`` column then holds the
+    |theta| fallback of Chapter 4, and a sample rule that reads the band must
+    refuse the profile by name instead of screening that fallback.
+    """
+    band = profile[["k_lo", "k_hi"]].to_numpy(dtype=float) if {"k_lo", "k_hi"} <= set(profile) else None
+    if band is None or not np.isfinite(band).any():
+        return None, None
+    identifiable = profile["identifiable"].to_numpy(dtype=bool) if "identifiable" in profile else None
+    return identifiable, band
 
 
 def run_model(name: str, train: Sequence[Mapping], trial_paths, profile_paths, nmm_paths, constant_paths,
