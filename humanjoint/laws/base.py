@@ -107,6 +107,13 @@ class Screen(ABC):
                 for t, c, s in zip(self.terms_, self.coef_, self.stderr_)]
 
 
+def check_max_terms(max_terms) -> int | None:
+    """A screen's cap on its terms: an integer >= 1, or None for no cap."""
+    if max_terms is not None and (isinstance(max_terms, bool) or not isinstance(max_terms, int) or max_terms < 1):
+        raise ValueError(f"max_terms must be an integer >= 1 or unset, got {max_terms!r}")
+    return max_terms
+
+
 def as_weights(weights, n: int) -> np.ndarray:
     w = np.ones(n) if weights is None else np.asarray(weights, dtype=float)
     if w.shape != (n,) or not np.all(np.isfinite(w)) or np.any(w < 0) or not w.sum() > 0:
@@ -280,10 +287,8 @@ class PathScreen(Screen):
     def __init__(self, rule: str = "cv", max_terms: int | None = None, keep_constant: bool = True) -> None:
         if rule not in SIZE_RULES:
             raise ValueError(f"rule {rule!r}: choose one of {', '.join(SIZE_RULES)}")
-        if max_terms is not None and (isinstance(max_terms, bool) or not isinstance(max_terms, int) or max_terms < 1):
-            raise ValueError(f"max_terms must be an integer >= 1 or unset, got {max_terms!r}")
         self.rule = rule
-        self.max_terms = max_terms
+        self.max_terms = check_max_terms(max_terms)
         self.keep_constant = bool(keep_constant)
 
     @abstractmethod

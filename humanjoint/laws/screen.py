@@ -36,7 +36,7 @@ from collections.abc import Sequence
 import numpy as np
 from numba import njit
 
-from .base import PathScreen, Screen, as_weights
+from .base import PathScreen, Screen, as_weights, check_max_terms
 from .library import Standardizer
 
 CRITERIA = ("bic", "aic")
@@ -50,11 +50,31 @@ def _set_common(screen: Screen, criterion: str, max_terms: int, keep_constant: b
     """Check and set the settings both screens share."""
     if criterion not in CRITERIA:
         raise ValueError(f"criterion {criterion!r}: choose one of {', '.join(CRITERIA)}")
-    if max_terms is not None and (isinstance(max_terms, bool) or not isinstance(max_terms, int) or max_terms < 1):
-        raise ValueError(f"max_terms must be an integer >= 1 or unset, got {max_terms!r}")
     screen.criterion = criterion
-    screen.max_terms = max_terms
+    screen.max_terms = check_max_terms(max_terms)
     screen.keep_constant = bool(keep_constant)
+
+
+def addition_gains(A: np.ndarray, b: np.ndarray, chosen: Sequence[int], col2: np.ndarray) -> np.ndarray:
+    """The exact drop of the RSS of ``b`` on ``A[:, chosen]`` from adding each column, shape (m,).
+
+    From the residual of the current fit and each column's part orthogonal to
+    the chosen ones; ``col2`` holds the columns' squared norms. Columns already
+    chosen, or (numerically) in their span, gain 0.
+    """
+    m = A.shape[1]
+    if chosen:
+        Q, _ = np.linalg.qr(A[:, list(chosen)])
+        r = b - Q @ (Q.T @ b)
+        QA = Q.T @ A
+        proj = np.einsum("ij,ij->j", QA, QA)
+    else:
+        r, proj = b, np.zeros(m)
+    denom = col2 - proj
+    ok = denom > 1e-8 * np.maximum(col2, 1e-300)
+    gain = np.where(ok, (A.T @ r) ** 2 / np.where(ok, denom, 1.0), 0.0)
+    gain[list(chosen)] = 0.0
+    return gain
 
 
 class StepwiseScreen(Screen):
@@ -103,16 +123,7 @@ class StepwiseScreen(Screen):
                           "rss": rss, self.criterion: best}]
         while len(chosen) < min(self.max_terms or m, m):
             # forward: the exact RSS drop of adding each column, from the residual of the current fit
-            if chosen:
-                Q, _ = np.linalg.qr(A[:, chosen])
-                r = b - Q @ (Q.T @ b)
-                proj = np.einsum("ij,ij->j", Q.T @ A, Q.T @ A)
-            else:
-                r, proj = b, np.zeros(m)
-            denom = col2 - proj
-            ok = denom > 1e-8 * np.maximum(col2, 1e-300)
-            gain = np.where(ok, (A.T @ r) ** 2 / np.where(ok, denom, 1.0), 0.0)
-            gain[chosen] = 0.0
+            gain = addition_gains(A, b, chosen, col2)
             j = int(np.argmax(gain))
             new_rss = rss_of([*chosen, j])
             new = crit(new_rss, len(chosen) + 1)
@@ -208,22 +219,11 @@ class LassoScreen(Screen):
 
 def forward_path(A: np.ndarray, b: np.ndarray, forced: Sequence[int], limit: int) -> list[list[int]]:
     """Forward selection: the supports after each addition of the column that lowers the RSS most (exact)."""
-    n, m = A.shape
     chosen = list(forced)
     col2 = np.einsum("ij,ij->j", A, A)
     out = []
     while len(chosen) - len(forced) < limit:
-        if chosen:
-            Q, _ = np.linalg.qr(A[:, chosen])
-            r = b - Q @ (Q.T @ b)
-            QA = Q.T @ A
-            proj = np.einsum("ij,ij->j", QA, QA)
-        else:
-            r, proj = b, np.zeros(m)
-        denom = col2 - proj
-        ok = denom > 1e-8 * np.maximum(col2, 1e-300)
-        gain = np.where(ok, (A.T @ r) ** 2 / np.where(ok, denom, 1.0), 0.0)
-        gain[chosen] = 0.0
+        gain = addition_gains(A, b, chosen, col2)
         j = int(np.argmax(gain))
         if not gain[j] > 0:
             break
