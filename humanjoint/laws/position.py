@@ -40,6 +40,7 @@ import numpy as np
 
 from .. import status as st
 from ..io.trial import Trial
+from ..nmm.law import design_matrix
 from .library import drop_aliases
 from .methods import SELECTORS, make_screen
 
@@ -141,7 +142,7 @@ class PositionLaw:
 
     def features(self, signals: np.ndarray) -> np.ndarray:
         """Term values, shape (n, n_terms), from signals (n, 5) in :data:`POSITION_SIGNALS` order."""
-        return monomials(np.asarray(signals, dtype=float), self.exponents)
+        return design_matrix(signals, self.exponents)
 
     def raw(self, signals: np.ndarray) -> np.ndarray:
         """Unclipped k [N m/rad]."""
@@ -149,15 +150,6 @@ class PositionLaw:
 
     def __call__(self, signals: np.ndarray) -> np.ndarray:
         return np.clip(self.raw(signals), self.k_min, self.k_max)
-
-
-def monomials(signals: np.ndarray, exponents: np.ndarray) -> np.ndarray:
-    out = np.ones((signals.shape[0], exponents.shape[0]))
-    for j, powers in enumerate(exponents):
-        for s, p in enumerate(powers):
-            if p:
-                out[:, j] *= signals[:, s] ** int(p)
-    return out
 
 
 def position_library(max_factors: int = 4, max_power: int = 3, max_degree: int = 4,

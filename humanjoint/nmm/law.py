@@ -279,9 +279,10 @@ def design_matrix(signals: np.ndarray, exponents: np.ndarray) -> np.ndarray:
 
     Parameters
     ----------
-    signals : ndarray, shape (n, 7)
-        Columns in :data:`SIGNALS` order, SI units.
-    exponents : ndarray of int, shape (n_terms, 7)
+    signals : ndarray, shape (n, n_signals)
+        Columns in :data:`SIGNALS` order (or any other signal set's, e.g. the
+        position law's), SI units.
+    exponents : ndarray of int, shape (n_terms, n_signals)
     """
     signals = np.asarray(signals, dtype=float)
     out = np.ones((signals.shape[0], exponents.shape[0]))
