@@ -161,8 +161,7 @@ def law_settings(position_cfg: Mapping, laws_cfg: Mapping) -> dict:
     prune = dict((laws_cfg or {}).get("prune") or {})
     bounds = tuple((position_cfg.get("profiles") or {}).get("k_bounds", (0.0, 1000.0)))
     method = screen.get("method", "stepwise")
-    options = screen_options(method, {k: v for k, v in screen.items()
-                                      if k not in ("method", "profile_method", "samples", "min_abs_theta_rad", "skip_s")})
+    options = screen_options(method, screen)  # the entries the method's constructor names
     return {"library": position_library(lib.get("max_factors", 4), lib.get("max_power", 3), lib.get("max_degree", 4)),
             "screen_method": method, "screen_options": options,
             "skip_s": float(lib.get("skip_s", 1.0)), "stride_s": float(lib.get("stride_s", 0.02)),
