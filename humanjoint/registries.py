@@ -21,6 +21,7 @@ INDEX = {
     "qp_backend": "humanjoint.profiles.backends:BACKENDS",
     "screen": "humanjoint.laws.methods:SCREENS",
     "selector": "humanjoint.laws.methods:SELECTORS",
+    "standard_error": "humanjoint.laws.methods:SE_METHODS",
     "validation_strategy": "humanjoint.validation.strategies:STRATEGIES",
     "position_profile_method": "humanjoint.paradigms.impedance.paradigm:METHODS",
     "position_regularization": "humanjoint.paradigms.impedance.paradigm:REGULARIZATION",

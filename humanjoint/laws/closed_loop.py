@@ -22,7 +22,7 @@ A law whose simulation leaves the angle range on a training trial is
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -33,8 +33,9 @@ from ..nmm import NMMParams, StiffnessLaw
 from ..nmm.kernel import STATUS_DIVERGED, simulate_kernel
 from ..nmm.params import K_MAX, K_MIN, SIMULATION_DT
 from ..nmm.simulator import THETA_LIMIT, law_arrays, substeps_per_step
-from ..paradigms.nmm.lsq import least_squares_fit, standard_errors
+from ..paradigms.nmm.lsq import least_squares_fit
 from .library import design, lagged, trial_signals
+from .uncertainty import IidErrors, StandardErrors, make_standard_errors, segment_labels
 
 #: Evaluation limit per coefficient (``max_nfev`` of the solver is this times p).
 NFEV_PER_COEFFICIENT = 40
@@ -134,8 +135,8 @@ class RefitResult:
     law : StiffnessLaw
         The refitted law (SI coefficients).
     stderr : ndarray
-        Gauss-Newton standard errors of the SI coefficients (NaN if not
-        identifiable); they assume independent residuals, so are lower bounds.
+        Standard errors of the SI coefficients by the method ``se_method``
+        (config ``laws.se``, :mod:`humanjoint.laws.uncertainty`); NaN if not identifiable.
     score : LawScore
         Per-trial SSE of the refitted law.
     status : str
@@ -143,6 +144,14 @@ class RefitResult:
     nfev : int
         Evaluations of the stacked residual (one simulation of every trial each).
     message : str
+    se_method : str
+        The standard-error method of ``stderr``.
+    stderr_iid : ndarray or None
+        The independent-residual (Gauss-Newton) standard errors, for comparison.
+    jac, residual, segments : ndarray or None
+        The stacked residual's Jacobian in the SI coefficients (n x p), the
+        residual [rad] and its run labels at the optimum (what any method of
+        :data:`humanjoint.laws.methods.SE_METHODS` needs; None when the fit failed).
     """
 
     law: StiffnessLaw
@@ -151,10 +160,23 @@ class RefitResult:
     status: str
     nfev: int
     message: str = ""
+    se_method: str = ""
+    stderr_iid: np.ndarray | None = None
+    jac: np.ndarray | None = field(default=None, repr=False)
+    residual: np.ndarray | None = field(default=None, repr=False)
+    segments: np.ndarray | None = field(default=None, repr=False)
 
     @property
     def sse(self) -> float:
         return self.score.total
+
+
+def sandwich(se: StandardErrors | None, jac: np.ndarray, residual: np.ndarray, segments: np.ndarray,
+             active: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray, str]:
+    """Standard errors by ``se`` (None: the registry's default) and by ``iid``, and the method's name."""
+    se = se or make_standard_errors()
+    return (se.standard_errors(jac, residual, segments, active),
+            IidErrors().standard_errors(jac, residual, segments, active), se.name)
 
 
 def term_scales(terms: Sequence[str], cases) -> np.ndarray:
@@ -168,7 +190,8 @@ def term_scales(terms: Sequence[str], cases) -> np.ndarray:
 
 def refit(terms: Sequence[str], start: Sequence[float], cases: Sequence[tuple[NMMParams, Trial]], *,
           k_bounds: tuple[float, float] = (K_MIN, K_MAX), max_nfev: int | None = None,
-          tol: float = 1e-8, masks: Sequence[np.ndarray] | None = None) -> RefitResult:
+          tol: float = 1e-8, masks: Sequence[np.ndarray] | None = None,
+          se: StandardErrors | None = None) -> RefitResult:
     """Coefficients of ``terms`` minimizing the SSE summed over ``cases`` with the law in the loop.
 
     Parameters
@@ -190,6 +213,9 @@ def refit(terms: Sequence[str], start: Sequence[float], cases: Sequence[tuple[NM
         Per case, the analysis samples whose error is fitted (all by default):
         a held-out stretch is simulated through but not fitted
         (:mod:`humanjoint.laws.decisions`). The returned score is on whole trials.
+    se : StandardErrors, optional
+        How the standard errors allow for the residual's autocorrelation (config ``laws.se``;
+        :data:`humanjoint.laws.methods.SE_METHODS`' default when omitted).
 
     Returns
     -------
@@ -206,7 +232,6 @@ def refit(terms: Sequence[str], start: Sequence[float], cases: Sequence[tuple[NM
     x0 = np.asarray(start, dtype=float) * scale
     keep = [np.ones(loop.N, dtype=bool) for loop in cases] if masks is None else \
         [np.asarray(m, dtype=bool) for m in masks]
-    n = int(sum(m.sum() for m in keep))
 
     def law_of(x) -> StiffnessLaw:
         return StiffnessLaw(tuple(terms), tuple(np.asarray(x) / scale), lo, hi)
@@ -227,8 +252,12 @@ def refit(terms: Sequence[str], start: Sequence[float], cases: Sequence[tuple[NM
     law = law_of(fit.x)
     score = score_law(law, cases)
     status = score.status if score.status != st.OK else fit.status
-    stderr = standard_errors(fit.jac, score.total, n) / scale if np.isfinite(score.total) else np.full(p, np.nan)
-    return RefitResult(law, stderr, score, status, fit.nfev, fit.message)
+    r, segments, jac = residual(fit.x), segment_labels(keep), fit.jac * scale  # the Jacobian in SI coefficients
+    if np.isfinite(score.total):
+        stderr, stderr_iid, name = sandwich(se, jac, r, segments)
+    else:
+        stderr, stderr_iid, name = np.full(p, np.nan), np.full(p, np.nan), (se or make_standard_errors()).name
+    return RefitResult(law, stderr, score, status, fit.nfev, fit.message, name, stderr_iid, jac, r, segments)
 
 
 @dataclass(frozen=True)
@@ -243,7 +272,8 @@ class JointResult:
     params : NMMParams
         The subject's constants with the free ones at their fitted values.
     values, stderr : dict
-        Free constant -> fitted value, standard error (SI units; NaN at a bound).
+        Free constant -> fitted value, standard error (SI units; NaN at a bound) by the method
+        ``refit.se_method``; ``stderr_iid`` the independent-residual ones.
     correlation : ndarray
         |correlation| of all estimates (law coefficients first, then the constants).
     status : str
@@ -258,13 +288,15 @@ class JointResult:
     correlation: np.ndarray
     status: str
     message: str = ""
+    stderr_iid: dict = field(default_factory=dict)
 
 
 def refit_with_controller(terms: Sequence[str], start: Sequence[float], params: NMMParams,
                           disturbance: Sequence[Trial], steps: Sequence[Trial] = (), *, free: Sequence[str] = (),
                           bounds=None, k_bounds: tuple[float, float] = (K_MIN, K_MAX), max_nfev: int | None = None,
                           max_correlation: float | None = None, skip_s: float = 0.0,
-                          fit_masks: Sequence[np.ndarray] | None = None) -> JointResult:
+                          fit_masks: Sequence[np.ndarray] | None = None,
+                          se: StandardErrors | None = None) -> JointResult:
     """A law's coefficients and some of its subject's controller constants, fitted together in closed loop.
 
     The SSE (Eq. 2.1) is summed over the subject's ``disturbance`` trials and
@@ -284,7 +316,7 @@ def refit_with_controller(terms: Sequence[str], start: Sequence[float], params: 
     ``skip_s`` leaves the first seconds of each disturbance trial out of the
     fitted SSE (the early stiffness swing of thesis Fig. 4.1 is no law's);
     ``fit_masks`` (one per disturbance trial) leaves out more: a stretch held out
-    to score the fit on (:mod:`humanjoint.laws.decisions`).
+    to score the fit on (:mod:`humanjoint.laws.decisions`). ``se``: the standard-error method (as in :func:`refit`).
     """
     from ..paradigms.nmm import constants as cf
 
@@ -303,7 +335,6 @@ def refit_with_controller(terms: Sequence[str], start: Sequence[float], params: 
     scale = term_scales(terms, [(params, t) for t in disturbance])
     p = len(terms)
     lo, hi = k_bounds
-    n = int(sum(m.sum() for m in masks))
 
     def law_of(x) -> StiffnessLaw:
         return StiffnessLaw(tuple(terms), tuple(np.asarray(x[:p]) / scale), lo, hi)
@@ -445,9 +476,17 @@ def refit_with_controller(terms: Sequence[str], start: Sequence[float], params: 
         status = st.NOT_IDENTIFIABLE
         message += "; not identifiable: " + cf._correlated_pairs(names, corr, limit)
     active = np.array([False] * p + [k in at_bound for k in (*continuous, *delays)])
-    se = standard_errors(jac, full.total, n, active) if np.isfinite(full.total) else np.full(len(names), np.nan)
-    se[:p] = se[:p] / scale
-    result = RefitResult(law, se[:p], score, status, fit.nfev, message)
-    return JointResult(result, current, values, dict(zip((*continuous, *delays), map(float, se[p:]))), corr, status,
-                       message)
+    r = residual_at(x, current)
+    set_params(current)
+    jac = np.column_stack([jac[:, :p] * scale, jac[:, p:]])  # the law's columns in SI coefficients
+    segments = segment_labels(masks)
+    if np.isfinite(full.total):
+        errors, errors_iid, name = sandwich(se, jac, r, segments, active)
+    else:
+        errors, errors_iid, name = np.full(len(names), np.nan), np.full(len(names), np.nan), \
+            (se or make_standard_errors()).name
+    result = RefitResult(law, errors[:p], score, status, fit.nfev, message, name, errors_iid[:p], jac, r, segments)
+    constants = (*continuous, *delays)
+    return JointResult(result, current, values, dict(zip(constants, map(float, errors[p:]))), corr, status,
+                       message, dict(zip(constants, map(float, errors_iid[p:]))))
 

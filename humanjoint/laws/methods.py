@@ -3,7 +3,9 @@
 * :data:`SCREENS` (``laws.screen.method``): how the optimized k(t) is fitted
   on the candidate library and which terms leave the screen (Eq. 5.1);
 * :data:`SELECTORS` (``laws.prune.method``): how the closed-loop law is cut
-  to the terms that pay for themselves (the thesis's 3 % rule, Eq. 5.2).
+  to the terms that pay for themselves (the thesis's 3 % rule, Eq. 5.2);
+* :data:`SE_METHODS` (``laws.se.method``): how the standard errors of the
+  coefficients and freed constants allow for autocorrelated residuals.
 
 Entries load lazily, so that reading the names does not import the methods.
 The entry registered ``default=True`` is what code given no name uses
@@ -41,6 +43,17 @@ SCREENS.register("frols", "humanjoint.laws.sparse:FROLSScreen",
 SELECTORS = Registry("selector")
 SELECTORS.register("three_percent", "humanjoint.laws.selectors:ThresholdSelector", default=True,
                    description="Eq. 5.2: drop the cheapest term while its mean relative SSE cost is under the threshold")
+
+#: name -> standard-error method (``standard_errors(jac, residual, segments)``; :mod:`.uncertainty`), config
+#: ``laws.se``. The default is the one whose +-2 SE intervals covered the truth on held-out synthetic
+#: subjects (docs/methods/standard-errors.md, tests/laws/test_se_coverage.py).
+SE_METHODS = Registry("standard-error method")
+SE_METHODS.register("iid", "humanjoint.laws.uncertainty:IidErrors",
+                    description="independent residuals of one variance (Gauss-Newton / OLS)")
+SE_METHODS.register("hac", "humanjoint.laws.uncertainty:HacErrors", default=True,
+                    description="Newey-West sandwich within each run of samples, Andrews' AR(1) bandwidth")
+SE_METHODS.register("block_bootstrap", "humanjoint.laws.uncertainty:BlockBootstrapErrors",
+                    description="moving-block bootstrap of the scores over time, Politis-White block length")
 
 
 def make_screen(method: str | None = None, **settings):
