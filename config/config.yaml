@@ -147,6 +147,7 @@ laws:                     # how a model's law is found (thesis Chapter 5)
     skip_s: 3.0               # ... after the early stiffness swing of thesis Fig. 4.1
   prune: {threshold: 0.03, keep_constant: true}   # Eq. 5.2: the 3 % rule
   refit: {nfev_per_term: 40}
+  se: {method: hac}         # standard errors: Newey-West within each run (covers on held-out synthetic subjects); or iid, block_bootstrap
   controller: {free: auto}   # none or the constants the data identify (of B0, G, w_p, tau_p, tau_v, Ki, Kp), decided by held-out prediction (decisions.csv)
   thesis_models: {model1: model1, model2: model2, combined: combined}  # Tables/Figs 5.2, 5.3, 5.4 (5.5, 5.6: combined)
   other_subject_trial: {subject: S1, trial: 1}   # Fig. 5.6: the other subject under the combined law

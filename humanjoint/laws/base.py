@@ -15,9 +15,11 @@ Fitted state lives in attributes ending in ``_`` (after :meth:`Screen.fit`):
 ``coef_`` : ndarray
     Their least-squares coefficients in SI units (k in N m/rad).
 ``stderr_`` : ndarray
-    Their standard errors from the final (weighted) OLS fit with statsmodels,
-    SI units. They assume independent residuals; k(i) of neighbouring steps
-    are not independent, so read them as lower bounds.
+    Their standard errors, SI units: from the final (weighted) OLS fit with
+    statsmodels, which assume independent residuals; :func:`run_screen` given
+    a method of config ``laws.se`` replaces them by that method's (which allow
+    for the autocorrelation of neighbouring k(i); :mod:`humanjoint.laws.uncertainty`)
+    and keeps the OLS ones as ``stderr_iid_``.
 ``result_`` : statsmodels RegressionResults
     The final OLS/WLS fit on the kept terms (SI columns).
 ``history_`` : list of dict
@@ -400,7 +402,8 @@ def reduced_system(A: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray
     return R, Q.T @ b
 
 
-def run_screen(samples, terms: Sequence[str], method: str, options, keep_constant: bool, over=None, prepare=None):
+def run_screen(samples, terms: Sequence[str], method: str, options, keep_constant: bool, over=None, prepare=None,
+               se=None):
     """Eq. 5.1 on screened samples: the library's values, aliases removed, fitted by the screen ``method``.
 
     Parameters
@@ -417,6 +420,9 @@ def run_screen(samples, terms: Sequence[str], method: str, options, keep_constan
     prepare : callable, optional
         Applied to the screen before it is fitted, returning it (how its ``cv`` rule holds out samples:
         :func:`humanjoint.laws.decisions.held_out_by_training`).
+    se : humanjoint.laws.uncertainty.StandardErrors, optional
+        Replaces the screen's ``stderr_`` by this method's, over the runs of
+        ``samples`` (the OLS ones stay as ``stderr_iid_``); None: the OLS ones.
 
     Returns
     -------
@@ -433,4 +439,10 @@ def run_screen(samples, terms: Sequence[str], method: str, options, keep_constan
     if prepare is not None:
         screen = prepare(screen)
     fitted = screen.fit(kept, X_kept, samples.y, samples.weights, samples.segments)
+    fitted.stderr_iid_ = np.asarray(fitted.stderr_, dtype=float)
+    fitted.se_method_ = "iid"
+    if se is not None and len(fitted.terms_) and np.all(np.isfinite(fitted.stderr_)):
+        cols = [kept.index(t) for t in fitted.terms_]
+        fitted.stderr_ = se.linear(X_kept[:, cols], samples.y, fitted.coef_, samples.weights, samples.segments)
+        fitted.se_method_ = se.name
     return fitted, kept, aliases

@@ -30,9 +30,12 @@ from .library import Library
 from .methods import SCREENS, SELECTORS, screen_options, selector_options
 from .model import ControllerSettings, LawFit, ScreenSettings
 from .samples import MIN_ABS_THETA_RAD, SKIP_S
+from .uncertainty import from_config
 
+#: ``stderr`` and ``screen_stderr`` are by the method ``se_method`` (config ``laws.se``); ``stderr_iid`` and
+#: ``screen_stderr_iid`` the independent-residual ones, for comparison (docs/methods/standard-errors.md)
 COEFFICIENT_COLUMNS = ("term", "coefficient", "stderr", "unit", "drop_cost", "screen_coefficient", "screen_stderr",
-                       "status")
+                       "status", "stderr_iid", "screen_stderr_iid", "se_method")
 EVALUATION_COLUMNS = ("model", "subject", "task", "trial", "train", "sse_const", "sse_law", "improvement", "status",
                       "n_pinned", "K_const", "sse_nmm")
 PERFORMANCE_COLUMNS = ("subject", "trial", "train", "sse_const", "sse_law", "improvement", "status", "n_pinned")
@@ -78,6 +81,7 @@ def settings_from_config(laws_cfg: Mapping | None) -> dict:
                                     bounds=dict(controller_cfg.get("bounds") or {}),
                                     decide=bool(controller_cfg.get("decide", True)))
     return {
+        "se": from_config(cfg.get("se")),
         "controller": controller,
         "library": Library.from_config(cfg.get("library")),
         "screen": ScreenSettings(method=method, min_abs_theta_rad=min_abs, skip_s=skip, options=options,
@@ -97,13 +101,18 @@ def coefficient_table(fit: LawFit, over: SignalSet = NMM_SIGNAL_SET) -> pd.DataF
     ``fit``: a :class:`LawFit`, or any fit of that shape (a position model's); ``over``: its law's signals.
     """
     law = fit.final.law
-    screened = dict(zip(fit.screen.terms_, zip(fit.screen.coef_, fit.screen.stderr_)))
+    screen_iid = getattr(fit.screen, "stderr_iid_", fit.screen.stderr_)
+    screened = dict(zip(fit.screen.terms_, zip(fit.screen.coef_, fit.screen.stderr_, screen_iid)))
+    final_iid = getattr(fit.final, "stderr_iid", None)
+    final_iid = fit.final.stderr if final_iid is None else final_iid
+    method = getattr(fit.final, "se_method", "") or "iid"
     rows = []
-    for term, coef, se in zip(law.terms, law.coefficients, fit.final.stderr):
-        sc, sse_ = screened.get(term, (np.nan, np.nan))
+    for term, coef, se, se_iid in zip(law.terms, law.coefficients, fit.final.stderr, final_iid):
+        sc, sse_, sse_iid = screened.get(term, (np.nan, np.nan, np.nan))
         rows.append({"term": term, "coefficient": coef, "stderr": float(se), "unit": over.unit(term),
                      "drop_cost": fit.pruned.costs.get(term, np.nan), "screen_coefficient": float(sc),
-                     "screen_stderr": float(sse_), "status": fit.status})
+                     "screen_stderr": float(sse_), "status": fit.status, "stderr_iid": float(se_iid),
+                     "screen_stderr_iid": float(sse_iid), "se_method": method})
     return pd.DataFrame(rows, columns=list(COEFFICIENT_COLUMNS))
 
 
@@ -142,13 +151,27 @@ def model_summary(name: str, train: Sequence[Mapping], fit: LawFit, settings: Ma
                    "n_aliases": len(fit.aliases), "terms": list(fit.screen.terms_)},
         "refit_start": {"status": fit.start.status, "sse": fit.start.sse, "terms": list(fit.start.law.terms)},
         "threshold": settings["threshold"],
+        "se": se_summary(settings.get("se"), fit.final),
         "verdict": fit.verdict_reason,
         "controller": controller_summary(fit),
         "seconds": fit.seconds,
     }
 
 
-CONTROLLER_COLUMNS = ("subject", "constant", "value", "stderr", "chosen", "status", "start")
+CONTROLLER_COLUMNS = ("subject", "constant", "value", "stderr", "chosen", "status", "start", "stderr_iid",
+                      "se_method")
+
+
+def se_summary(se, final=None) -> dict:
+    """``fit.json``'s ``se``: the standard-error method, its settings, and (``used``) the lags or block
+    length its data rule chose on the final refit's residual."""
+    if se is None:
+        return {"method": "iid"}
+    out = {"method": se.name, **{k: v for k, v in vars(se).items() if not k.endswith("_")}}
+    if final is not None and getattr(final, "jac", None) is not None:
+        se.standard_errors(final.jac, final.residual, final.segments)
+        out["used"] = {k.rstrip("_"): v for k, v in vars(se).items() if k.endswith("_") and v is not None}
+    return out
 
 
 def controller_summary(fit: LawFit) -> dict:
@@ -181,19 +204,22 @@ def controller_table(fit: LawFit, subject: str, start: NMMParams) -> pd.DataFram
     """
     joint = fit.joint
     last_ok = joint is not None and joint.status == st.OK
+    method = joint.refit.se_method if joint is not None and joint.refit.se_method else "iid"
     rows = []
     for row in fit.controller_rows:
         name = row["constant"]
-        value, stderr, status = np.nan, np.nan, row["status"]
+        value, stderr, stderr_iid, status = np.nan, np.nan, np.nan, row["status"]
         if last_ok and name in joint.values:
             value, stderr = joint.values[name], joint.stderr.get(name, np.nan)
+            stderr_iid = joint.stderr_iid.get(name, np.nan)
         elif row["chosen"] and (joint is not None or fit.params is not None):
             # the last fit that ran with these constants was not ok: the joint refit, or else the cut law's
             status = joint.status if joint is not None else fit.final.status
             if fit.params is not None:
                 value = float(getattr(fit.params, name))
         rows.append({"subject": subject, "constant": name, "value": value, "stderr": stderr,
-                     "chosen": bool(row["chosen"]), "status": status, "start": float(getattr(start, name))})
+                     "chosen": bool(row["chosen"]), "status": status, "start": float(getattr(start, name)),
+                     "stderr_iid": stderr_iid, "se_method": method})
     return pd.DataFrame(rows, columns=list(CONTROLLER_COLUMNS))
 
 

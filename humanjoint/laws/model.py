@@ -47,6 +47,7 @@ from .library import Library, lagged, trial_signals
 from .methods import SCREENS, SELECTORS, make_screen
 from .samples import MIN_ABS_THETA_RAD, SKIP_S, SampleRule, Source, check_enough, select
 from .selectors import THRESHOLD, PruneResult
+from .uncertainty import make_standard_errors
 
 log = logging.getLogger(__name__)
 
@@ -145,6 +146,8 @@ class ControllerSettings:
     skip_s: float = SKIP_S
     bounds: dict = field(default_factory=dict)
     decide: bool = True
+    #: the standard-error method of the freed constants (config ``laws.se``; None: the registry's default)
+    se: object = None
 
 
 @dataclass
@@ -230,7 +233,7 @@ def fit_law(training: Sequence[TrainingTrial], *, library: Library | None = None
             k_bounds: tuple[float, float] = (K_MIN, K_MAX), nfev_per_term: int = NFEV_PER_COEFFICIENT,
             selector: str | None = None, selector_options: Mapping | None = None,
             controller: ControllerSettings | None = None,
-            steps: Sequence[Trial] = (), max_refit_terms: int | None = None) -> LawFit:
+            steps: Sequence[Trial] = (), max_refit_terms: int | None = None, se=None) -> LawFit:
     """Screen, refit in closed loop and prune a law on the training trials (thesis Section 5.2).
 
     Parameters
@@ -259,6 +262,10 @@ def fit_law(training: Sequence[TrainingTrial], *, library: Library | None = None
     max_refit_terms : int, optional
         Raise :class:`TooManyTerms` instead of refitting a screened law of more
         terms (the 3 % rule refits every term's reduced law in every round).
+    se : humanjoint.laws.uncertainty.StandardErrors, optional
+        How the standard errors of the screen's and the refits' coefficients and of the freed
+        constants allow for autocorrelated residuals (config ``laws.se``; None: the registry's default,
+        :data:`humanjoint.laws.methods.SE_METHODS`).
 
     Returns
     -------
@@ -269,11 +276,14 @@ def fit_law(training: Sequence[TrainingTrial], *, library: Library | None = None
         raise ValueError("fit_law: no training trials")
     library = library or Library()
     screen = screen or ScreenSettings()
+    se = se or make_standard_errors()
+    if controller is not None:
+        controller = dataclasses.replace(controller, se=se)
     seconds = {}
     t0 = time.perf_counter()
     samples = select(screen_sources(training), screen.sample_rule)
     check_enough(samples, screen.sample_rule)
-    fitted, terms, aliases = run_screen(samples, library.terms, screen.method, screen.options, keep_constant)
+    fitted, terms, aliases = run_screen(samples, library.terms, screen.method, screen.options, keep_constant, se=se)
     seconds["screen"] = time.perf_counter() - t0
     if max_refit_terms is not None and len(fitted.terms_) > max_refit_terms:
         fitted.seconds_ = seconds["screen"]
@@ -286,7 +296,7 @@ def fit_law(training: Sequence[TrainingTrial], *, library: Library | None = None
 
     def fit(terms_, start_):
         return refit(terms_, start_, cases, k_bounds=k_bounds, max_nfev=nfev_per_term * max(len(terms_), 1),
-                     tol=PRUNE_TOL)
+                     tol=PRUNE_TOL, se=se)
 
     def constant_start(terms_):
         return [K_start if t == "1" else 0.0 for t in terms_]
@@ -337,7 +347,8 @@ def fit_law(training: Sequence[TrainingTrial], *, library: Library | None = None
     if joint is not None and joint.status == st.OK and final.status == st.OK:
         # the cut law and the constants chosen above, refitted together once more
         t0 = time.perf_counter()
-        chosen = ControllerSettings(free=tuple(joint.values), skip_s=controller.skip_s, bounds=controller.bounds)
+        chosen = ControllerSettings(free=tuple(joint.values), skip_s=controller.skip_s, bounds=controller.bounds,
+                                    se=se)
         out.joint, _ = joint_controller(final.law, training, steps, chosen, k_bounds, nfev_per_term)
         seconds["controller"] += time.perf_counter() - t0
         # the cut law was fitted with the first refit's constants: it keeps them if the last refit fails
@@ -370,7 +381,7 @@ def joint_controller(law, training: Sequence[TrainingTrial], steps: Sequence[Tri
     def run(free):
         return refit_with_controller(law.terms, law.coefficients, params, dist, steps, free=free,
                                      bounds=settings.bounds, k_bounds=k_bounds, skip_s=settings.skip_s,
-                                     max_nfev=nfev_per_term * (len(law.terms) + len(free)))
+                                     max_nfev=nfev_per_term * (len(law.terms) + len(free)), se=settings.se)
 
     if settings.free != "auto":
         result = run(tuple(settings.free))

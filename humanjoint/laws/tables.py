@@ -79,6 +79,13 @@ def table5_1(models: Mapping[str, Sequence[Mapping]], roles: Mapping[str, str], 
     return pd.DataFrame(rows)
 
 
+def _se_method(coefficients: pd.DataFrame) -> str:
+    """The standard-error method of a coefficients.csv (``iid`` for one written before the column existed)."""
+    if "se_method" in coefficients and coefficients.se_method.notna().any():
+        return str(coefficients.se_method.dropna().iloc[0])
+    return "iid"
+
+
 def coefficient_role_table(coefficients: pd.DataFrame) -> pd.DataFrame:
     """Tables 5.2-5.4: one model's terms, SI coefficients with standard errors and units."""
     return pd.DataFrame({
@@ -154,8 +161,8 @@ def law_tables(models: Mapping[str, Sequence[Mapping]], roles: Mapping[str, str]
             model = roles[role]
             put(key, coefficient_role_table(coefficients[model]), f"Table {number}: {thesis.TABLE_5_1[role]['label']} "
                 f"(model `{model}`, {_train_text(models[model])}), SI units",
-                ("`stderr`: Gauss-Newton standard error of the closed-loop refit (independent residuals "
-                 "assumed: a lower bound). `drop_cost`: mean relative SSE increase over the training "
+                (f"`stderr`: standard error of the closed-loop refit by the {_se_method(coefficients[model])} "
+                 "method (docs/methods/standard-errors.md). `drop_cost`: mean relative SSE increase over the training "
                  "trials when the term is dropped and the rest refitted (Eq. 5.2; kept terms cost >= 3 %).",
                  f"Status of the law on its training trials: {fits[model]['status']}.", synthetic_note))
     if "table5_5" in keys:

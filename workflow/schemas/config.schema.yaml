@@ -463,6 +463,16 @@ properties:
           method: {x-registry: selector, x-registry-default: selector, description: "how the refitted law is cut (three_percent: Eq. 5.2)"}
           threshold: {type: number, minimum: 0, exclusiveMaximum: 1, default: 0.03, description: "smallest mean relative SSE increase that keeps a term"}
           keep_constant: {type: boolean, default: true, description: "never drop the constant term"}
+      se:
+        type: object
+        default: {}
+        description: >
+          How the standard errors of the law's coefficients (the screen's and the closed-loop refit's) and of
+          the freed controller constants allow for autocorrelated residuals (docs/methods/standard-errors.md):
+          the method, and a block of settings per method under its name (x-registry-settings).
+        x-registry-settings: {registry: standard_error}
+        properties:
+          method: {x-registry: standard_error, x-registry-default: standard_error}
       refit:
         description: The closed-loop refit (scipy least_squares, finite differences).
         type: object
