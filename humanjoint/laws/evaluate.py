@@ -204,14 +204,14 @@ def controller_table(fit: LawFit, subject: str, start: NMMParams) -> pd.DataFram
     """
     joint = fit.joint
     last_ok = joint is not None and joint.status == st.OK
-    method = joint.refit.se_method if joint is not None and joint.refit.se_method else "iid"
+    method = getattr(getattr(joint, "refit", None), "se_method", "") or "iid"
     rows = []
     for row in fit.controller_rows:
         name = row["constant"]
         value, stderr, stderr_iid, status = np.nan, np.nan, np.nan, row["status"]
         if last_ok and name in joint.values:
             value, stderr = joint.values[name], joint.stderr.get(name, np.nan)
-            stderr_iid = joint.stderr_iid.get(name, np.nan)
+            stderr_iid = getattr(joint, "stderr_iid", {}).get(name, np.nan)
         elif row["chosen"] and (joint is not None or fit.params is not None):
             # the last fit that ran with these constants was not ok: the joint refit, or else the cut law's
             status = joint.status if joint is not None else fit.final.status
