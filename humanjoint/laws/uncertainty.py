@@ -26,7 +26,11 @@ differ in how they estimate the "meat" ``S`` from the one sample there is:
     ``L = 1.1447 (alpha T)^(1/3)``, ``alpha = sum_a 4 rho_a^2 s_a^4 / ((1 - rho_a)^6 (1 + rho_a)^2)
     / sum_a s_a^4 / (1 - rho_a)^4`` over the score columns ``a`` (``rho_a``,
     ``s_a^2`` their pooled lag-1 autocorrelation and innovation variance),
-    ``T`` the mean run length, capped at the longest run less one.
+    ``T`` the mean run length, capped at the longest run less one. The
+    estimate is then divided by ``1 - b + b^2/3``, ``b = (L + 1)/T``: the mean
+    of the Bartlett estimator's fixed-b limit (Kiefer and Vogelsang 2005),
+    which is below the truth because the scores of the fitted residual sum to
+    zero over the sample; with a long bandwidth the shortfall is a tenth.
 ``block_bootstrap``
     A moving-block bootstrap of the scores over time: each run's scores cut
     into overlapping blocks of ``b`` samples, runs rebuilt from blocks drawn
@@ -176,14 +180,18 @@ class HacErrors(StandardErrors):
     ----------
     max_lags : int or None
         Lags of the kernel; None: Andrews' AR(1) plug-in rule on the scores.
+    fixed_b : bool
+        Divide by the fixed-b mean of the Bartlett estimator, ``1 - b + b^2/3`` with ``b = (L + 1)/T``.
     """
 
     name = "hac"
 
-    def __init__(self, max_lags: int | None = None) -> None:
+    def __init__(self, max_lags: int | None = None, fixed_b: bool = True) -> None:
         if max_lags is not None and (isinstance(max_lags, bool) or not isinstance(max_lags, int) or max_lags < 0):
             raise ValueError(f"hac: max_lags must be an integer >= 0 or unset, got {max_lags!r}")
-        self.max_lags = max_lags
+        if not isinstance(fixed_b, bool):
+            raise ValueError(f"hac: fixed_b must be true or false, got {fixed_b!r}")
+        self.max_lags, self.fixed_b = max_lags, fixed_b
         #: the lags the last estimate used
         self.lags_ = None
 
@@ -197,7 +205,11 @@ class HacErrors(StandardErrors):
         # S_nw_panel sums the scores' lagged products within each run (runs never lag into each other);
         # n / (n - p) is the small-sample factor statsmodels' cov_nw_panel applies with use_correction="hac"
         weights = [1.0, 0.0] if lags == 0 else weights_bartlett(lags)
-        return S_nw_panel(scores, weights, runs) * n / (n - p)
+        S = S_nw_panel(scores, weights, runs) * n / (n - p)
+        if self.fixed_b and lags > 0:
+            b = (lags + 1) / float(np.mean([e - a for a, e in runs]))
+            S = S / max(1.0 - b + b**2 / 3.0, 1.0 / 3.0)  # the fixed-b mean falls to 1/3 at b = 1
+        return S
 
 
 class BlockBootstrapErrors(StandardErrors):

@@ -24,8 +24,8 @@ from humanjoint.laws.methods import SE_METHODS
 from humanjoint.laws.uncertainty import make_standard_errors
 from humanjoint.nmm import NMMParams, StiffnessLaw
 
-#: synthetic subjects per experiment: each a new draw of disturbances and noise, two 20 s trials
-N_SUBJECTS = 30
+#: synthetic subjects per experiment: each a new draw of disturbances and noise, two 20 s trials (+-2 SE coverage known to about +-3 %)
+N_SUBJECTS = 40
 FREE = ("G", "w_p")
 
 

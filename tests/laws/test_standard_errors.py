@@ -66,7 +66,7 @@ def test_on_independent_residuals_hac_agrees_with_iid():
 def test_hac_never_lags_one_run_into_the_next():
     rng = np.random.default_rng(3)
     J, r = rng.normal(size=(400, 2)), ar1(rng, 400, 0.7)
-    hac = HacErrors(max_lags=5)
+    hac = HacErrors(max_lags=5, fixed_b=False)  # the sum of the runs' meats, before any correction
     runs = [(0, 150), (150, 400)]
     whole = hac.meat(J, r, runs) * (400 - 2) / 400  # without the small-sample factor
     parts = sum(hac.meat(J[a:b], r[a:b], [(0, b - a)]) * (b - a - 2) / (b - a) for a, b in runs)
