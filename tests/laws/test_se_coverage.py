@@ -8,10 +8,13 @@ against the truth. Print the figures with
 
     pytest tests/laws/test_se_coverage.py -m slow -s
 
-The seeds (1000 on) are not the ones the methods were tried on while they were written.
+The seeds (1000 on) are not the ones the methods were tried on while they were written. A larger
+sample: ``SE_COVERAGE_SUBJECTS=100 SE_COVERAGE_SEED=2000 pytest tests/laws/test_se_coverage.py -m slow -s``.
 """
 
 from __future__ import annotations
+
+import os
 
 import numpy as np
 import pytest
@@ -25,7 +28,8 @@ from humanjoint.laws.uncertainty import make_standard_errors
 from humanjoint.nmm import NMMParams, StiffnessLaw
 
 #: synthetic subjects per experiment: each a new draw of disturbances and noise, two 20 s trials (+-2 SE coverage known to about +-3 %)
-N_SUBJECTS = 40
+N_SUBJECTS = int(os.environ.get("SE_COVERAGE_SUBJECTS", 40))
+SEED = int(os.environ.get("SE_COVERAGE_SEED", 1000))
 FREE = ("G", "w_p")
 
 
@@ -46,7 +50,7 @@ def test_the_default_method_covers_the_truth_of_law_coefficients_and_freed_const
     truth = np.array(law.coefficients)
     law_fits, joint_fits = [], []
     for subject in range(N_SUBJECTS):
-        trials = noisy_law_trials(law, params, 2, 1000 + subject)
+        trials = noisy_law_trials(law, params, 2, SEED + subject)
         res = refit(law.terms, truth * 1.1, [(params, t) for t in trials], tol=1e-10)
         assert res.status == st.OK, res.message
         law_fits.append((np.array(res.law.coefficients) - truth, res.jac, res.residual, res.segments))
@@ -57,7 +61,8 @@ def test_the_default_method_covers_the_truth_of_law_coefficients_and_freed_const
         true = np.array([*truth, *(getattr(params, k) for k in FREE)])
         joint_fits.append((est - true, joint.refit.jac, joint.refit.residual, joint.refit.segments))
     law_cov, joint_cov = _coverage(law_fits), _coverage(joint_fits)
-    print(f"\n{N_SUBJECTS} synthetic subjects, share of values within 2 SE of the truth")
+    print(f"\n{N_SUBJECTS} synthetic subjects (seeds {SEED}-{SEED + N_SUBJECTS - 1}), share of values within 2 SE "
+          "of the truth")
     print("method            law refit (3 coefficients)   law + G, w_p (5 values)")
     for name in SE_METHODS:
         print(f"{name:<17} {law_cov[name]:>10.3f}                   {joint_cov[name]:>10.3f}")
