@@ -48,7 +48,7 @@ def _monte_carlo(method: str, rho: float, reps: int = 100, seed: int = 7):
 
 def test_on_ar1_residuals_hac_and_the_block_bootstrap_match_the_true_se_and_iid_is_far_too_small():
     """Known answer: OLS with AR(1) errors (rho 0.8) on autocorrelated regressors; the true SE is exact
-    (the errors' covariance is known). Measured: hac 0.89-0.91 of it, block_bootstrap 0.90-0.91, iid 0.33-0.46."""
+    (the errors' covariance is known). Measured: hac 0.91-0.92 of it, block_bootstrap 0.89-0.92, iid 0.33-0.46."""
     for method in ("hac", "block_bootstrap"):
         ratio, coverage = _monte_carlo(method, 0.8)
         assert np.all((ratio > 0.8) & (ratio < 1.2)), (method, ratio)
@@ -116,3 +116,29 @@ def test_the_schema_offers_laws_se_from_the_registry():
     cfg["laws"]["se"] = {"method": "hac", "hac": {"max_lags": "many"}}
     with pytest.raises(ConfigError, match=r"se\.hac\.max_lags"):
         validate_schema(cfg, schema)
+
+
+def test_a_closed_loop_refit_reports_the_method_s_errors_beside_the_iid_ones_in_the_law_table(params):
+    """On a trial whose residual is the loop's response to unrecorded motor noise, the refit's HAC errors
+    exceed the independent-residual ones, and coefficients.csv keeps its columns in order, adding new ones."""
+    from types import SimpleNamespace
+
+    from known_laws import KNOWN_LAW, noisy_law_trials
+
+    from humanjoint import status as st
+    from humanjoint.laws.closed_loop import refit
+    from humanjoint.laws.evaluate import coefficient_table
+    from humanjoint.nmm import StiffnessLaw
+
+    law = StiffnessLaw.from_dict(KNOWN_LAW)
+    trials = noisy_law_trials(law, params, 1, 5)
+    res = refit(law.terms, law.coefficients, [(params, trials[0])])
+    assert res.status == st.OK and res.se_method == "hac"
+    assert np.all(res.stderr > 1.5 * res.stderr_iid), (res.stderr, res.stderr_iid)
+    screen = SimpleNamespace(terms_=list(law.terms), coef_=np.array(law.coefficients), stderr_=res.stderr,
+                             stderr_iid_=res.stderr_iid)
+    fit = SimpleNamespace(final=res, screen=screen, pruned=SimpleNamespace(costs={}), status=st.OK)
+    table = coefficient_table(fit)
+    assert list(table.columns[:8]) == ["term", "coefficient", "stderr", "unit", "drop_cost", "screen_coefficient",
+                                       "screen_stderr", "status"]
+    assert (table.se_method == "hac").all() and np.allclose(table.stderr_iid, res.stderr_iid)
