@@ -41,6 +41,19 @@ def test_a_subject_cycle_and_a_trial_override():
     assert "results/figures/position/A1_trial03_phase.png" in plan.position_phase_outputs()
 
 
+def test_cycles_from_the_file_and_a_list_of_starts():
+    plan = plan_with({"cycle_s": "file", "trial_cycle_starts_s": {"3": [0.0, 1.4, 2.9]}, "rate_hz": 1000})
+    assert plan.position_cycles() == {("A1", 1): "file", ("A1", 2): "file", ("A1", 3): [0.0, 1.4, 2.9]}
+    inputs = plan.position_phase_inputs(None)
+    assert inputs["profiles"] == [f"results/profiles/A1/position/trial0{n}.full.parquet" for n in (1, 2, 3)]
+    assert plan.position_phase_params()["cycles"][2] == [0.0, 1.4, 2.9]
+
+
+def test_starts_that_do_not_increase_are_named():
+    with pytest.raises(ValueError, match=r"subjects\.A1\.trial_cycle_starts_s\.2: the times must increase"):
+        plan_with({"trial_cycle_starts_s": {2: [0.0, 2.0, 1.0]}}).position_cycles()
+
+
 def test_a_trial_cycle_of_a_missing_trial_is_named():
     with pytest.raises(ValueError, match=r"subjects\.A1\.trial_cycle_s: trial\(s\) \[7\]"):
         plan_with({"trial_cycle_s": {7: 1.5}}).position_cycles()

@@ -657,12 +657,31 @@ properties:
           default: 1
           description: "-1 for a rig that records the joint's reaction torque: the torque is negated on reading"
         cycle_s:
-          $ref: "#/$defs/positive"
+          oneOf: [{$ref: "#/$defs/positive"}, {const: file}]
           description: >
             period [s] of a movement its position trials repeat: each such trial also gets k, B and T0 over the
-            cycle phase (docs/methods/position.md, "Movement cycles"); cycles are counted from the trial's t = 0
+            cycle phase (docs/methods/position.md, "Movement cycles"); cycles are counted from the trial's t = 0.
+            `file`: the cycles the trial file marks (a cycle_start column, or samples x cycles matrices)
         trial_cycle_s:
-          description: "per position trial number, its cycle period [s], e.g. {1: 1.5}; overrides cycle_s for that trial"
+          description: "per position trial number, its cycle period [s] or `file`, e.g. {1: 1.5}; overrides cycle_s for that trial"
+          type: object
+          propertyNames: {pattern: "^[0-9]{1,2}$"}
+          additionalProperties:
+            oneOf: [{$ref: "#/$defs/positive"}, {const: file}]
+        trial_cycle_starts_s:
+          description: >
+            per position trial number, the times [s since its first sample] at which its cycles start, the last one
+            ending the last cycle, e.g. {1: [0.0, 1.42, 2.95, 4.40]}; overrides cycle_s and trial_cycle_s for that trial
+          type: object
+          propertyNames: {pattern: "^[0-9]{1,2}$"}
+          additionalProperties: {type: array, minItems: 2, items: {type: number, minimum: 0}}
+        rate_hz:
+          $ref: "#/$defs/positive"
+          description: >
+            sample rate [Hz] of its position .mat files that hold one samples x cycles matrix per signal and no
+            time_s (docs/data-formats.md, "Movement cycles in the file")
+        trial_rate_hz:
+          description: "per position trial number, the rate [Hz] of its file of cycle matrices; overrides rate_hz"
           type: object
           propertyNames: {pattern: "^[0-9]{1,2}$"}
           additionalProperties: {$ref: "#/$defs/positive"}

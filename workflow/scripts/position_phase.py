@@ -5,6 +5,6 @@ from humanjoint.workflow.stages.position_phase import write_position_phase
 
 with logged(snakemake.log[0]) as log:
     p = snakemake.params
-    write_position_phase(p.subjects, p.trials, p.cycles_s, snakemake.input.trials, snakemake.output.phase,
+    write_position_phase(p.subjects, p.trials, p.cycles, snakemake.input.trials, snakemake.output.phase,
                          snakemake.output.table, log, figure_files=snakemake.output.figures,
-                         synthetic=p.synthetic)
+                         synthetic=p.synthetic, profile_files=snakemake.input.profiles)

@@ -20,6 +20,7 @@ the rule broken.
 
 from __future__ import annotations
 
+import inspect
 import os
 from collections.abc import Mapping
 from pathlib import Path
@@ -52,6 +53,7 @@ def read_raw_trial(
     *,
     channels: Mapping[str, str] | None = None,
     record: str | None = None,
+    rate_hz: float | None = None,
 ) -> RawTrial:
     """Read one raw trial file and check it against the raw data contract.
 
@@ -74,6 +76,11 @@ def read_raw_trial(
         ``nldat`` object of a ``.mat`` file: its channels in ``dataSet``, time
         from ``domainStart`` and ``domainIncr``), read by the reader of named
         objects for the suffix; None for a file of one trial.
+    rate_hz : float, optional
+        The sample rate [Hz] of a file without a time vector whose signals are
+        samples x cycles matrices (movement cycles as often published; the
+        ``.mat`` reader unfolds them, :mod:`.cyclematrix`). None: the file has
+        ``time_s``.
 
     Returns
     -------
@@ -99,7 +106,16 @@ def read_raw_trial(
         raise RawDataError(path, f"unsupported file type {suffix or '(none)'!r}; expected {READERS.listed()}")
     channels = check_channels(path, channels)
     if record is None:
-        return validate(READERS.get(READERS.for_suffix(suffix))(path, task, channels), task, limits)
+        name = READERS.for_suffix(suffix)
+        reader = READERS.get(name)
+        if rate_hz is None:
+            return validate(reader(path, task, channels), task, limits)
+        if "rate_hz" not in inspect.signature(reader).parameters:
+            raise RawDataError(path, f"rate_hz {rate_hz:g} is set for it, but the {name} reader reads only files with "
+                               "their own time_s; files of samples x cycles matrices without time are .mat files")
+        return validate(reader(path, task, channels, rate_hz=rate_hz), task, limits)
+    if rate_hz is not None:
+        raise RawDataError(path, f"rate_hz is set for object {record!r}; an nldat object carries its own time")
     reader = READERS.for_suffix(suffix, records=True)
     if reader is None:
         kinds = " or ".join(name for name in READERS if READERS.reads_records(name))

@@ -174,8 +174,8 @@ def list_variables(data: bytes) -> dict[str, MatVariable]:
     return variables
 
 
-def check_numeric(data: bytes, var: MatVariable) -> None:
-    """Check that ``var`` is a real, non-logical numeric array with a well-formed data element.
+def check_numeric(data: bytes, var: MatVariable, *, logical: bool = False) -> None:
+    """Check that ``var`` is a real, non-logical (``logical=True``: or logical) numeric array with a well-formed data element.
 
     Raises
     ------
@@ -186,7 +186,7 @@ def check_numeric(data: bytes, var: MatVariable) -> None:
         raise MatFormatError(f"is a {var.class_name} array, not a numeric one")
     if var.is_complex:
         raise MatFormatError("is complex; values must be real")
-    if var.is_logical:
+    if var.is_logical and not logical:
         raise MatFormatError("is logical, not numeric")
     order = _order(data)
     payload = _top_level(data, var.offset, var.size, var.compressed, order, None)

@@ -16,9 +16,9 @@ from collections.abc import Sequence
 import numpy as np
 
 from ..errors import RawDataError
-from .contract import _ROUND_OFF, RawTrial, ValidationLimits
+from .contract import _ROUND_OFF, CYCLE_START_COLUMN, RawTrial, ValidationLimits
 
-__all__ = ["Table", "read_bytes", "select_columns", "validate"]
+__all__ = ["Table", "optional_columns", "read_bytes", "select_columns", "validate"]
 
 
 def read_bytes(path: str) -> bytes:
@@ -60,10 +60,14 @@ class Table:
         self.columns: dict[str, np.ndarray] = {}
         #: contract name -> the file's own name, where a ``channels`` mapping renamed it (for messages)
         self.sources: dict[str, str] = {}
+        #: optional columns the file has and the task reads (``cycle_start``: :func:`optional_columns`)
+        self.optional: list[str] = []
+        #: cycle boundaries [s since the first sample] a reader found in the file's layout (cycle matrices)
+        self.cycle_bounds_s: tuple[float, ...] | None = None
 
     @property
     def used(self) -> list[str]:
-        return ["time_s", self.theta, "torque_nm"] + ([self.target] if self.target else [])
+        return ["time_s", self.theta, "torque_nm"] + ([self.target] if self.target else []) + list(self.optional)
 
     def line(self, row: int) -> int | None:
         """1-based file line of data row ``row`` (0-based), if known."""
@@ -112,6 +116,25 @@ def select_columns(names: Sequence[str], task: str, path: str, line: int | None 
     if not targets and task == "step":
         raise RawDataError(path, f"a step trial needs a target column, target_rad or target_deg (found: {found})", line)
     return thetas[0], (targets[0] if targets else None)
+
+
+def optional_columns(names: Sequence[str], task: str) -> list[str]:
+    """The optional columns among ``names`` that ``task`` reads: ``cycle_start`` of a ``position`` trial."""
+    return [CYCLE_START_COLUMN] if task == "position" and CYCLE_START_COLUMN in names else []
+
+
+def _cycle_marks(table: Table, t: np.ndarray) -> tuple[float, ...]:
+    """The boundaries [s since the first sample] that a ``cycle_start`` column marks (1 at each cycle's first sample)."""
+    marks = table.columns[CYCLE_START_COLUMN]
+    row = _first((marks != 0) & (marks != 1))
+    if row is not None:
+        raise table.error(f"value {table.cell(row, CYCLE_START_COLUMN)!r} is neither 0 nor 1; {CYCLE_START_COLUMN} "
+                          "is 1 at the first sample of each movement cycle and 0 elsewhere", row, CYCLE_START_COLUMN)
+    starts = np.flatnonzero(marks == 1)
+    if starts.size < 2:
+        raise table.error(f"{CYCLE_START_COLUMN} marks {starts.size} sample(s); a whole cycle needs two marks "
+                          "(its start and the next cycle's, or the end of the last cycle)", column=CYCLE_START_COLUMN)
+    return tuple(float(v) for v in t[starts] - t[0])
 
 
 def _first(mask: np.ndarray) -> int | None:
@@ -207,6 +230,12 @@ def validate(table: Table, task: str, limits: ValidationLimits) -> RawTrial:
         )
 
     target = angles[table.target] if table.target else np.zeros(n)
+    if CYCLE_START_COLUMN in table.optional and table.cycle_bounds_s is not None:
+        raise table.error(f"a file of cycle matrices marks its cycles by its columns; drop {CYCLE_START_COLUMN}",
+                          column=CYCLE_START_COLUMN)
+    bounds, source = table.cycle_bounds_s, "matrix" if table.cycle_bounds_s is not None else None
+    if CYCLE_START_COLUMN in table.optional:
+        bounds, source = _cycle_marks(table, t), CYCLE_START_COLUMN
     return RawTrial(
         path=table.path,
         task=task,
@@ -216,5 +245,7 @@ def validate(table: Table, task: str, limits: ValidationLimits) -> RawTrial:
         target_rad=target,
         rate_hz=rate,
         has_target=table.target is not None,
+        cycle_bounds_s=bounds,
+        cycle_source=source,
     )
 

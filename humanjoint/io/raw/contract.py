@@ -27,7 +27,7 @@ import numpy as np
 from ...tasks import TASKS
 from ..errors import RawDataError
 
-__all__ = ["CONTRACT_COLUMNS", "POSITION_MAX_ABS_TORQUE_NM", "POSITION_MIN_RATE_HZ", "TASKS", "RawTrial",
+__all__ = ["CONTRACT_COLUMNS", "CYCLE_START_COLUMN", "POSITION_MAX_ABS_TORQUE_NM", "POSITION_MIN_RATE_HZ", "TASKS", "RawTrial",
            "ValidationLimits", "check_channels", "renamed"]
 
 _DEFAULT_MIN_DURATION_S = {"disturbance": 20.0, "step": 1.0, "position": 5.0}
@@ -36,8 +36,11 @@ POSITION_MIN_RATE_HZ = 200.0
 #: Largest plausible |torque| of an imposed-position trial [N m]: a contracting human ankle
 #: reaches 100-200 N m (the elbow limit of 50 N m would reject it).
 POSITION_MAX_ABS_TORQUE_NM = 300.0
+#: The optional column of a ``position`` trial that marks where each movement cycle starts (1 at its first
+#: sample, 0 elsewhere; docs/data-formats.md, "Movement cycles in the file").
+CYCLE_START_COLUMN = "cycle_start"
 #: The contract's column names a ``channels`` mapping may rename.
-CONTRACT_COLUMNS = ("time_s", "torque_nm", "theta_rad", "theta_deg", "target_rad", "target_deg")
+CONTRACT_COLUMNS = ("time_s", "torque_nm", "theta_rad", "theta_deg", "target_rad", "target_deg", CYCLE_START_COLUMN)
 # Relative slack of the rate and duration limits: time stamps written as
 # decimals ("0.02", "1200.00") differ from the exact binary step by round-off
 # (a 50 Hz file gives 1/median(dt) = 49.99999999999996 Hz).
@@ -160,6 +163,13 @@ class RawTrial:
     has_target : bool
         Whether the file had a target column (a ``position`` trial without one
         takes its operating angle from the low-passed angle).
+    cycle_bounds_s : tuple of float or None
+        Where the file marks movement cycles (a ``cycle_start`` column, or a
+        file of cycle matrices): the cycles' boundaries in seconds since the
+        first sample, increasing; cycle ``j`` spans ``[b_j, b_{j+1})``. None
+        when the file marks none.
+    cycle_source : str or None
+        What marked them: ``"cycle_start"`` (the column) or ``"matrix"``.
 
     Notes
     -----
@@ -174,6 +184,8 @@ class RawTrial:
     target_rad: np.ndarray
     rate_hz: float
     has_target: bool = True
+    cycle_bounds_s: tuple[float, ...] | None = None
+    cycle_source: str | None = None
 
     def __post_init__(self) -> None:
         if self.task not in TASKS:
@@ -193,6 +205,11 @@ class RawTrial:
             object.__setattr__(self, name, arr)
         object.__setattr__(self, "path", os.fspath(self.path))
         object.__setattr__(self, "rate_hz", float(self.rate_hz))
+        if self.cycle_bounds_s is not None:
+            bounds = tuple(float(b) for b in self.cycle_bounds_s)
+            if len(bounds) < 2 or not all(np.isfinite(bounds)) or np.any(np.diff(bounds) <= 0):
+                raise ValueError(f"cycle_bounds_s must be at least two increasing finite times, got {bounds[:5]}")
+            object.__setattr__(self, "cycle_bounds_s", bounds)
 
     @property
     def n_samples(self) -> int:

@@ -16,7 +16,7 @@ from collections.abc import Mapping
 import numpy as np
 
 from ..errors import RawDataError
-from .checks import Table, read_bytes, select_columns
+from .checks import Table, optional_columns, read_bytes, select_columns
 from .contract import CONTRACT_COLUMNS, renamed
 
 __all__ = ["CsvTable", "read_csv"]
@@ -200,6 +200,7 @@ def read_csv(path: str, task: str, channels: Mapping[str, str] | None = None) ->
         unique.append(name if name and name not in taken else f"\x00column{i}")
         taken.add(name)
     table = CsvTable(path, theta, target, data, starts, ends, names, line_index)
+    table.optional = optional_columns(names, task)
     table.sources = {new: old for new, old in zip(names, file_names) if new != old}
     arrow = _read_body(data[starts[header + 1]:], unique, table, rows, len(names), path)
     if arrow.num_rows != line_index.size:

@@ -4,7 +4,9 @@ v4 and v5-v7.2 files are read by SciPy, a v5 file only after its structure
 was checked in Python (:mod:`._matv5`: SciPy's compiled reader can crash the
 process on a corrupted element); v7.3 files (HDF5) by the ``mat-io``
 package. Every variable used must be a real numeric vector as long as
-``time_s``. A file of NLID ``nldat`` objects is read by :mod:`.nldat`.
+``time_s``. A file of NLID ``nldat`` objects is read by :mod:`.nldat`. A file
+without ``time_s`` whose rate the configuration gives (``rate_hz``) holds one
+samples x cycles matrix per signal, unfolded by :mod:`.cyclematrix`.
 """
 
 from __future__ import annotations
@@ -16,21 +18,28 @@ import numpy as np
 
 from ..errors import RawDataError
 from . import _matv5
-from .checks import Table, read_bytes, select_columns
+from .checks import Table, optional_columns, read_bytes, select_columns
 from .contract import renamed
+from .cyclematrix import unfold_cycles
 
 __all__ = ["load_matio", "read_mat"]
 
 _HDF5_SIGNATURE = b"\x89HDF\r\n\x1a\n"
 
 
-def read_mat(path: str, task: str, channels: Mapping[str, str] | None = None) -> Table:
-    """The used variables of a MATLAB file, under the contract's names (``channels``: contract name -> the file's)."""
+def read_mat(path: str, task: str, channels: Mapping[str, str] | None = None, *,
+             rate_hz: float | None = None) -> Table:
+    """The used variables of a MATLAB file, under the contract's names (``channels``: contract name -> the file's).
+
+    ``rate_hz``: the sample rate [Hz] of a file without ``time_s`` whose
+    signals are samples x cycles matrices (:func:`~.cyclematrix.unfold_cycles`);
+    None for a file of vectors with its own ``time_s``.
+    """
     data = read_bytes(path)
     channels = dict(channels or {})
     hdf5 = data.startswith(_HDF5_SIGNATURE) or data[512:520] == _HDF5_SIGNATURE
     if hdf5:
-        return _read_mat73(path, task, channels)
+        return _read_mat73(path, task, channels, rate_hz)
     from scipy.io import matlab  # only .mat files pay for importing it
 
     try:
@@ -38,7 +47,7 @@ def read_mat(path: str, task: str, channels: Mapping[str, str] | None = None) ->
     except Exception as exc:  # scipy raises several types on foreign files
         raise RawDataError(path, f"not a MATLAB .mat file ({exc})") from exc
     if major == 2:
-        return _read_mat73(path, task, channels)
+        return _read_mat73(path, task, channels, rate_hz)
 
     back = {source: name for name, source in channels.items()}
     if major == 1:
@@ -50,23 +59,46 @@ def read_mat(path: str, task: str, channels: Mapping[str, str] | None = None) ->
             raise RawDataError(path, f"corrupt MATLAB file: {exc}") from exc
         names = renamed(sorted(v for v in variables if v), channels, path, what="variable")
         _hint_nldat(path, data, names, variables)
-        table = Table(path, *select_columns(names, task, path))
+        table = _table(path, names, task, rate_hz)
         for name in table.used:
+            if name == "time_s" and name not in names:
+                continue  # built from the rate
             try:
-                _matv5.check_numeric(data, variables[channels.get(name, name)])
+                # a cycle_start marker may be MATLAB's logical type (true at each cycle's first sample)
+                _matv5.check_numeric(data, variables[channels.get(name, name)], logical=name in table.optional)
             except _matv5.MatFormatError as exc:
                 raise RawDataError(
                     path, f"variable {exc}; every variable must be a real numeric vector", column=name
                 ) from exc
-        contents = _loadmat(path, data, [channels.get(name, name) for name in table.used])
+        contents = _loadmat(path, data, [channels.get(name, name) for name in table.used
+                                         if name != "time_s" or name in names])
     else:  # v4, whose reader is pure Python
         contents = _loadmat(path, data, None)
         names = renamed(sorted(key for key in contents if not key.startswith("__")), channels, path,
                          what="variable")
-        table = Table(path, *select_columns(names, task, path))
+        table = _table(path, names, task, rate_hz)
     contents = {back.get(key, key): value for key, value in contents.items()}
     table.sources = {name: source for name, source in channels.items() if name != source}
+    if rate_hz is not None:
+        return unfold_cycles(path, table, contents, rate_hz)
     return _vectors(path, table, contents)
+
+
+def _table(path: str, names: Sequence[str], task: str, rate_hz: float | None) -> Table:
+    """The table of the file's variables ``names``: with ``rate_hz``, cycle matrices whose time the rate gives."""
+    if rate_hz is not None:
+        if "time_s" in names:
+            raise RawDataError(path, f"the file has a time vector and the configuration gives rate_hz {rate_hz:g} for "
+                               "it; rate_hz is for a file of samples x cycles matrices without time_s: keep one",
+                               column="time_s")
+        names = ["time_s", *names]
+    elif "time_s" not in names and "torque_nm" in names:
+        raise RawDataError(path, "required column time_s is missing; a file of samples x cycles matrices without a "
+                           "time vector is read by giving its rate in the configuration (subjects.<name>.rate_hz, or "
+                           "trial_rate_hz per trial)", column="time_s")
+    table = Table(path, *select_columns(names, task, path))
+    table.optional = optional_columns(names, task)
+    return table
 
 
 def _vectors(path: str, table: Table, contents: Mapping) -> Table:
@@ -120,15 +152,17 @@ def load_matio(path: str, names: Sequence[str] | None = None) -> dict:
         raise RawDataError(path, f"cannot be read as a MATLAB file by mat-io ({type(exc).__name__}: {exc})") from exc
 
 
-def _read_mat73(path: str, task: str, channels: Mapping[str, str]) -> Table:
-    """A MATLAB v7.3 (HDF5) file of one vector per column, read with mat-io."""
+def _read_mat73(path: str, task: str, channels: Mapping[str, str], rate_hz: float | None) -> Table:
+    """A MATLAB v7.3 (HDF5) file of one vector (or, with ``rate_hz``, one cycle matrix) per column, read with mat-io."""
     contents = {key: value for key, value in load_matio(path).items() if not key.startswith("__")}
     back = {source: name for name, source in channels.items()}
     names = renamed(sorted(contents), channels, path, what="variable")
-    table = Table(path, *select_columns(names, task, path))
+    table = _table(path, names, task, rate_hz)
     table.sources = {name: source for name, source in channels.items() if name != source}
     contents = {back.get(key, key): np.asarray(value) if isinstance(value, np.ndarray) else value
                 for key, value in contents.items()}
+    if rate_hz is not None:
+        return unfold_cycles(path, table, contents, rate_hz)
     return _vectors(path, table, contents)
 
 

@@ -14,7 +14,7 @@ from collections.abc import Mapping
 import numpy as np
 
 from ..errors import RawDataError
-from .checks import Table, read_bytes, select_columns
+from .checks import Table, optional_columns, read_bytes, select_columns
 from .contract import renamed
 from .matfile import load_matio
 
@@ -80,6 +80,7 @@ def read_nldat(path: str, task: str, channels: Mapping[str, str] | None = None, 
     names = renamed(chan_names, channels, path, what="channel")
     names_with_time = ["time_s", *names] if "time_s" not in names else names
     table = NldatTable(path, *select_columns(names_with_time, task, path), record)
+    table.optional = optional_columns(names, task)
     table.sources = {name: f"{record}.{source}" for name, source in channels.items()}
     for name in table.used:
         if name in names:

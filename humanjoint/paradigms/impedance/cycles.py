@@ -2,7 +2,11 @@
 
 When a trial repeats one movement with period ``cycle_s``, stiffness that
 changes within the cycle is a function of the cycle phase
-``φ = (t mod cycle_s) / cycle_s`` rather than of time. The phase model is the
+``φ = (t mod cycle_s) / cycle_s`` rather than of time. Cycles of unequal
+length are given by their boundaries ``b_0 < b_1 < ...`` instead (a marker
+column, cycle matrices, or a list in the configuration); then
+``φ = (t - b_j) / (b_{j+1} - b_j)`` within cycle ``j``, each cycle stretched
+linearly onto one phase axis (:func:`cycle_phase`). The phase model is the
 imposed-position model of docs/model.md with K, B and T0 periodic in φ::
 
     D(t) = I α(t) + B(φ) ω(t) + K(φ) (θ(t) - θ_op(t)) + T0(φ)
@@ -20,6 +24,8 @@ cycle-to-cycle variation and not only the sample noise.
 Signals, θ_op and the torque sign are those of the constant fit
 (:mod:`.constants`): θ_op is the ``target`` column, D the torque the actuator
 applies. Its VAF is reported beside the constant fit's on the same samples.
+:func:`fold` lays any signal of the trial (the whole-trial ``full`` k(t)) over
+the same phases, one row per cycle, to compare with the phase model's k(φ).
 """
 
 from __future__ import annotations
@@ -46,8 +52,9 @@ class PhaseModel:
     ----------
     table : DataFrame        :data:`PHASE_COLUMNS` over the phase grid (k [N m/rad], B [N m s/rad], T0 [N m])
     inertia : float          I [kg m^2]
-    cycle_s : float          cycle period [s]
+    cycle_s : float          cycle period [s] (with boundaries: the mean cycle length)
     n_cycles : int           whole cycles fitted
+    cycle_sd_s : float       standard deviation of the cycle lengths [s] (0 for a fixed period)
     vaf_phase : float        torque VAF of the phase model [%]
     vaf_const : float        torque VAF of the constant K, B, I, T0 fit on the same samples [%]
     K_const : float          the constant fit's K [N m/rad]
@@ -60,6 +67,7 @@ class PhaseModel:
     vaf_phase: float
     vaf_const: float
     K_const: float
+    cycle_sd_s: float = 0.0
 
 
 def periodic_bsplines(phase: np.ndarray, n_bases: int) -> np.ndarray:
@@ -97,15 +105,91 @@ def _design(s: dict, phase: np.ndarray, n_bases: int) -> np.ndarray:
     return np.column_stack([s["alpha"], s["omega"][:, None] * basis, p[:, None] * basis, basis])
 
 
-def phase_model(trial_or_arrays, cycle_s: float, n_bases: int = 12, *, n_grid: int = 100,
-                n_boot: int = 200, seed: int = 0) -> PhaseModel:
+def cycle_phase(t: np.ndarray, cycle_s: float | None = None,
+                bounds_s=None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The whole cycle each sample lies in and its phase in it.
+
+    Parameters
+    ----------
+    t : ndarray, shape (n,)
+        Sample times [s] (the analysis trial's, from 0).
+    cycle_s : float, optional
+        A fixed period [s]: cycle ``floor(t / cycle_s)``, phase ``(t mod cycle_s) / cycle_s``.
+    bounds_s : sequence of float, optional
+        Cycle boundaries [s], increasing: cycle ``j`` spans ``[b_j, b_{j+1})``,
+        phase ``(t - b_j) / (b_{j+1} - b_j)``. Exactly one of the two.
+
+    Returns
+    -------
+    index : ndarray of int, shape (n,)
+        The cycle of each sample (0, 1, ...), -1 outside every whole cycle (before
+        the first boundary, in a trailing partial cycle, after the last boundary).
+    phase : ndarray, shape (n,)
+        Phase in [0, 1) of each sample (NaN where ``index`` is -1).
+    lengths : ndarray, shape (n_cycles,)
+        Length of each whole cycle [s].
+    """
+    t = np.asarray(t, dtype=float)
+    if (cycle_s is None) == (bounds_s is None):
+        raise ValueError("cycle_phase: give exactly one of cycle_s (a period) and bounds_s (cycle boundaries)")
+    dt = float(np.median(np.diff(t))) if t.size > 1 else np.inf
+    end = t[-1] + dt  # the last sample covers one step
+    if cycle_s is not None:
+        if not np.isfinite(cycle_s) or cycle_s <= 0:
+            raise ValueError(f"phase_model: cycle_s must be a positive number of seconds, got {cycle_s!r}")
+        n_whole = int(np.floor(end / cycle_s + 1e-9))
+        bounds = np.arange(n_whole + 1) * float(cycle_s)
+    else:
+        bounds = np.asarray(bounds_s, dtype=float).ravel()
+        if bounds.size < 2 or not np.all(np.isfinite(bounds)) or np.any(np.diff(bounds) <= 0):
+            raise ValueError(f"phase_model: cycle boundaries must be at least two increasing times [s], got "
+                             f"{bounds[:6].tolist()}{' ...' if bounds.size > 6 else ''}")
+        # A boundary past the trial's end closes no cycle; up to one step past it still does: the analysis grid
+        # stops at the last whole step of the recording, so a cycle ending with the file ends within a step of it.
+        bounds = bounds[bounds <= end + dt * (1 + 1e-9)]
+    # A small tolerance so that a sample at exactly a boundary is not pushed into the previous cycle by rounding.
+    tol = 1e-9 * max(float(bounds[-1]) if bounds.size else 1.0, 1.0)
+    index = np.searchsorted(bounds, t + tol, side="right") - 1
+    index[(index < 0) | (index >= bounds.size - 1)] = -1
+    phase = np.full(t.size, np.nan)
+    inside = index >= 0
+    lengths = np.diff(bounds)
+    phase[inside] = np.clip((t[inside] - bounds[index[inside]]) / lengths[index[inside]], 0.0, 1.0 - 1e-12)
+    return index, phase, lengths
+
+
+def fold(t: np.ndarray, values: np.ndarray, n_grid: int = 100, *, cycle_s: float | None = None,
+         bounds_s=None) -> np.ndarray:
+    """A signal laid over the cycle phase: one row per whole cycle, on the phase grid ``arange(n_grid) / n_grid``.
+
+    Each cycle's samples are linearly interpolated at the grid's phases (a cycle
+    of any length gives ``n_grid`` values; the phase wraps, so the grid's first
+    point needs no sample at exactly φ = 0). Shape (n_cycles, n_grid); units of
+    ``values``.
+    """
+    values = np.asarray(values, dtype=float).ravel()
+    index, phase, lengths = cycle_phase(t, cycle_s, bounds_s)
+    if values.size != index.size:
+        raise ValueError(f"fold: {values.size} values for {index.size} times")
+    grid = np.arange(n_grid) / n_grid
+    rows = []
+    for j in range(lengths.size):
+        rows_j = (index == j) & np.isfinite(values)
+        if rows_j.sum() < 2:
+            continue  # a cycle shorter than two samples of the signal says nothing about its shape
+        rows.append(np.interp(grid, phase[rows_j], values[rows_j], period=1.0))
+    return np.array(rows).reshape(len(rows), n_grid)
+
+
+def phase_model(trial_or_arrays, cycle_s: float | None = None, n_bases: int = 12, *, n_grid: int = 100,
+                n_boot: int = 200, seed: int = 0, bounds_s=None) -> PhaseModel:
     """Ensemble least-squares fit of K(φ), B(φ), T0(φ) and a constant I over the cycles of one trial.
 
     Parameters
     ----------
     trial_or_arrays : Trial or mapping
         ``t`` [s], ``theta``, ``target`` (θ_op) [rad], ``omega`` [rad/s], ``alpha`` [rad/s^2], ``D`` [N m].
-    cycle_s : float
+    cycle_s : float, optional
         Cycle period [s]; the phase is ``(t mod cycle_s) / cycle_s``, cycles counted from ``t = 0``.
     n_bases : int
         Periodic cubic B-splines per parameter (at least 4).
@@ -113,26 +197,23 @@ def phase_model(trial_or_arrays, cycle_s: float, n_bases: int = 12, *, n_grid: i
         Points of the phase grid of the table, over [0, 1).
     n_boot, seed : int
         Bootstrap resamples over whole cycles for the band, and its seed (deterministic).
+    bounds_s : sequence of float, optional
+        Cycle boundaries [s] in place of ``cycle_s``, for cycles of unequal
+        length (:func:`cycle_phase`).
 
     Returns
     -------
     PhaseModel
         Only samples of whole cycles are used; a trailing partial cycle is dropped.
     """
-    if not np.isfinite(cycle_s) or cycle_s <= 0:
-        raise ValueError(f"phase_model: cycle_s must be a positive number of seconds, got {cycle_s!r}")
     s = _signals(trial_or_arrays)
-    # A small tolerance so that a sample at exactly k*cycle_s is not pushed into the previous cycle by rounding.
-    cycles = np.floor(s["t"] / cycle_s + 1e-9).astype(int)
-    dt = float(np.median(np.diff(s["t"]))) if s["t"].size > 1 else np.inf
-    whole = s["t"][-1] + dt >= (cycles + 1) * cycle_s - 1e-9 * cycle_s
-    keep = whole & np.all(np.isfinite(np.column_stack(list(s.values()))), axis=1)
+    index, phase, lengths = cycle_phase(s["t"], cycle_s, bounds_s)
+    keep = (index >= 0) & np.all(np.isfinite(np.column_stack(list(s.values()))), axis=1)
     if not keep.any():
-        raise ValueError(f"phase_model: the trial ({s['t'][-1] - s['t'][0]:.3g} s) holds no whole cycle of "
-                         f"{cycle_s} s")
+        what = f"{cycle_s} s" if cycle_s is not None else "between its cycle boundaries"
+        raise ValueError(f"phase_model: the trial ({s['t'][-1] - s['t'][0]:.3g} s) holds no whole cycle of {what}")
     s = {k: v[keep] for k, v in s.items()}
-    cycles = cycles[keep]
-    phase = (s["t"] / cycle_s) % 1.0
+    cycles, phase = index[keep], phase[keep]
     X = _design(s, phase, n_bases)
     y = s["D"]
 
@@ -169,6 +250,7 @@ def phase_model(trial_or_arrays, cycle_s: float, n_bases: int = 12, *, n_grid: i
 
     const_X = np.column_stack([s["theta"] - s["target"], s["omega"], s["alpha"], np.ones(y.size)])
     const = np.linalg.lstsq(const_X, y, rcond=None)[0]
-    return PhaseModel(table=table[list(PHASE_COLUMNS)], inertia=float(coef[0]), cycle_s=float(cycle_s),
+    used = lengths[ids]
+    return PhaseModel(table=table[list(PHASE_COLUMNS)], inertia=float(coef[0]), cycle_s=float(np.mean(used)),
                       n_cycles=int(ids.size), vaf_phase=vaf(y, X @ coef), vaf_const=vaf(y, const_X @ const),
-                      K_const=float(const[0]))
+                      K_const=float(const[0]), cycle_sd_s=float(np.std(used)) if bounds_s is not None else 0.0)

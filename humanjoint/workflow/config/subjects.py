@@ -134,11 +134,18 @@ def raw_trial_path(name: str, entry: dict, task: str, trial: int) -> Path:
 
 
 def raw_options(entry: dict, task: str, trial: int) -> dict:
-    """How one raw trial is read: the subject's ``channels``, the trial's nldat object (``recordings``), ``torque_sign``."""
+    """How one raw trial is read: the subject's ``channels``, the trial's nldat object (``recordings``), ``torque_sign``,
+    and the rate of a file without a time vector (``trial_rate_hz`` of the trial, else ``rate_hz``; position trials)."""
     spec = (entry.get("recordings") or {}).get(task)
-    return {"channels": dict(entry.get("channels") or {}),
-            "record": spec["objects"][int(trial) - 1] if spec else None,
-            "torque_sign": int(entry.get("torque_sign", 1))}
+    options = {"channels": dict(entry.get("channels") or {}),
+               "record": spec["objects"][int(trial) - 1] if spec else None,
+               "torque_sign": int(entry.get("torque_sign", 1))}
+    if task == "position":
+        per_trial = {int(k): v for k, v in (entry.get("trial_rate_hz") or {}).items()}
+        rate = per_trial.get(int(trial), entry.get("rate_hz"))
+        if rate is not None:
+            options["rate_hz"] = float(rate)
+    return options
 
 
 def all_trials(config: dict) -> list[TrialRef]:

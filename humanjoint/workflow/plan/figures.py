@@ -139,21 +139,29 @@ class FiguresPlan:
         return {"subjects": subjects, "synthetic": [s in self.synthetic for s in subjects],
                 "joints": [self.subjects[s].get("joint", "elbow") for s in subjects]}
 
-    def position_cycles(self) -> dict[tuple[str, int], float]:
-        """(subject, position trial) -> its cycle period [s], for the trials that declare one (``cycle_s``, ``trial_cycle_s``)."""
+    def position_cycles(self) -> dict[tuple[str, int], float | str | list]:
+        """(subject, position trial) -> its cycles, for the trials that declare them: a period [s] (``cycle_s``,
+        ``trial_cycle_s``), ``"file"`` (the cycles its raw file marks) or a list of boundaries [s]
+        (``trial_cycle_starts_s``, which wins)."""
         out = {}
         for s in self.position_subjects():
             entry = self.subjects[s]
             numbers = self.trials[s]["position"]
-            per_trial = {int(k): float(v) for k, v in (entry.get("trial_cycle_s") or {}).items()}
-            unknown = sorted(set(per_trial) - set(numbers))
-            if unknown:
-                raise ValueError(f"config subjects.{s}.trial_cycle_s: trial(s) {unknown} are not among its position "
-                                 f"trials {numbers}")
+            per_trial = {int(k): v for k, v in (entry.get("trial_cycle_s") or {}).items()}
+            starts = {int(k): [float(b) for b in v] for k, v in (entry.get("trial_cycle_starts_s") or {}).items()}
+            for key, given in (("trial_cycle_s", per_trial), ("trial_cycle_starts_s", starts)):
+                unknown = sorted(set(given) - set(numbers))
+                if unknown:
+                    raise ValueError(f"config subjects.{s}.{key}: trial(s) {unknown} are not among its position "
+                                     f"trials {numbers}")
+            for n, bounds in starts.items():
+                if any(b >= a for a, b in zip(bounds[1:], bounds[:-1])):
+                    raise ValueError(f"config subjects.{s}.trial_cycle_starts_s.{n}: the times must increase, got "
+                                     f"{bounds}")
             for n in numbers:
-                cycle = per_trial.get(n, entry.get("cycle_s"))
+                cycle = starts.get(n, per_trial.get(n, entry.get("cycle_s")))
                 if cycle is not None:
-                    out[(s, n)] = float(cycle)
+                    out[(s, n)] = cycle if isinstance(cycle, (str, list)) else float(cycle)
         return out
 
     def position_phase_outputs(self) -> list[str]:
@@ -169,12 +177,16 @@ class FiguresPlan:
         return [self.position_figure(s, f"trial{n:02d}_phase") for s, n in self.position_cycles()]
 
     def position_phase_inputs(self, wildcards) -> dict:
-        return {"trials": [self.trial_file(s, "position", n) for s, n in self.position_cycles()]}
+        """The trials with a cycle and, when the ``full`` method runs, their whole-trial profiles (folded over the cycle)."""
+        cycles = self.position_cycles()
+        return {"trials": [self.trial_file(s, "position", n) for s, n in cycles],
+                "profiles": [self.position_profile_file(s, n, "full") for s, n in cycles]
+                if "full" in self.position_methods else []}
 
     def position_phase_params(self) -> dict:
         cycles = self.position_cycles()
         return {"subjects": [s for s, _ in cycles], "trials": [n for _, n in cycles],
-                "cycles_s": list(cycles.values()), "synthetic": [s in self.synthetic for s, _ in cycles]}
+                "cycles": list(cycles.values()), "synthetic": [s in self.synthetic for s, _ in cycles]}
 
     @staticmethod
     def position_figure(subject: str, name: str) -> str:

@@ -26,7 +26,7 @@ def ingest_trial(raw_path: str | os.PathLike[str], out_path: str | os.PathLike[s
                  dt: float = ANALYSIS_DT, spec: FilterSpec = _DEFAULT_SPEC, limits: ValidationLimits = _DEFAULT_LIMITS,
                  metadata: Mapping[str, object] | None = None, position: PositionSettings = _DEFAULT_POSITION,
                  channels: Mapping[str, str] | None = None, record: str | None = None, torque_sign: float = 1.0,
-                 log: logging.Logger | None = None) -> pd.DataFrame:
+                 rate_hz: float | None = None, log: logging.Logger | None = None) -> pd.DataFrame:
     """One trial of rule ``ingest_<subject>``: read, validate and grid one raw trial and write its Parquet file.
 
     Parameters
@@ -55,6 +55,9 @@ def ingest_trial(raw_path: str | os.PathLike[str], out_path: str | os.PathLike[s
     torque_sign : float
         +1, or -1 for a rig that records the joint's reaction torque: the
         torque is multiplied by it, so that positive torque pushes θ positive.
+    rate_hz : float, optional
+        The sample rate [Hz] of a ``.mat`` file of samples x cycles matrices
+        without a time vector (the subject's ``rate_hz``/``trial_rate_hz``).
 
     Returns
     -------
@@ -67,7 +70,7 @@ def ingest_trial(raw_path: str | os.PathLike[str], out_path: str | os.PathLike[s
         If the raw file breaks the format. Nothing is written at ``out_path``
         on any error (an older file there is left as it was).
     """
-    raw = read_raw_trial(raw_path, task, limits, channels=channels, record=record)
+    raw = read_raw_trial(raw_path, task, limits, channels=channels, record=record, rate_hz=rate_hz)
     if torque_sign not in (1, -1):
         raise ValueError(f"torque_sign must be 1 or -1, got {torque_sign!r}")
     if torque_sign == -1:
@@ -82,6 +85,9 @@ def ingest_trial(raw_path: str | os.PathLike[str], out_path: str | os.PathLike[s
         extra = {"perturbation_snr": checks["snr"], "perturbation_rms_rad": checks["perturbation_rms_rad"],
                  "target_share": checks["target_share"], "torque_sign": int(torque_sign),
                  **({"record": record} if record else {})}
+        if raw.cycle_bounds_s is not None:
+            # the cycles the file marks, in the analysis trial's t (seconds since the first raw sample)
+            extra.update(cycle_bounds_s=list(raw.cycle_bounds_s), cycle_source=raw.cycle_source)
         if log is not None:
             log.info("position trial: %d samples at %.0f Hz (raw %.0f Hz, %.6g s, analysed whole), low-pass "
                      "%.3g Hz, operating angle from the %s, perturbation RMS %.3g rad (%.3g x the noise floor)",
