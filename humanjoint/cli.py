@@ -149,8 +149,10 @@ def build_parser() -> argparse.ArgumentParser:
             "ingest: read, validate, grid and write one long raw trial (default 10 minutes at 1 kHz) "
             "in a fresh process; wall time and peak memory. qp: every profile method with every QP "
             "backend (--backends) on the same built trials, side by side: times and differences of the fits. "
-            "position: one imposed-position trial (default 2 minutes at 1 kHz, --duration) through ingest, the "
-            "constant fit and both profile methods in-process, beside a per-window numpy.linalg.lstsq baseline."
+            "position: one imposed-position trial of movement cycles (default 150 s at 1 kHz, --duration) through "
+            "ingest, the constant fit and both profile methods in-process, and separately the cycle analysis, each "
+            "beside the baseline a user would write instead (pandas pipeline, scipy least squares, sparse lsmr, "
+            "a plain lstsq bootstrap; --repeats, default 3)."
         ),
     )
     bench.add_argument("what", choices=["simulator", "cohort", "profiles", "qp", "law", "ingest", "position"],
@@ -167,12 +169,13 @@ def build_parser() -> argparse.ArgumentParser:
                             "(default config/config.yaml, as the build runs them)")
     bench.add_argument("--backends", nargs="+", default=["active_set", "daqp", "quadprog"],
                        help="qp: QP backends to compare, the first the reference (default active_set daqp quadprog)")
-    bench.add_argument("--repeats", type=int, default=200, help="simulator: timed calls per case")
+    bench.add_argument("--repeats", type=int, default=200,
+                       help="simulator: timed calls per case (default 200); position: timed runs per stage (default 3)")
     bench.add_argument("--sizes", type=int, nargs="+", default=[1, 2, 4, 8],
                        help="cohort: numbers of disturbance subjects (default 1 2 4 8)")
     bench.add_argument("--cores", type=int, default=2, help="cohort: snakemake --cores of each build")
     bench.add_argument("--duration", type=float, default=600.0,
-                       help="ingest: seconds of the raw trial (default 600, a 10-minute trial)")
+                       help="ingest: seconds of the raw trial (default 600, a 10-minute trial); position: default 150")
     bench.add_argument("--rate", type=float, default=1000.0, help="ingest: its sample rate [Hz] (default 1000)")
     bench.add_argument("--workdir", metavar="DIR",
                        help="cohort: where the scratch builds go (default: a new folder under $TMPDIR, kept); "
@@ -291,14 +294,20 @@ def run_benchmark(args: argparse.Namespace) -> int:
         print(f"  ingest       {row['ingest_s']:6.2f} s  (read, validate, filter, resample, write Parquet)")
         print(f"  peak memory  {row['peak_rss_mb']:6.0f} MB (after the imports: {row['rss_after_import_mb']:.0f} MB)")
     elif args.what == "position":
-        duration = args.duration if args.duration != 600.0 else 120.0
-        table = perf.time_position(duration, repeats=3, workdir=args.workdir)
+        duration = args.duration if args.duration != 600.0 else 150.0
+        repeats = args.repeats if args.repeats != 200 else 3
+        table = perf.time_position(duration, repeats=repeats, workdir=args.workdir)
         out = Path(args.out if args.out != "results/benchmarks/cohort_growth.csv" else "results/benchmarks/position.csv")
         out.parent.mkdir(parents=True, exist_ok=True)
         table.to_csv(out, index=False)
-        print(f"one {duration:g} s imposed-position trial at 1 kHz, in-process (medians of 3 runs), written to {out}:")
+        print(f"one {duration:g} s imposed-position trial of movement cycles at 1 kHz, in-process, one BLAS thread "
+              f"(medians of {repeats} runs after a warm-up; load average {table.attrs['load_average']:.1f}), "
+              f"written to {out}:")
         for row in table.itertuples():
-            print(f"  {row.stage:34s} {row.seconds:7.3f} s  {row.detail}")
+            print(f"  {row.stage:26s} {row.seconds:7.3f} s  {row.detail}")
+            if row.baseline:
+                print(f"  {'':26s} {row.baseline_s:7.3f} s  baseline: {row.baseline} "
+                      f"(baseline / ours = {row.ratio:.3g})")
     elif args.what == "cohort":
         table = perf.time_cohort(args.sizes, cores=args.cores, workdir=args.workdir,
                                   log=lambda msg: print(msg, flush=True))

@@ -12,6 +12,7 @@ passes with a gain above 0.99999.
 
 from __future__ import annotations
 
+import sys
 from dataclasses import dataclass
 
 import numpy as np
@@ -234,8 +235,16 @@ def _sosfilt(sos: np.ndarray, x: np.ndarray, zi: np.ndarray) -> np.ndarray:
     return np.asarray(y)
 
 
-def sosfiltfilt(sos: np.ndarray, x: np.ndarray, padlen: int) -> np.ndarray:
-    """Forward-backward filtering with odd extension of ``padlen`` samples (scipy.signal.sosfiltfilt)."""
+#: Samples from which :func:`sosfiltfilt` runs scipy's compiled filter loop instead of the Python one.
+_COMPILED_FROM = 50_000
+
+
+def sosfiltfilt(sos: np.ndarray, x: np.ndarray, padlen: int, *, compiled: bool | None = None) -> np.ndarray:
+    """Forward-backward filtering with odd extension of ``padlen`` samples (scipy.signal.sosfiltfilt).
+
+    ``compiled``: run scipy's compiled loop (True) or the Python one (False); None picks scipy's for a
+    long signal or once scipy.signal is loaded. Both give the same bits.
+    """
     x = np.asarray(x, dtype=np.float64)
     if x.shape[0] <= padlen:
         raise ValueError(f"The length of the input vector x must be greater than padlen, which is {padlen}.")
@@ -244,8 +253,18 @@ def sosfiltfilt(sos: np.ndarray, x: np.ndarray, padlen: int) -> np.ndarray:
     else:
         ext = x
     zi = _sosfilt_zi(sos)
-    y = _sosfilt(sos, ext, zi * ext[0])
-    y = _sosfilt(sos, y[::-1], zi * y[-1])[::-1]
+    run = _sosfilt
+    if compiled is None:
+        compiled = ext.size > _COMPILED_FROM or "scipy.signal" in sys.modules
+    if compiled:
+        # scipy's compiled loop gives the same bits (tests/test_signals.py); importing scipy.signal costs ~0.6 s,
+        # which the Python loop (~4 us per sample and pass) exceeds from ~70 000 samples, or once it is loaded.
+        from scipy.signal import sosfilt
+
+        def run(sos, x, zi):
+            return sosfilt(sos, x, zi=zi)[0]
+    y = run(sos, ext, zi * ext[0])
+    y = run(sos, y[::-1], zi * y[-1])[::-1]
     return y[padlen:-padlen] if padlen > 0 else y
 
 

@@ -15,14 +15,15 @@ def test_design_is_scipys(order, cutoff, fs):
     np.testing.assert_array_equal(butter_sos(order, cutoff, fs), signal.butter(order, cutoff, fs=fs, output="sos"))
 
 
+@pytest.mark.parametrize("compiled", [False, True])
 @pytest.mark.parametrize("order, cutoff, fs, n", [(4, 10.0, 1000.0, 20000), (4, 10.0, 1000.0, 301), (2, 5.0, 100.0, 57),
                                                   (5, 40.0, 1000.0, 4000)])
-def test_filtering_is_scipys(order, cutoff, fs, n):
+def test_filtering_is_scipys(order, cutoff, fs, n, compiled):
     x = np.cumsum(np.random.default_rng(order + n).normal(size=n))
     sos = signal.butter(order, cutoff, fs=fs, output="sos")
     padlen = min(n - 1, int(3 * fs / cutoff))
     expected = signal.sosfiltfilt(sos, x, padlen=padlen, padtype="odd")
-    np.testing.assert_array_equal(sosfiltfilt(sos, x, padlen), expected)
+    np.testing.assert_array_equal(sosfiltfilt(sos, x, padlen, compiled=compiled), expected)
     np.testing.assert_array_equal(lowpass(x, fs, FilterSpec(cutoff, order)), expected)
 
 

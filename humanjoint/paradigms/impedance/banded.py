@@ -131,11 +131,13 @@ def solve_window(p: np.ndarray, omega: np.ndarray, y: np.ndarray, lam: float, gr
                            lambda: band_variance(cb, None, None))
     m = int(groups.max()) + 1
     pw = p * omega
-    C = np.zeros((n, m))
-    C[np.arange(n), groups] = pw
     S = np.bincount(groups, weights=omega * omega, minlength=m)
     bB = np.bincount(groups, weights=omega * y, minlength=m)
-    sol = cho_solve_banded((cb, False), np.column_stack([rhs_k, C]))
+    # [rhs_k, C] built in place, column-major as LAPACK reads it (C: one entry p ω per row, in its interval's column)
+    R = np.zeros((n, m + 1), order="F")
+    R[:, 0] = rhs_k
+    R[np.arange(n), 1 + groups] = pw
+    sol = _solve_many(ab, cb, R)
     z, Z = sol[:, 0], sol[:, 1:]
     # C'Z: C has one entry per row and the intervals are contiguous, so it is a sum over each interval's rows
     starts = np.flatnonzero(np.r_[True, groups[1:] != groups[:-1]])
@@ -150,6 +152,31 @@ def solve_window(p: np.ndarray, omega: np.ndarray, y: np.ndarray, lam: float, gr
         return _symmetric(bmat([[hessian_k(), coupling], [None, diags(S)]], format="csc"))
 
     return WindowSolve(k, B, BandedInverse(cb, Z, G), hessian, lambda: band_variance(cb, Z, G))
+
+
+def _solve_many(ab: np.ndarray, cb: np.ndarray, R: np.ndarray) -> np.ndarray:
+    """``A^-1 R`` for the many right-hand sides of :func:`solve_window`.
+
+    A is tridiagonal (the first difference's L'L has no third diagonal), so
+    LAPACK's tridiagonal ``pttrf``/``pttrs`` solve it, about three times faster
+    than the bandwidth-2 ``pbtrs`` with 150 right-hand sides (the same result
+    to ~1e-14 relative); ``pbtrs`` on the Cholesky factor otherwise.
+    """
+    if ab[0].any():
+        from scipy.linalg import cho_solve_banded
+
+        return cho_solve_banded((cb, False), R, check_finite=False)
+    from scipy.linalg.lapack import dpttrf, dpttrs
+
+    d, e, info = dpttrf(ab[2], ab[1, 1:])
+    if info != 0:  # cholesky_banded accepted A, so this is round-off at the edge of definiteness: the safe path
+        from scipy.linalg import cho_solve_banded
+
+        return cho_solve_banded((cb, False), R, check_finite=False)
+    sol, info = dpttrs(d, e, R, overwrite_b=True)
+    if info != 0:
+        raise np.linalg.LinAlgError(f"pttrs: illegal argument {-info}")
+    return sol
 
 
 def _symmetric(upper):
