@@ -303,11 +303,12 @@ def run_benchmark(args: argparse.Namespace) -> int:
         print(f"one {duration:g} s imposed-position trial of movement cycles at 1 kHz, in-process, one BLAS thread "
               f"(medians of {repeats} runs after a warm-up; load average {table.attrs['load_average']:.1f}), "
               f"written to {out}:")
+        print(f"  {'stage':26s} {'wall':>8s} {'CPU':>8s}")
         for row in table.itertuples():
-            print(f"  {row.stage:26s} {row.seconds:7.3f} s  {row.detail}")
+            print(f"  {row.stage:26s} {row.seconds:7.3f}s {row.cpu_s:7.3f}s  {row.detail}")
             if row.baseline:
-                print(f"  {'':26s} {row.baseline_s:7.3f} s  baseline: {row.baseline} "
-                      f"(baseline / ours = {row.ratio:.3g})")
+                print(f"  {'':26s} {row.baseline_s:7.3f}s {row.baseline_cpu_s:7.3f}s  baseline: {row.baseline} "
+                      f"(baseline / ours = {row.ratio:.3g} in CPU time)")
     elif args.what == "cohort":
         table = perf.time_cohort(args.sizes, cores=args.cores, workdir=args.workdir,
                                   log=lambda msg: print(msg, flush=True))

@@ -33,14 +33,15 @@ def test_cli_runs_every_stage_with_known_answers(tmp_path, capsys):
     printed = capsys.readouterr().out
     assert "one 12 s imposed-position trial" in printed and "baseline / ours" in printed
     table = pd.read_csv(out, keep_default_na=False, na_values=[""])
-    assert list(table.columns) == ["stage", "seconds", "baseline", "baseline_s", "ratio", "detail"]
+    assert list(table.columns) == ["stage", "seconds", "cpu_s", "baseline", "baseline_s", "baseline_cpu_s", "ratio",
+                                   "detail"]
     stages = table.set_index("stage")
     for stage in ("ingest", "constant", "profile interval", "profile full", "full: one window solve",
                   "position stages", "cycle analysis"):
         assert stages.loc[stage, "seconds"] > 0 and stage in printed
     for stage in ("ingest", "constant", "full: one window solve", "cycle analysis"):
         assert stages.loc[stage, "baseline_s"] > 0
-        assert stages.loc[stage, "ratio"] == pytest.approx(stages.loc[stage, "baseline_s"] / stages.loc[stage, "seconds"])
+        assert stages.loc[stage, "ratio"] == pytest.approx(stages.loc[stage, "baseline_cpu_s"] / stages.loc[stage, "cpu_s"])
     # lsmr and the banded solve agree on the same problem
     difference = float(stages.loc["full: one window solve", "detail"].split("max |k difference| ")[1].split(" %")[0])
     assert difference < 1.0
@@ -48,5 +49,7 @@ def test_cli_runs_every_stage_with_known_answers(tmp_path, capsys):
     assert float(detail.split("r(k, truth) ")[1].split(",")[0]) >= 0.95  # the phase model finds the cyclic k
     total = stages.loc[["ingest", "constant", "profile interval", "profile full"], "seconds"].sum()
     assert stages.loc["position stages", "seconds"] == pytest.approx(total)
+    cpu = stages.loc[["ingest", "constant", "profile interval", "profile full"], "cpu_s"].sum()
+    assert stages.loc["position stages", "cpu_s"] == pytest.approx(cpu)
     assert len(pd.read_parquet(tmp_path / "w" / "trials" / "trial01.parquet")) == 2400  # 12 s on the 200 Hz grid
     assert cyclic_k(np.array([0.0, 0.5])) == pytest.approx([40.0, 140.0])

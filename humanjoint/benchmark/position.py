@@ -70,13 +70,23 @@ def write_cyclic_trial(path, duration_s: float = 150.0, rate_hz: float = 1000.0,
 
 
 def _median_time(fn, repeats: int) -> tuple[float, object]:
+    """Median wall time [s] of ``repeats`` calls after a warm-up, and the last result; the median CPU time of
+    this process [s] is kept in ``_median_time.cpu`` (on a shared machine the wall time carries other jobs' load)."""
     out = fn()  # warm-up: imports, first calls
-    times = []
+    times, cpu = [], []
     for _ in range(max(int(repeats), 1)):
-        start = time.perf_counter()
+        start, start_cpu = time.perf_counter(), time.process_time()
         out = fn()
         times.append(time.perf_counter() - start)
+        cpu.append(time.process_time() - start_cpu)
+    _median_time.cpu = statistics.median(cpu)
     return statistics.median(times), out
+
+
+def _verdict(wall: float, cpu: float, target: float) -> str:
+    if wall < target:
+        return "met"
+    return "met on CPU time, not on wall time" if cpu < target else "NOT met"
 
 
 def time_position(duration_s: float = 150.0, repeats: int = 3, workdir=None) -> pd.DataFrame:
@@ -85,9 +95,11 @@ def time_position(duration_s: float = 150.0, repeats: int = 3, workdir=None) -> 
     Returns
     -------
     DataFrame
-        One row per stage: ``stage seconds baseline baseline_s ratio detail``;
-        ``ratio`` = baseline_s / seconds (above 1: the stage is faster than the
-        baseline), NaN where a stage has no baseline of its own. The rows
+        One row per stage: ``stage seconds cpu_s baseline baseline_s baseline_cpu_s ratio detail`` (``seconds`` wall time,
+        ``cpu_s`` this process's CPU time);
+        ``ratio`` = baseline_cpu_s / cpu_s (above 1: the stage is faster than the
+        baseline; CPU times, which other jobs on a shared machine disturb less than
+        wall times), NaN where a stage has no baseline of its own. The rows
         ``position stages`` (ingest + constant + both profiles) and
         ``cycle analysis`` carry the totals the targets are about.
     """
@@ -107,12 +119,22 @@ def time_position(duration_s: float = 150.0, repeats: int = 3, workdir=None) -> 
     out = root / "trials" / "trial01.parquet"
     rows = []
 
-    def row(stage, seconds, detail, baseline="", baseline_s=np.nan):
-        rows.append({"stage": stage, "seconds": seconds, "baseline": baseline, "baseline_s": baseline_s,
-                     "ratio": baseline_s / seconds if seconds > 0 else np.nan, "detail": detail})
+    def row(stage, seconds, detail, baseline="", baseline_s=np.nan, cpu_s=None):
+        own = cpu[stage] if cpu_s is None else cpu_s
+        base_cpu = _median_time.cpu if baseline else np.nan  # the baseline is the call just before its row
+        rows.append({"stage": stage, "seconds": seconds, "cpu_s": own, "baseline": baseline, "baseline_s": baseline_s,
+                     "baseline_cpu_s": base_cpu, "ratio": base_cpu / own if baseline and own > 0 else np.nan,
+                     "detail": detail})
 
-    ingest_s, frame = _median_time(lambda: ingest_trial(raw, out, "position",
-                                                        metadata={"subject": "B1", "trial": 1}), repeats)
+    cpu = {}
+
+    def timed(stage, fn, n=repeats):
+        seconds, out = _median_time(fn, n)
+        cpu[stage] = _median_time.cpu
+        return seconds, out
+
+    ingest_s, frame = timed("ingest", lambda: ingest_trial(raw, out, "position",
+                                                        metadata={"subject": "B1", "trial": 1}))
     base_s, _ = _median_time(lambda: baselines.pandas_ingest(raw, root / "baseline.parquet"), repeats)
     row("ingest", ingest_s, f"{made['samples']} raw samples at 1 kHz -> {len(frame)} at 200 Hz (read, checks, "
         "anti-alias low-pass, grid, Parquet)", "pandas read_csv + scipy.signal sosfiltfilt + numpy.gradient/interp "
@@ -120,7 +142,7 @@ def time_position(duration_s: float = 150.0, repeats: int = 3, workdir=None) -> 
     grid, meta = read_trial(out)
     trial = Trial.from_frame(grid, meta)
 
-    const_s, fit = _median_time(lambda: fit_constants([trial]), repeats)
+    const_s, fit = timed("constant", lambda: fit_constants([trial]))
     values = fit.values[0]
     base_s, _ = _median_time(lambda: baselines.scipy_constants(trial), repeats)
     row("constant", const_s, f"K {values['K']:.1f} N m/rad, B {values['B']:.3f}, I {values['I']:.4f}, "
@@ -129,12 +151,12 @@ def time_position(duration_s: float = 150.0, repeats: int = 3, workdir=None) -> 
     paradigm = PARADIGMS.create("impedance")
     profiles = {}
     for method in ("interval", "full"):
-        seconds, profiles[method] = _median_time(lambda m=method: paradigm.fit_profile(values, trial, m), repeats)
+        seconds, profiles[method] = timed(f"profile {method}", lambda m=method: paradigm.fit_profile(values, trial, m))
         profile = profiles[method]
         row(f"profile {method}", seconds, f"{trial.n} k values, {profile.iterations} QP solves, status "
             f"{profile.status}, lambda {profile.lam:.3g}")
     steps = int(round(1.0 / trial.dt))
-    base_s, windows = _median_time(lambda: window_lstsq(trial, steps), repeats)
+    base_s, windows = timed("baseline: windowed lstsq", lambda: window_lstsq(trial, steps))
     row("baseline: windowed lstsq", base_s, f"numpy.linalg.lstsq K-B-I-T0 on {len(windows)} windows of 1 s "
         "(the field's piecewise-constant alternative to a profile)")
 
@@ -143,7 +165,7 @@ def time_position(duration_s: float = 150.0, repeats: int = 3, workdir=None) -> 
     groups = problem.groups() if problem.c.optimize_damping else None
     y = problem.y if groups is not None else problem.y - problem.B0 * problem.omega
     lam = float(profiles["full"].lam)
-    solve_s, solved = _median_time(lambda: solve_window(problem.p, problem.omega, y, lam, groups), repeats)
+    solve_s, solved = timed("full: one window solve", lambda: solve_window(problem.p, problem.omega, y, lam, groups))
     base_s, (k_lsmr, iterations) = _median_time(
         lambda: baselines.sparse_profile(problem.p, problem.omega, y, lam, groups), 1)
     spread = float(np.ptp(solved.k)) or 1.0
@@ -152,9 +174,10 @@ def time_position(duration_s: float = 150.0, repeats: int = 3, workdir=None) -> 
         f"{100 * np.max(np.abs(k_lsmr - solved.k)) / spread:.2g} % of k's range",
         "scipy.sparse.linalg.lsmr of the same penalized least squares", base_s)
 
-    stages = ingest_s + const_s + sum(r["seconds"] for r in rows if r["stage"].startswith("profile "))
-    row("position stages", stages, f"ingest + constant + both profiles of a {duration_s:g} s trial at 1 kHz, "
-        f"target < {TARGET_POSITION_S:g} s: {'met' if stages < TARGET_POSITION_S else 'NOT met'}")
+    parts = ("ingest", "constant", "profile interval", "profile full")
+    stages, stages_cpu = sum(r["seconds"] for r in rows if r["stage"] in parts), sum(cpu[p] for p in parts)
+    row("position stages", stages, f"ingest + constant + both profiles of a {duration_s:g} s trial at 1 kHz; "
+        f"target < {TARGET_POSITION_S:g} s: {_verdict(stages, stages_cpu, TARGET_POSITION_S)}", cpu_s=stages_cpu)
 
     bounds = meta["cycle_bounds_s"]
     k_full = profiles["full"].k
@@ -164,7 +187,7 @@ def time_position(duration_s: float = 150.0, repeats: int = 3, workdir=None) -> 
         folded = fold(trial.t, k_full, len(model.table), bounds_s=bounds)
         return model, folded
 
-    cycle_s, (model, folded) = _median_time(cycles, repeats)
+    cycle_s, (model, folded) = timed("cycle analysis", cycles)
     index, phase, _ = cycle_phase(trial.t, bounds_s=bounds)
     keep = index >= 0
     s = {name: np.asarray(getattr(trial, name))[keep] for name in ("theta", "target", "omega", "alpha")}
@@ -175,7 +198,7 @@ def time_position(duration_s: float = 150.0, repeats: int = 3, workdir=None) -> 
     row("cycle analysis", cycle_s, f"{model.n_cycles} cycles ({made['cycles']} marked), phase model VAF "
         f"{model.vaf_phase:.1f} % vs constant {model.vaf_const:.1f} %, r(k, truth) "
         f"{np.corrcoef(model.table['k'], truth)[0, 1]:.3f}, r(folded full k, k) {r_full:.3f}; "
-        f"target < {TARGET_CYCLES_S:g} s: {'met' if cycle_s < TARGET_CYCLES_S else 'NOT met'}",
+        f"target < {TARGET_CYCLES_S:g} s: {_verdict(cycle_s, cpu['cycle analysis'], TARGET_CYCLES_S)}",
         "scipy.linalg.lstsq refit on each of 200 resamples' samples", base_s)
     table = pd.DataFrame(rows)
     table.attrs["load_average"] = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")

@@ -106,7 +106,14 @@ class LinearProfileProblem(ProfileProblem):
 
     # ---- the windows ------------------------------------------------------------------
     def groups(self) -> np.ndarray:
-        return interval_groups(self.N, self.c.interval_steps)
+        """The interval of every step (read-only); kept, since every window solve of the interval method asks."""
+        key = (self.N, self.c.interval_steps)
+        cached = getattr(self, "_groups", None)
+        if cached is None or cached[0] != key:
+            groups = interval_groups(*key)
+            groups.setflags(write=False)
+            object.__setattr__(self, "_groups", cached := (key, groups))
+        return cached[1]
 
     def _enforce(self, solved: WindowSolve, w: Window, k: np.ndarray, held, backend: str):
         """The window's QP from its unconstrained minimizer: (k, B, status, message)."""
