@@ -126,7 +126,9 @@ position:                 # imposed-position trials, task position (docs/model.m
     B_bounds: [0.0, 20.0]     # N m s/rad
     optimize_damping: true    # B per interval (profiles.interval_s); k' and k'' are profiles.dk_max, ddk_max converted
     regularization: {method: discrepancy}   # noise: measured (default; local fits, k any smooth k(t)) or operating_point
-  laws: {max_factors: 4, max_power: 3, max_degree: 4, profile_method: full, samples: all, skip_s: 1.0, stride_s: 0.02}
+  laws:
+    {max_factors: 4, max_power: 3, max_degree: 4, profile_method: full, samples: all, skip_s: 1.0, stride_s: 0.02,
+     decide: {signals: [[theta_op], [theta_op, T0]]}}   # libraries weighed against all five signals (decisions.csv)
 
 models:                   # predictive stiffness models (thesis Table 5.1; docs/data-formats.md, "Adding a subject"), each with its training trials
   model1: {train: [{subject: S2, trial: 1}]}
@@ -145,6 +147,7 @@ laws:                     # how a model's law is found (thesis Chapter 5)
     samples: identifiable     # screen only samples where k is identifiable: where the profile's band says so ...
     min_abs_theta_rad: 0.05   # ... (samples: abs_theta: where |theta| >= this) ...
     skip_s: 3.0               # ... after the early stiffness swing of thesis Fig. 4.1
+    decide: {skip_s: [1.0, 5.0], samples: [all]}   # weighed against the stated ones by held-out prediction (decisions.csv)
   prune: {threshold: 0.03, keep_constant: true}   # Eq. 5.2: the 3 % rule
   refit: {nfev_per_term: 40}
   controller: {free: auto}   # none or the constants the data identify (of B0, G, w_p, tau_p, tau_v, Ki, Kp), decided by held-out prediction (decisions.csv)

@@ -68,6 +68,7 @@ def settings_from_config(laws_cfg: Mapping | None) -> dict:
     skip = float(screen_cfg.pop("skip_s", SKIP_S))
     samples = str(screen_cfg.pop("samples", "abs_theta"))  # the workflow's validated config always names it
     screen_cfg.pop("profile_method", None)
+    decide = {k: list(v) for k, v in dict(screen_cfg.pop("decide", None) or {}).items() if v}
     options = screen_options(method, screen_cfg)
     prune_cfg = dict(cfg.get("prune") or {})
     refit_cfg = dict(cfg.get("refit") or {})
@@ -88,6 +89,7 @@ def settings_from_config(laws_cfg: Mapping | None) -> dict:
         "keep_constant": bool(prune_cfg.get("keep_constant", True)),
         "nfev_per_term": int(refit_cfg.get("nfev_per_term", 40)),
         "k_bounds": tuple(float(v) for v in cfg.get("k_bounds", (K_MIN, K_MAX))),
+        "decide_samples": decide,
     }
 
 
@@ -124,6 +126,7 @@ def model_summary(name: str, train: Sequence[Mapping], fit: LawFit, settings: Ma
     """``fit.json``: the model's status, terms, per-training-trial SSEs and improvements, screen and timings."""
     law = fit.final.law
     sse = fit.final.score.sse
+    used = getattr(fit, "screen_settings", None) or settings["screen"]
     return {
         "model": name,
         "train": [dict(t) for t in train],
@@ -135,9 +138,8 @@ def model_summary(name: str, train: Sequence[Mapping], fit: LawFit, settings: Ma
         "improvement": [float(1 - a / b) if np.isfinite(a) and np.isfinite(b) else None
                         for a, b in zip(sse, const_sse)],
         "n_pinned": [int(v) for v in fit.final.score.n_pinned],
-        "screen": {"method": settings["screen"].method, **settings["screen"].options,
-                   "min_abs_theta_rad": settings["screen"].min_abs_theta_rad, "skip_s": settings["screen"].skip_s,
-                   "samples": settings["screen"].samples,
+        "screen": {"method": used.method, **used.options,
+                   "min_abs_theta_rad": used.min_abs_theta_rad, "skip_s": used.skip_s, "samples": used.samples,
                    "n_samples": fit.n_samples, "n_candidates": len(settings["library"].terms),
                    "n_aliases": len(fit.aliases), "terms": list(fit.screen.terms_)},
         "refit_start": {"status": fit.start.status, "sse": fit.start.sse, "terms": list(fit.start.law.terms)},

@@ -179,6 +179,8 @@ class LawFit:
     verdict_reason: str = ""
     #: decisions.csv rows (:mod:`humanjoint.laws.decisions`)
     decisions: list = field(default_factory=list)
+    #: the screen settings the law was screened with (``skip_s`` and ``samples`` as decided; None: as stated)
+    screen_settings: ScreenSettings | None = None
 
     @property
     def final(self) -> RefitResult:
@@ -230,7 +232,8 @@ def fit_law(training: Sequence[TrainingTrial], *, library: Library | None = None
             k_bounds: tuple[float, float] = (K_MIN, K_MAX), nfev_per_term: int = NFEV_PER_COEFFICIENT,
             selector: str | None = None, selector_options: Mapping | None = None,
             controller: ControllerSettings | None = None,
-            steps: Sequence[Trial] = (), max_refit_terms: int | None = None) -> LawFit:
+            steps: Sequence[Trial] = (), max_refit_terms: int | None = None,
+            decide_samples: Mapping | None = None) -> LawFit:
     """Screen, refit in closed loop and prune a law on the training trials (thesis Section 5.2).
 
     Parameters
@@ -259,6 +262,10 @@ def fit_law(training: Sequence[TrainingTrial], *, library: Library | None = None
     max_refit_terms : int, optional
         Raise :class:`TooManyTerms` instead of refitting a screened law of more
         terms (the 3 % rule refits every term's reduced law in every round).
+    decide_samples : mapping, optional
+        Alternatives of the screen's ``skip_s`` and ``samples`` weighed by held-out
+        prediction before the screen (:func:`humanjoint.laws.sample_decision.decide_samples`;
+        config ``laws.screen.decide``); None or empty: ``screen`` as stated.
 
     Returns
     -------
@@ -270,6 +277,14 @@ def fit_law(training: Sequence[TrainingTrial], *, library: Library | None = None
     library = library or Library()
     screen = screen or ScreenSettings()
     seconds = {}
+    sample_rows = []
+    if decide_samples and any(decide_samples.values()):
+        from .sample_decision import decide_samples as decide
+
+        t0 = time.perf_counter()
+        screen, sample_rows = decide(training, screen, dict(decide_samples), library.terms,
+                                     keep_constant=keep_constant, k_bounds=k_bounds, nfev_per_term=nfev_per_term)
+        seconds["samples"] = time.perf_counter() - t0
     t0 = time.perf_counter()
     samples = select(screen_sources(training), screen.sample_rule)
     check_enough(samples, screen.sample_rule)
@@ -347,7 +362,8 @@ def fit_law(training: Sequence[TrainingTrial], *, library: Library | None = None
         if joint is not None and joint.status == st.OK:
             out.params = joint.params
     out.controller_rows = controller_rows
-    out.decisions = [*screen_decisions(fitted, getattr(fitted, "rule", "")), *decided]
+    out.decisions = [*sample_rows, *screen_decisions(fitted, getattr(fitted, "rule", "")), *decided]
+    out.screen_settings = screen
     out.verdict_reason = degenerate_reason(out, training, k_bounds)
     if out.verdict_reason:
         out.verdict = st.DEGENERATE

@@ -56,6 +56,8 @@ class PositionLawFit:
     status: str
     candidates: int = 0
     history: list = field(default_factory=list)
+    #: decisions.csv rows of the choices weighed before the screen (:mod:`humanjoint.laws.position_decision`)
+    decisions: list = field(default_factory=list)
 
 
 def screen_sources(training: Sequence[PositionTraining]) -> list[Source]:
@@ -73,7 +75,8 @@ def screen_sources(training: Sequence[PositionTraining]) -> list[Source]:
 def fit_position_law(training: Sequence[PositionTraining], *, library: Library | Sequence[str] | None = None,
                      screen_method: str | None = None, screen_options: Mapping | None = None,
                      samples: SampleRule = POSITION_SAMPLES, selector: str | None = None, threshold: float = THRESHOLD,
-                     selector_options: Mapping | None = None, keep_constant: bool = True, k_bounds: tuple[float, float] = K_BOUNDS) -> PositionLawFit:
+                     selector_options: Mapping | None = None, keep_constant: bool = True, k_bounds: tuple[float, float] = K_BOUNDS,
+                     decide_signals: Sequence[Sequence[str]] | None = None) -> PositionLawFit:
     """Screen the profiles, refit on the torque, prune by the 3 % rule (module docstring).
 
     Parameters
@@ -94,9 +97,23 @@ def fit_position_law(training: Sequence[PositionTraining], *, library: Library |
         The constant term is kept by the screen and never dropped.
     k_bounds : (float, float)
         The law's output bounds [N m/rad].
+    decide_signals : sequence of sequences of str, optional
+        Other signal sets of the library, weighed against ``library`` by held-out prediction
+        (:func:`humanjoint.laws.position_decision.decide_library`; config ``position.laws.decide.signals``).
     """
     started = time.perf_counter()
     library = Library(over=POSITION_SIGNAL_SET) if library is None else library
+    decided = []
+    if decide_signals and isinstance(library, Library):
+        from .position_decision import decide_library, library_alternatives
+
+        libs, names = library_alternatives(library, decide_signals)
+        if len(libs) > 1:
+            others = dict(screen_method=screen_method, screen_options=screen_options, samples=samples,
+                          selector=selector, threshold=threshold, selector_options=selector_options,
+                          keep_constant=keep_constant, k_bounds=k_bounds)
+            pick, decided = decide_library(training, libs, names, others)
+            library = libs[pick]
     terms = tuple(library.terms if isinstance(library, Library) else library)
     rows = select(screen_sources(training), samples, fallback="all")
     check_enough(rows, samples, key="position.laws")
@@ -113,7 +130,7 @@ def fit_position_law(training: Sequence[PositionTraining], *, library: Library |
                               protected=protected, **dict(selector_options or {})).select(start, refit_without)
     final = pruned.final
     return PositionLawFit(screen, start, final, pruned, aliases, rows.n, time.perf_counter() - started,
-                          final.status, len(terms), pruned.history)
+                          final.status, len(terms), pruned.history, decided)
 
 
 def settings_from_config(position_cfg: Mapping, laws_cfg: Mapping) -> dict:
@@ -131,7 +148,8 @@ def settings_from_config(position_cfg: Mapping, laws_cfg: Mapping) -> dict:
             "samples": samples, "selector": str(prune.get("method") or SELECTORS.default()),
             "selector_options": selector_options(str(prune.get("method") or SELECTORS.default()), prune),
             "threshold": float(prune.get("threshold", THRESHOLD)), "keep_constant": bool(prune.get("keep_constant", True)),
-            "k_bounds": (float(bounds[0]), float(bounds[1]))}
+            "k_bounds": (float(bounds[0]), float(bounds[1])),
+            "decide_signals": [list(v) for v in (dict(lib.get("decide") or {}).get("signals") or [])]}
 
 
 def model_summary(name: str, train: Sequence[Mapping], fit: PositionLawFit, settings: Mapping,

@@ -92,7 +92,7 @@ def robustness_rows(model: str, training: Sequence[TrainingTrial], steps: Sequen
     for varied, screen in runs:
         t0 = time.perf_counter()
         try:
-            fit = fit_law(training, **{**settings, "screen": screen}, steps=steps)
+            fit = fit_law(training, **{**settings, "screen": screen, "decide_samples": None}, steps=steps)
         except ValueError as exc:  # e.g. a filter that leaves too few samples
             rows.append({"model": model, "varied": varied, "max_terms": screen.options.get("max_terms"),
                          "samples": screen.samples, "min_abs_theta_rad": screen.min_abs_theta_rad, "skip_s": screen.skip_s,
@@ -143,7 +143,8 @@ def comparison_rows(model: str, subject: str, training: Sequence[TrainingTrial],
         screen = dataclasses.replace(base, method=name, options=options)
         t0 = time.perf_counter()
         try:
-            fit = fit_law(training, **{**settings, "screen": screen}, steps=steps, max_refit_terms=MAX_REFIT_TERMS)
+            fit = fit_law(training, **{**settings, "screen": screen, "decide_samples": None}, steps=steps,
+                          max_refit_terms=MAX_REFIT_TERMS)
         except TooManyTerms as exc:
             s_found, s_missed, s_extra = _roles(exc.screen.terms_, truth)
             rows.append({"model": model, "subject": subject, "method": name, "rule": rule or options.get("criterion", ""),

@@ -381,6 +381,14 @@ properties:
           samples: {enum: [all, band], default: all, description: "screened samples: all of them, or those with a band weighted by 1/width^2 (humanjoint/laws/samples.py)"}
           skip_s: {type: number, minimum: 0, default: 1.0, description: "seconds of each trial the screen skips"}
           stride_s: {$ref: "#/$defs/positive", default: 0.02, description: "one screened sample per this [s] of those the rule keeps"}
+          signals: {type: array, minItems: 1, uniqueItems: true, items: {enum: [theta, theta_op, omega, alpha, T0]}, description: "the signals the library's terms read (default all)"}
+          decide:
+            description: "libraries weighed against the stated one by held-out prediction on the torque (humanjoint/laws/position_decision.py; decisions.csv)"
+            type: object
+            default: {}
+            additionalProperties: false
+            properties:
+              signals: {type: array, items: {type: array, minItems: 1, uniqueItems: true, items: {enum: [theta, theta_op, omega, alpha, T0]}}, description: "other signal sets of the library"}
       figures:
         type: object
         default: {}
@@ -453,6 +461,14 @@ properties:
           min_abs_theta_rad: {type: number, minimum: 0, default: 0.05, description: "screen only samples with |theta| >= this [rad]"}
           skip_s: {type: number, minimum: 0, default: 3.0, description: "and not the first seconds of a trial [s]"}
           samples: {enum: [abs_theta, identifiable, band, all], default: identifiable, description: "screened samples (humanjoint/laws/samples.py): |theta| >= min_abs_theta_rad, where the profile's band says k is identifiable (its identifiable column), every sample with a band weighted by 1/width^2, or every sample"}
+          decide:
+            description: "alternatives of skip_s and samples weighed by held-out prediction before the screen (humanjoint/laws/sample_decision.py; decisions.csv); an empty list or {}: as stated"
+            type: object
+            default: {}
+            additionalProperties: false
+            properties:
+              skip_s: {type: array, items: {type: number, minimum: 0}, description: "skip_s values weighed besides the stated one [s]"}
+              samples: {type: array, items: {enum: [abs_theta, identifiable, band, all]}, description: "sample rules weighed besides the stated one"}
       prune:
         description: Eq. 5.2, the 3 % rule.
         type: object

@@ -132,7 +132,8 @@ def run_model(name: str, train: Sequence[Mapping], trial_paths, profile_paths, n
         if "controller" in outputs:
             write_csv(pd.DataFrame(columns=list(CONTROLLER_COLUMNS)), outputs["controller"])
         if "decisions" in outputs:
-            write_csv(decision_table(screen_decisions(fit.screen, getattr(fit.screen, "rule", ""))),
+            write_csv(decision_table([*getattr(fit, "decisions", []),
+                                      *screen_decisions(fit.screen, getattr(fit.screen, "rule", ""))]),
                       outputs["decisions"])
         return fit
     training = load_training(trial_paths, profile_paths, nmm_paths, constant_paths)
