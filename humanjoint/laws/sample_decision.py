@@ -17,11 +17,19 @@ The two choices are weighed one after the other, ``skip_s`` first with the
 stated sample rule, then the sample rule with the chosen ``skip_s`` (a grid of
 both would cost their product of closed-loop fits for one more row of
 evidence). Every fold is scored after the largest ``skip_s`` weighed, so all
-alternatives are judged on the same samples. **Rule**: of the alternatives
-within one standard error of the best mean score, the one that keeps the most
-screened samples (the least data thrown away), the one-SE rule of
-:func:`humanjoint.laws.decisions.one_se_choice` with "simpler" read as "keeps
-more of the data".
+alternatives are judged on the same samples and their fold scores pair up.
+
+**Rule: the stated setting unless another beats it by more than one
+standard error of the paired difference.** Neither choice has a simpler
+side (a longer skip throws data away, a shorter one keeps a swing no law
+explains), so the one-SE rule's "simplest" is read as "the stated one": an
+alternative replaces it only when its mean fold-by-fold improvement over the
+stated setting exceeds the standard error of those differences (of several
+such, the best). The paired difference is the right spread: the folds are
+the same for every alternative, and their own spread (a stretch the whole
+law predicts badly) is shared. On one training trial the four stretches
+are few: on the default cohort the unpaired one-SE rule took 5 s for
+``model2`` on one stretch of four, and its law gained five extra terms.
 """
 
 from __future__ import annotations
@@ -33,9 +41,12 @@ from collections.abc import Sequence
 import numpy as np
 
 from .. import status as st
-from .decisions import ONE_SE, _row, held_out_folds, held_out_score, one_se_choice
+from .decisions import _row, held_out_folds, held_out_score
 
 log = logging.getLogger(__name__)
+
+#: decisions.csv's name of the rule (module docstring)
+PAIRED = "stated_unless_beaten"
 
 #: config ``laws.screen.decide`` keys and what each alternative sets in :class:`humanjoint.laws.model.ScreenSettings`
 DECIDED = {"skip_s": "skip_s", "samples": "samples"}
@@ -75,26 +86,57 @@ def _fold_law(training, fold, screen, library_terms, keep_constant, k_bounds, nf
     return res.law, res.status, samples.n
 
 
+def paired_choice(scores: Sequence[Sequence[float]], stated: int) -> tuple[int, list, list]:
+    """The alternative kept (module docstring, "Rule"), each one's mean score and its SE over the folds.
+
+    ``scores[a]``: alternative a's fold scores, fold by fold the same folds
+    (NaN: the fit failed there; such an alternative never replaces the stated one).
+    """
+    scores = [np.asarray(s, dtype=float) for s in scores]
+    means = [float(np.mean(s)) if s.size and np.all(np.isfinite(s)) else float("nan") for s in scores]
+    ses = [float(np.std(s, ddof=1) / np.sqrt(s.size)) if s.size > 1 and np.isfinite(m) else float("nan")
+           for s, m in zip(scores, means)]
+    base = scores[stated]
+    if not np.all(np.isfinite(base)):
+        valid = [i for i, m in enumerate(means) if np.isfinite(m)]
+        return (max(valid, key=lambda i: means[i]) if valid else stated), means, ses
+    better = []
+    for i, s in enumerate(scores):
+        if i == stated or not np.isfinite(means[i]) or s.size < 2:
+            continue
+        diff = s - base
+        se = float(np.std(diff, ddof=1) / np.sqrt(diff.size))
+        if float(np.mean(diff)) > se:
+            better.append(i)
+    return (max(better, key=lambda i: means[i]) if better else stated), means, ses
+
+
 def _weigh(training, screens: Sequence, names: Sequence[str], choice: str, folds, library_terms, keep_constant,
-           k_bounds, nfev_per_term):
-    """Score each screen setting on ``folds``; returns (index chosen, decisions.csv rows)."""
-    scores, kept = [], []
+           k_bounds, nfev_per_term, cache: dict):
+    """Score each screen setting on ``folds``; returns (index chosen, decisions.csv rows).
+
+    ``cache``: fold scores by ``(skip_s, samples)``, shared by the two choices (the setting both weigh once).
+    """
+    scores = []
     for screen, name in zip(screens, names):
-        fold_scores, n_kept = [], []
+        key = (screen.skip_s, screen.samples)
+        if key in cache:
+            scores.append(cache[key])
+            continue
+        fold_scores = []
         for fold in folds:
-            law, status, n = _fold_law(training, fold, screen, library_terms, keep_constant, k_bounds,
+            law, status, _ = _fold_law(training, fold, screen, library_terms, keep_constant, k_bounds,
                                        nfev_per_term)
             item = training[fold.test]
             fold_scores.append(np.nan if law is None or status == st.FAILED else held_out_score(
                 law, item.params, item.trial, fold.test_mask, item.K_const, item.params, k_bounds))
-            n_kept.append(n)
         scores.append(fold_scores)
-        kept.append(float(np.mean(n_kept)))
+        cache[key] = fold_scores
         log.info("%s = %s: held-out scores %s", choice, name, ", ".join(f"{s:.4f}" for s in fold_scores))
-    # more samples kept is simpler: complexity is the negated sample count
-    pick, means, ses = one_se_choice(scores, [-n for n in kept])
+    pick, means, ses = paired_choice(scores, 0)
     how = "leave-one-trial-out" if len({f.test for f in folds}) > 1 else f"{len(folds)} held-out stretches"
-    rule = f"{ONE_SE}: {how}, screen + closed-loop refit per fold, most samples kept within one SE of the best"
+    rule = f"{PAIRED}: {how}, screen + closed-loop refit per fold, the stated setting unless another beats it " \
+        f"by more than one SE of the paired difference"
     rows = [_row(choice, name, means[i], ses[i], i == pick, rule) for i, name in enumerate(names)]
     return pick, rows
 
@@ -108,13 +150,13 @@ def decide_samples(training: Sequence, screen, alternatives: dict, library_terms
     """
     training = list(training)
     rows = []
-    skips = sorted({float(screen.skip_s), *(float(v) for v in alternatives.get("skip_s") or ())})
+    skips = list(dict.fromkeys([float(screen.skip_s), *(float(v) for v in alternatives.get("skip_s") or ())]))
     folds = held_out_folds([item.trial for item in training], max(skips))
     if not folds:
         return screen, [_row("screen.skip_s", str(screen.skip_s), np.nan, np.nan, True, "no held-out part"),
                         _row("screen.samples", screen.samples, np.nan, np.nan, True, "no held-out part")]
     common = dict(library_terms=library_terms, keep_constant=keep_constant, k_bounds=k_bounds,
-                  nfev_per_term=nfev_per_term)
+                  nfev_per_term=nfev_per_term, cache={})
     if len(skips) > 1:
         screens = [dataclasses.replace(screen, skip_s=s) for s in skips]
         pick, weighed = _weigh(training, screens, [f"{s:g} s" for s in skips], "screen.skip_s", folds, **common)

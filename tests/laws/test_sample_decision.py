@@ -67,3 +67,14 @@ def test_without_alternatives_the_screen_runs_as_stated():
     same, rows = decide_samples(training, screen, {}, ["1", "theta"], keep_constant=True, k_bounds=(0.0, 50.0),
                                 nfev_per_term=5)
     assert same == screen and [r["rule"] for r in rows] == ["stated", "stated"]
+
+
+def test_the_stated_setting_is_kept_unless_another_beats_it_by_more_than_the_paired_se():
+    from humanjoint.laws.sample_decision import paired_choice
+
+    # better on average through one fold only (the default cohort's model2 at 5 s): kept as stated
+    assert paired_choice([[0.964, 0.775, 0.947, 0.944], [0.948, 0.874, 0.945, 0.942]], 0)[0] == 0
+    # better in every fold by about the same: replaced
+    assert paired_choice([[0.90, 0.80, 0.85], [0.93, 0.84, 0.88]], 0)[0] == 1
+    # an alternative whose fit failed somewhere never replaces it
+    assert paired_choice([[0.5, 0.5], [0.9, np.nan]], 0)[0] == 0
