@@ -51,6 +51,9 @@ class ProfileResult:
         The smoothness weight the regularization chose (NaN where it holds none).
     noise_var : float
         The noise variance of the band [signal unit^2] (NaN where none).
+    extras : dict
+        What a paradigm's problem adds: per-step arrays (N,) for its profile table (the impedance's ``T0``
+        [N m]) and scalars about the fit (its ``T0_knot_s`` [s]).
     """
 
     k: np.ndarray
@@ -68,6 +71,7 @@ class ProfileResult:
     noise: dict = field(default_factory=dict)
     lam: float = float("nan")
     noise_var: float = float("nan")
+    extras: dict = field(default_factory=dict)
 
     @property
     def theta_model(self) -> np.ndarray:

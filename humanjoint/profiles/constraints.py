@@ -217,23 +217,25 @@ def difference_rows(stencils: list[Stencil], c0: int, width: int) -> tuple[spars
 
 
 class WindowRows:
-    """Every constraint of a window ``x = (k[c0:c1], B[g0:g1])`` as one-sided rows ``A x <= b``.
+    """Every constraint of a window ``x = (k[c0:c1], B[g0:g1], free)`` as one-sided rows ``A x <= b``.
 
     The box rows of k and B (Eq. 4.3, 4.15) and the difference rows the window
     owns (:func:`window_stencils`), the held k before ``c0`` moved to the right.
     ``A`` is the same at every x; :meth:`bounds` gives ``b`` for a step ``d`` from x.
     """
 
-    def __init__(self, c: ProfileConstraints, c0: int, c1: int, n_damping: int = 0):
+    def __init__(self, c: ProfileConstraints, c0: int, c1: int, n_damping: int = 0, n_free: int = 0):
         from .qp import stack_rows
 
         self.c, self.c0, self.c1 = c, c0, c1
-        self.n, self.nb = c1 - c0, n_damping
-        self.lo = np.concatenate([np.full(self.n, c.k_min), np.full(self.nb, c.B_min)])
-        self.hi = np.concatenate([np.full(self.n, c.k_max), np.full(self.nb, c.B_max)])
+        self.n, self.nb, self.nf = c1 - c0, n_damping, n_free
+        free = np.full(self.nf, np.inf)  # coefficients no row bounds (a background spline): columns only
+        self.lo = np.concatenate([np.full(self.n, c.k_min), np.full(self.nb, c.B_min), -free])
+        self.hi = np.concatenate([np.full(self.n, c.k_max), np.full(self.nb, c.B_max), free])
         self.stencils = window_stencils(c, c0, c1)
-        self.C, self.limit = difference_rows(self.stencils, c0, self.n + self.nb)
-        self.A, _ = stack_rows(self.n + self.nb, self.lo, self.hi, self.C, -self.limit, self.limit)
+        width = self.n + self.nb + self.nf
+        self.C, self.limit = difference_rows(self.stencils, c0, width)
+        self.A, _ = stack_rows(width, self.lo, self.hi, self.C, -self.limit, self.limit)
 
     def bounds(self, k: np.ndarray, x: np.ndarray) -> np.ndarray:
         """``b`` of ``A d <= b`` for a step ``d`` from ``x``; ``k`` the whole trial's profile with ``x`` in place."""

@@ -47,7 +47,9 @@ class WindowSolve:
     ----------
     k : ndarray (n,)               the window's stiffness [N m/rad]
     B : ndarray (nb,)              its intervals' damping [N m s/rad] (empty when B is held)
-    inverse : HInverse             ``H^-1`` over x of the window's objective (its normal matrix)
+    inverse : HInverse             ``H^-1`` over x = (k, B, free) of the window's objective (its normal matrix)
+    free : ndarray (nf,)           unconstrained coefficients beside k and B (the impedance's background spline)
+    offset_of : callable or None   ``free -> (n,)``: what they add to the window's prediction [signal unit]
     """
 
     k: np.ndarray
@@ -58,6 +60,14 @@ class WindowSolve:
     #: a variance of k per step, ``diag((H^-1)_kk)`` (``k_variance()``)
     variance_of: object = None
     extra: dict = field(default_factory=dict)
+    free: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    offset_of: object = None
+
+    def offset(self, free: np.ndarray | None = None) -> np.ndarray:
+        """What the free coefficients (default the solve's) add to the prediction on the window's steps."""
+        if self.offset_of is None:
+            return np.zeros(self.k.size)
+        return np.asarray(self.offset_of(self.free if free is None else free), dtype=float)
 
     def k_variance(self) -> np.ndarray:
         return self.variance_of()
@@ -109,10 +119,11 @@ class LinearProfileProblem(ProfileProblem):
         return interval_groups(self.N, self.c.interval_steps)
 
     def _enforce(self, solved: WindowSolve, w: Window, k: np.ndarray, held, backend: str):
-        """The window's QP from its unconstrained minimizer: (k, B, status, message)."""
+        """The window's QP from its unconstrained minimizer: (k, B, free, status, message)."""
         c = self.c
-        rows = WindowRows(c, w.c0, w.c1, solved.B.size)
-        x = np.concatenate([solved.k, solved.B])
+        rows = WindowRows(c, w.c0, w.c1, solved.B.size, solved.free.size)
+        x = np.concatenate([solved.k, solved.B, solved.free])
+        nk, nkb = solved.k.size, solved.k.size + solved.B.size
         full = k.copy()
         full[w.c0:w.c1] = solved.k
         b = rows.bounds(full, x)
@@ -124,28 +135,32 @@ class LinearProfileProblem(ProfileProblem):
             except QPError as exc:
                 failures.append(f"{name}: {exc}")
                 continue
-            kn, Bn = x[: solved.k.size] + d[: solved.k.size], x[solved.k.size:] + d[solved.k.size:]
+            xn = x + d
+            kn, Bn, fn = xn[:nk], xn[nk:nkb], xn[nkb:]
             if not violations(kn, Bn, c, held, tol=1e-7):
                 note = name.replace("_", " ")
-                return kn, Bn, st.OK, note if not failures else f"{note} ({'; '.join(failures)})"
+                return kn, Bn, fn, st.OK, note if not failures else f"{note} ({'; '.join(failures)})"
             failures.append(f"{name}: a solution off the constraints")
-        return solved.k, solved.B, st.FAILED, "no QP backend met the constraints: " + "; ".join(failures)
+        return (solved.k, solved.B, solved.free, st.FAILED,
+                "no QP backend met the constraints: " + "; ".join(failures))
 
     def run(self, method, lam: float, *, enforce: bool = False, keep: bool = False) -> dict:
         """The profile at weight ``lam`` by ``method``'s schedule; constraints enforced with ``enforce``, the
-        band's variance kept with ``keep``. Returns ``k B B_steps model sse status message solves [var]``."""
+        band's variance kept with ``keep``. Returns ``k B B_steps offset model sse status message solves
+        [var]``, ``offset`` what the windows' free coefficients add to the prediction (zero without any)."""
         c, n = self.c, self.N
         windows = method.schedule.windows(n, c.interval_steps, self.lag)
-        k, B_steps = np.empty(n), np.empty(n)
+        k, B_steps, offset = np.empty(n), np.empty(n), np.zeros(n)
         var = np.empty(n) if keep else None
         Bs, statuses, messages = [], [], []
         for w in windows:
             held = tuple(float(v) for v in k[max(w.c0 - 2, 0):w.c0])
             solved = self.solve_window(w, lam, held)
-            kw, Bw, status, message = solved.k, solved.B, st.OK, ""
+            kw, Bw, fw, status, message = solved.k, solved.B, solved.free, st.OK, ""
             if enforce and violations(kw, Bw, c, held):
-                kw, Bw, status, message = self._enforce(solved, w, k, held, method.qp_backend)
+                kw, Bw, fw, status, message = self._enforce(solved, w, k, held, method.qp_backend)
             k[w.steps] = kw
+            offset[w.steps] = solved.offset(fw)
             B_steps[w.steps] = Bw[self.groups()[w.steps] - w.groups[0]] if Bw.size else self.B0
             Bs += list(Bw) if Bw.size else [self.B0]
             statuses.append(status)
@@ -153,17 +168,21 @@ class LinearProfileProblem(ProfileProblem):
                 messages.append(message)
             if keep:
                 var[w.steps] = solved.k_variance()
-        resid = self.residual(k, B_steps)
+        resid = self.residual(k, B_steps) - offset
         worst = next((s for s in (st.FAILED, st.NOT_CONVERGED) if s in statuses), st.OK)
         if method.schedule.whole:
             message = messages[0] if messages else ""
         else:
             message = f"{len(messages)} window(s) constrained: {messages[0]}" if messages else ""
-        out = {"k": k, "B": np.array(Bs), "B_steps": B_steps, "model": self.model(resid),
+        out = {"k": k, "B": np.array(Bs), "B_steps": B_steps, "offset": offset, "model": self.model(resid),
                "sse": float(resid @ resid), "status": worst, "message": message, "solves": len(windows)}
         if keep:
             out["var"] = var
         return out
+
+    def extras(self, out: dict) -> dict:
+        """What the problem adds to its :class:`~.base.ProfileResult` from a :meth:`run` (``ProfileResult.extras``)."""
+        return {}
 
     # ---- what the regularizations ask -----------------------------------------------------
     def sse(self, method, weight: float) -> float:
@@ -184,4 +203,4 @@ class LinearProfileProblem(ProfileProblem):
         return ProfileResult(k=out["k"], B=out["B"], B_steps=out["B_steps"], model=out["model"], sse=out["sse"],
                              status=out["status"], iterations=smoothing.solves + 1,
                              seconds=time.perf_counter() - smoothing.started, message=msg, k_lo=k_lo, k_hi=k_hi,
-                             lam=lam, noise_var=noise_var)
+                             lam=lam, noise_var=noise_var, extras=self.extras(out))

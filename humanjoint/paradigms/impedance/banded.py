@@ -1,15 +1,17 @@
 """The impedance's window solve: banded Cholesky with the damping eliminated (Woodbury), and its ``H^-1``.
 
-One window's penalized least squares in ``x = (k, B)``::
+One window's penalized least squares in ``x = (k, B, c)``::
 
-    min  |y - p k - ω B_j|^2 + λ |L k|^2,   L the first difference (reaching back to the held k before it)
+    min  |y - p k - ω B_j - F c|^2 + λ |L k|^2,   L the first difference (reaching back to the held k before it)
 
-has the normal matrix ``H = [A C; C' S]``: ``A = diag(p^2) + λ L'L`` banded,
-``C`` one entry ``p ω`` per step in its interval's column, ``S`` diagonal.
-Eliminating k by one banded Cholesky factorization of A (LAPACK
-``pbtrf``/``pbtrs``) with the M interval columns as extra right-hand sides
-leaves the M x M Schur complement ``G = S - C'Z``, ``Z = A^-1 C``: O(N M) work
-for N steps and M intervals, where a dense Hessian of a 2-minute trial at
+with ``F c`` the background torque's slow spline (:mod:`.background`; absent
+when T0 is held), has the normal matrix ``H = [A C; C' S]``: ``A = diag(p^2)
++ λ L'L`` banded, ``C`` one entry ``p ω`` per step in its interval's column
+and the (sparse) ``p F``, ``S`` small (diagonal in B, banded in c, their
+coupling one row per interval). Eliminating k by one banded Cholesky
+factorization of A (LAPACK ``pbtrf``/``pbtrs``) with the M interval and q
+spline columns as extra right-hand sides leaves the (M + q) square Schur complement ``G = S - C'Z``, ``Z = A^-1 C``: O(N (M + q)) work
+for N steps, M intervals and q spline coefficients, where a dense Hessian of a 2-minute trial at
 200 Hz (24 000 k values) would need 4.6 GB. The same pieces give
 ``H^-1 = [A^-1 + Z G^-1 Z', -Z G^-1; -G^-1 Z', G^-1]`` (:class:`BandedInverse`),
 which the shared QP works on, and its k diagonal (:func:`band_variance`):
@@ -89,7 +91,7 @@ def band_variance(cb: np.ndarray, Z: np.ndarray | None, G: np.ndarray | None) ->
 
 
 def solve_window(p: np.ndarray, omega: np.ndarray, y: np.ndarray, lam: float, groups: np.ndarray | None,
-                 prev: float | None = None) -> WindowSolve:
+                 prev: float | None = None, basis=None) -> WindowSolve:
     """The unconstrained minimizer of one window's penalized least squares (module docstring).
 
     Parameters
@@ -102,9 +104,13 @@ def solve_window(p: np.ndarray, omega: np.ndarray, y: np.ndarray, lam: float, gr
         The interval of each step (B_j), 0..M-1; None: B held (already in ``y``).
     prev : float, optional
         The held k value before the window: the penalty's difference ``k[0] - k[-1]`` spans the window's start.
+    basis : sparse matrix (n, q), optional
+        The background torque's basis (:func:`.background.spline_basis`): its q coefficients c, unpenalized
+        but for :func:`.background.ridge`, join the eliminated unknowns beside B; ``y - F c`` is then fitted
+        and the solve's ``free`` holds c (``offset_of(c) = F c`` [N m]).
     """
     from scipy.linalg import cho_solve_banded, cholesky_banded, solve
-    from scipy.sparse import bmat, csc_matrix, diags
+    from scipy.sparse import bmat, csc_matrix, csr_matrix, diags
 
     n = p.size
     d0, d1, d2 = difference_band(n)
@@ -125,31 +131,64 @@ def solve_window(p: np.ndarray, omega: np.ndarray, y: np.ndarray, lam: float, gr
     def hessian_k():
         return diags([ab[2], ab[1, 1:], ab[0, 2:]], [0, 1, 2], shape=(n, n), format="csc")
 
-    if groups is None:
+    if groups is None and basis is None:
         k = cho_solve_banded((cb, False), rhs_k)
         return WindowSolve(k, np.zeros(0), BandedInverse(cb), lambda: _symmetric(hessian_k()),
                            lambda: band_variance(cb, None, None))
-    m = int(groups.max()) + 1
+    # the eliminated unknowns e = (B_0..B_{M-1}, c_0..c_{q-1}): H = [A C; C' S]
+    m = 0 if groups is None else int(groups.max()) + 1
+    F = csr_matrix((n, 0)) if basis is None else csr_matrix(basis)
+    q = F.shape[1]
     pw = p * omega
-    C = np.zeros((n, m))
-    C[np.arange(n), groups] = pw
-    S = np.bincount(groups, weights=omega * omega, minlength=m)
-    bB = np.bincount(groups, weights=omega * y, minlength=m)
+    C = np.zeros((n, m + q))
+    if m:
+        C[np.arange(n), groups] = pw
+    pF = csr_matrix(diags(p) @ F)
+    C[:, m:] = pF.toarray()
+    S = np.zeros((m + q, m + q))
+    b_e = np.zeros(m + q)
+    if m:
+        S[:m, :m] = np.diag(np.bincount(groups, weights=omega * omega, minlength=m))
+        b_e[:m] = np.bincount(groups, weights=omega * y, minlength=m)
+    if q:
+        from .background import ridge
+
+        FtF = (F.T @ F).toarray()
+        S[m:, m:] = FtF + ridge(FtF)
+        b_e[m:] = F.T @ y
+        if m:
+            wF = (diags(omega) @ F).toarray()
+            starts = np.flatnonzero(np.r_[True, groups[1:] != groups[:-1]])
+            S[:m, m:] = np.add.reduceat(wF, starts, axis=0)
+            S[m:, :m] = S[:m, m:].T
     sol = cho_solve_banded((cb, False), np.column_stack([rhs_k, C]))
     z, Z = sol[:, 0], sol[:, 1:]
-    # C'Z: C has one entry per row and the intervals are contiguous, so it is a sum over each interval's rows
-    starts = np.flatnonzero(np.r_[True, groups[1:] != groups[:-1]])
-    CtZ = np.add.reduceat(pw[:, None] * Z, starts, axis=0)
-    G = np.diag(S) - CtZ
-    rB = bB - np.bincount(groups, weights=pw * z, minlength=m)
-    B = solve(G, rB, assume_a="pos") if m else np.zeros(0)
-    k = z - Z @ B
+    # C'Z: the B columns have one entry per row over contiguous intervals (a sum per interval), F's are sparse
+    CtZ = np.zeros((m + q, m + q))
+    if m:
+        starts = np.flatnonzero(np.r_[True, groups[1:] != groups[:-1]])
+        CtZ[:m] = np.add.reduceat(pw[:, None] * Z, starts, axis=0)
+    if q:
+        CtZ[m:] = pF.T @ Z
+    G = S - CtZ
+    G = 0.5 * (G + G.T)
+    r_e = b_e - C.T @ z
+    e = solve(G, r_e, assume_a="pos") if m + q else np.zeros(0)
+    k = z - Z @ e
 
     def hessian():
-        coupling = csc_matrix((pw, (np.arange(n), groups)), shape=(n, m))
-        return _symmetric(bmat([[hessian_k(), coupling], [None, diags(S)]], format="csc"))
+        blocks = []
+        if m:
+            blocks.append(csc_matrix((pw, (np.arange(n), groups)), shape=(n, m)))
+        if q:
+            blocks.append(pF.tocsc())
+        from scipy.sparse import hstack
 
-    return WindowSolve(k, B, BandedInverse(cb, Z, G), hessian, lambda: band_variance(cb, Z, G))
+        coupling = hstack(blocks, format="csc")
+        return _symmetric(bmat([[hessian_k(), coupling], [None, csc_matrix(np.triu(S))]], format="csc"))
+
+    return WindowSolve(k, e[:m], BandedInverse(cb, Z, G), hessian, lambda: band_variance(cb, Z, G),
+                       free=e[m:], offset_of=(lambda c: F @ c) if q else None)
 
 
 def _symmetric(upper):

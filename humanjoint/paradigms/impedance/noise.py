@@ -63,6 +63,8 @@ class TorqueNoise:
         Window length [s].
     degree : int
         Degree of k's local polynomial in time.
+    background_degree : int
+        Degree of the local background torque's polynomial in time (-1: none).
     """
 
     variance: float
@@ -70,15 +72,18 @@ class TorqueNoise:
     dof: int
     window_s: float
     degree: int
+    background_degree: int = 1
 
     def describe(self) -> str:
+        bg = ("" if self.background_degree < 0 else
+              f", a local background torque of degree {self.background_degree}")
         return (f"{self.windows} local fits of {self.window_s:.3g} s (measured: k a degree-{self.degree} "
-                f"polynomial in time, B constant; {self.dof} residual degrees of freedom)")
+                f"polynomial in time, B constant{bg}; {self.dof} residual degrees of freedom)")
 
 
 def torque_noise(p: np.ndarray, omega: np.ndarray, y: np.ndarray, dt: float, window_s: float = 0.5,
-                 degree: int = 2) -> TorqueNoise:
-    """σ² [N^2 m^2] of ``y = k(t) p + B ω + e`` by pooled local polynomial fits (module docstring).
+                 degree: int = 2, background_degree: int = 1) -> TorqueNoise:
+    """σ² [N^2 m^2] of ``y = k(t) p + B ω + T0(t) + e`` by pooled local polynomial fits (module docstring).
 
     Parameters
     ----------
@@ -90,6 +95,9 @@ def torque_noise(p: np.ndarray, omega: np.ndarray, y: np.ndarray, dt: float, win
         Length of each local fit [s]; a tail shorter than a window is left out.
     degree : int
         Degree of k's local polynomial in time (0: k constant per window).
+    background_degree : int or None
+        Degree of the local background torque's polynomial in time (1: an intercept and a slope per
+        window; None: no local background, the held T0 taken as exact).
 
     Raises
     ------
@@ -104,22 +112,31 @@ def torque_noise(p: np.ndarray, omega: np.ndarray, y: np.ndarray, dt: float, win
         raise ValueError("the noise estimate needs finite p, omega and y")
     if int(degree) != degree or degree < 0 or not window_s > 0:
         raise ValueError(f"degree must be an integer >= 0 and window_s > 0, got {degree!r}, {window_s!r}")
+    if background_degree is not None and (int(background_degree) != background_degree or background_degree < 0):
+        raise ValueError(f"background_degree must be an integer >= 0 or None, got {background_degree!r}")
     width = int(round(window_s / dt))
-    unknowns = int(degree) + 2
+    n_bg = 0 if background_degree is None else int(background_degree) + 1
+    unknowns = int(degree) + 2 + n_bg
     m = p.size // max(width, 1)
     if width <= unknowns or m < 1:
         raise ValueError(f"a {window_s:g} s window holds {width} steps of {dt:g} s and the trial {p.size}: "
                          f"the local fits need more than {unknowns} steps in at least one window")
     P, W, Y = (a[: m * width].reshape(m, width) for a in (p, omega, y))
     s = np.linspace(-1.0, 1.0, width)
-    X = np.stack([P * s ** d for d in range(int(degree) + 1)] + [W], axis=2)  # (m, width, unknowns)
+    ones = np.ones_like(P)
+    X = np.stack([P * s ** d for d in range(int(degree) + 1)] + [W] + [ones * s ** d for d in range(n_bg)],
+                 axis=2)  # (m, width, unknowns)
     G = np.einsum("mwi,mwj->mij", X, X)
     b = np.einsum("mwi,mw->mi", X, Y)
-    # lstsq per window would cost m SVDs; the normal equations are well scaled (s in [-1, 1]) and tiny
-    coef = np.linalg.solve(G + 1e-12 * np.trace(G, axis1=1, axis2=2)[:, None, None] * np.eye(unknowns), b[..., None])
-    r = Y - np.einsum("mwi,mi->mw", X, coef[..., 0])
+    # lstsq per window would cost m SVDs; the normal equations are tiny, and scaled per column (p, ω and 1
+    # differ by orders of magnitude) they are well conditioned
+    norm = np.sqrt(np.maximum(np.einsum("mii->mi", G), 1e-300))
+    Gs = G / norm[:, :, None] / norm[:, None, :]
+    coef = np.linalg.solve(Gs + 1e-12 * np.eye(unknowns), (b / norm)[..., None])[..., 0] / norm
+    r = Y - np.einsum("mwi,mi->mw", X, coef)
     dof = m * (width - unknowns)
-    return TorqueNoise(float(np.sum(r * r)) / dof, int(m), int(dof), float(window_s), int(degree))
+    return TorqueNoise(float(np.sum(r * r)) / dof, int(m), int(dof), float(window_s), int(degree),
+                       -1 if background_degree is None else int(background_degree))
 
 
 #: The sources of the discrepancy principle's σ² (``position.profiles.regularization.noise``):
@@ -148,11 +165,24 @@ def window_for(p: np.ndarray, dt: float, switches: float = SWITCHES, min_window_
     return max(float(min_window_s), float(switches) * correlation_time(p, dt))
 
 
-def measured_variance(problem) -> tuple[float, str]:
+def measured_variance(problem, background: str = "held") -> tuple[float, str]:
     """σ² [N^2 m^2] of a :class:`~.problem.PositionProblem` by :func:`torque_noise` on the window
-    :func:`window_for` gives, and what it is (θ_op is not used)."""
-    noise = torque_noise(problem.p, problem.omega, problem.y, problem.dt, window_for(problem.p, problem.dt))
-    return noise.variance, noise.describe()
+    :func:`window_for` gives, and what it is (θ_op is not used).
+
+    ``background``: ``held`` -- the background's slow part the profile itself fits (the problem's
+    :meth:`~.problem.PositionProblem.background`, chosen without this estimate) is taken out first and the
+    local fits hold no background of their own; ``local`` -- each local fit holds an intercept and a slope
+    (module docstring, "The background torque")."""
+    y = problem.y
+    choice = problem.background() if background == "held" else None
+    if choice is not None:
+        y = y - choice.offset
+    noise = torque_noise(problem.p, problem.omega, y, problem.dt, window_for(problem.p, problem.dt),
+                         background_degree=None if background == "held" else 1)
+    what = noise.describe()
+    if choice is not None:
+        what += f", the profile's T0(t) taken out"
+    return noise.variance, what
 
 
 def check_noise(name: str | None) -> str:

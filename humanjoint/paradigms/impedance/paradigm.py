@@ -56,14 +56,28 @@ class ImpedanceParadigm(Paradigm):
         fit = fit_constants(trials, inertia=inertia, reflex=reflex)
         return constants_table(subject, fit, inertia, reflex is not None)
 
-    def profile_problem(self, trial, constants: Mapping, constraints=None, *, reflex: Mapping | None = None):
+    def profile_problem(self, trial, constants: Mapping, constraints=None, *, reflex: Mapping | None = None,
+                        t0_knot_s: float | str | None = "auto"):
         """The trial's :class:`~humanjoint.paradigms.impedance.problem.PositionProblem`, I and T0 (and the reflex
-        pathway ``reflex``) held at the trial's constant fit ``constants`` (``K B I T0``)."""
+        pathway ``reflex``) held at the trial's constant fit ``constants`` (``K B I T0``), the background's slow
+        part per ``t0_knot_s`` (:mod:`.background`: ``"auto"`` chosen by held-out prediction)."""
         from .problem import PositionProblem
 
-        return PositionProblem.from_trial(trial, constants, reflex, self.limits if constraints is None else constraints)
+        return PositionProblem.from_trial(trial, constants, reflex, self.limits if constraints is None else constraints,
+                                          t0_knot_s)
 
-    profile_extras = ("theta_op",)
+    profile_extras = ("theta_op", "T0")
+
+    def profile_frame(self, result, trial, min_abs: float = 0.0):
+        """The shared profile table with ``theta_op`` [rad] and the fitted background ``T0`` [N m] per step."""
+        import numpy as np
+
+        from ...profiles.report import profile_frame
+
+        data, x, extras = self.profile_signals(trial)
+        extras["T0"] = np.asarray(result.extras.get("T0", np.full(trial.n, np.nan)), dtype=float)
+        return profile_frame(result, trial, min_abs, signal=self.scored_signal, data=data, stiffness_input=x,
+                             extras=extras)
 
     def profile_signals(self, trial):
         """The measured torque; the perturbation θ - θ_op, which k multiplies; the operating angle ``theta_op``."""

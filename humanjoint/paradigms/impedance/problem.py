@@ -3,11 +3,16 @@
 The torque model of docs/model.md ("Imposed-position trials") is linear in
 k(i) and B_j, so the Chapter 4 problem becomes, on the task's grid::
 
-    min  sum_i (y(i) - p(i) k(i) - ω(i) B_j(i))^2 + λ sum_i (k(i) - k(i-1))^2
+    min  sum_i (y(i) - p(i) k(i) - ω(i) B_j(i) - ΔT0(t_i))^2 + λ sum_i (k(i) - k(i-1))^2
     s.t. the Chapter 4 constraints (:mod:`humanjoint.profiles.constraints`), k' and k'' converted to the task's step
 
 with ``p = θ - θ_op`` and ``y = D - I α - T0`` (minus the reflex torque when
-the pathway is on), I and T0 held at the trial's constant fit. λ, the
+the pathway is on), I and T0 held at the trial's constant fit, and ``ΔT0(t)``
+the background torque's slow departure from that constant: a cubic spline in
+time whose knot spacing held-out prediction chooses (:mod:`.background`; one
+constant when the background does not move). A whole-trial window (``full``)
+fits its coefficients with k and B; shorter windows (``interval``) hold it at
+the choice's own fit, which sees the whole trial. λ, the
 smoothness weight, is chosen by the regularization
 (:mod:`humanjoint.profiles.regularization`: the discrepancy principle by
 default, with the noise variance of :meth:`PositionProblem.noise_variance`: from the operating-point model or
@@ -50,6 +55,12 @@ class PositionProblem(LinearProfileProblem):
     theta_op : ndarray (N,) operating angle [rad] (the noise estimate's operating-point model)
     constraints : Constraints or ProfileConstraints
         The Chapter 4 constraints (physical ones converted to ``dt``; default the paradigm's limits).
+    T0 : float
+        The held constant background torque [N m] (already out of ``y``; the profile's T0(t) adds to it).
+    t0_knot_s : float, "auto" or None
+        The background spline's knot spacing [s]: ``"auto"`` chosen by held-out prediction
+        (:func:`.background.choose_knots`), a number fixed (inf: one constant, re-fitted with k), None: T0 held
+        at the constant fit (the background does not move).
     """
 
     lag = 0
@@ -58,8 +69,15 @@ class PositionProblem(LinearProfileProblem):
     scale_name = "mean(p^2)"
 
     def __init__(self, p, omega, y, data, dt: float, B0: float, K0: float, theta_op=None,
-                 constraints: Constraints | ProfileConstraints | None = None):
+                 constraints: Constraints | ProfileConstraints | None = None, T0: float = 0.0,
+                 t0_knot_s: float | str | None = "auto"):
         from .paradigm import LIMITS
+
+        if not (t0_knot_s is None or t0_knot_s == "auto" or (isinstance(t0_knot_s, (int, float)) and t0_knot_s > 0)):
+            raise ValueError(f"t0_knot_s must be 'auto', a knot spacing > 0 s (inf: constant) or None (T0 held), "
+                             f"got {t0_knot_s!r}")
+        self.T0, self.t0_knot_s = float(T0), t0_knot_s
+        self._background, self._basis = None, None
 
         self.p, self.omega = np.asarray(p, dtype=float), np.asarray(omega, dtype=float)
         self.y, self.data = np.asarray(y, dtype=float), np.asarray(data, dtype=float)
@@ -70,15 +88,18 @@ class PositionProblem(LinearProfileProblem):
 
     @classmethod
     def from_trial(cls, trial: Trial, constants: dict, reflex: dict | None = None,
-                   constraints: Constraints | ProfileConstraints | None = None) -> PositionProblem:
-        """The problem of ``trial`` with I, T0 (and the reflex pathway) held at ``constants`` (``K B I T0``)."""
+                   constraints: Constraints | ProfileConstraints | None = None,
+                   t0_knot_s: float | str | None = "auto") -> PositionProblem:
+        """The problem of ``trial`` with I, T0 (and the reflex pathway) held at ``constants`` (``K B I T0``), the
+        background's slow part per ``t0_knot_s``."""
         from .constants import perturbation, torque
         from .reflex import reflex_torque
 
         data = torque(trial)
         y = data - constants["I"] * np.asarray(trial.alpha) - constants["T0"] - reflex_torque(trial, reflex)
         return cls(perturbation(trial), np.asarray(trial.omega, dtype=float), y, data, trial.dt,
-                   float(constants["B"]), float(constants["K"]), trial.target, constraints)
+                   float(constants["B"]), float(constants["K"]), trial.target, constraints,
+                   float(constants["T0"]), t0_knot_s)
 
     @property
     def n(self) -> int:
@@ -88,16 +109,64 @@ class PositionProblem(LinearProfileProblem):
         """``mean(p^2)`` [rad^2]: the data term's weight per step, the unit of λ."""
         return float(np.mean(self.p ** 2)) or 1.0
 
+    # ---- the background's slow part (:mod:`.background`)
+    def background(self):
+        """The :class:`~.background.BackgroundChoice` of the trial (None when T0 is held), made once."""
+        if self.t0_knot_s is None:
+            return None
+        if self._background is None:
+            from .background import T0_KNOTS_S, choose_knots
+            from .noise import window_for
+
+            candidates = T0_KNOTS_S if self.t0_knot_s == "auto" else (float(self.t0_knot_s),)
+            self._background = choose_knots(self.p, self.omega, self.y, self.dt, window_for(self.p, self.dt),
+                                            candidates)
+        return self._background
+
+    def background_basis(self):
+        """The chosen background spline's basis over the whole trial, sparse (N, q); None when T0 is held."""
+        choice = self.background()
+        if choice is None:
+            return None
+        if self._basis is None:
+            from .background import spline_basis
+
+            self._basis = spline_basis(self.N, self.dt, choice.knot_s)
+        return self._basis
+
     # ---- the window solve and the prediction (LinearProfileProblem)
     def solve_window(self, window: Window, lam: float, held: tuple[float, ...]) -> WindowSolve:
         rows = window.steps
         p, w, y = self.p[rows], self.omega[rows], self.y[rows]
+        choice, basis, held_offset = self.background(), None, None
+        if choice is not None:
+            if window.c0 == 0 and window.c1 == self.N:
+                basis = self.background_basis()  # the whole trial: the spline fitted with k and B
+            else:
+                held_offset = choice.offset[rows]  # a shorter window sees too little of a slow spline: held
+                y = y - held_offset
         if self.c.optimize_damping:
             groups = self.groups()[rows] - window.groups[0]
         else:
             y = y - self.B0 * w
             groups = None
-        return solve_window(p, w, y, lam, groups, held[-1] if held else None)
+        solved = solve_window(p, w, y, lam, groups, held[-1] if held else None, basis)
+        if held_offset is not None:
+            solved.offset_of = lambda _free: held_offset
+        return solved
+
+    def extras(self, out: dict) -> dict:
+        """``T0`` [N m] per step (the held constant plus the spline) and ``T0_knot_s`` [s] (NaN: T0 held)."""
+        choice = self.background()
+        return {"T0": self.T0 + out["offset"], "T0_knot_s": float("nan") if choice is None else choice.knot_s}
+
+    def fit(self, method, smoothing=None):
+        """:meth:`LinearProfileProblem.fit`, its message naming the background's choice."""
+        result = super().fit(method, smoothing)
+        choice = self.background()
+        if choice is not None:
+            result.message = "; ".join(m for m in (result.message, choice.describe()) if m)
+        return result
 
     def residual(self, k: np.ndarray, B_steps: np.ndarray) -> np.ndarray:
         return self.y - (self.p * k + self.omega * B_steps)
@@ -124,8 +193,8 @@ class PositionProblem(LinearProfileProblem):
         """σ² [N^2 m^2] from the operating-point model, and what it is.
 
         The residual variance (SSE / (n - parameters)) of the *operating-point
-        model* ``y = k(θ_op) p + B ω``: the same held parts (I, T0, the reflex
-        torque), one constant B, and k a cubic in θ_op when θ_op moves more
+        model* ``y = k(θ_op) p + B ω [+ ΔT0(t)]``: the same held parts (I, T0, the reflex
+        torque), one constant B, the chosen background spline (:meth:`background`), and k a cubic in θ_op when θ_op moves more
         than the perturbation (standard deviations), a constant otherwise. So
         the "noise" is everything a stiffness that depends only on where the
         joint is cannot explain: sensor noise, reflex and other non-intrinsic
@@ -140,8 +209,13 @@ class PositionProblem(LinearProfileProblem):
         degree = 3 if moving else 0
         z = (op - op.mean()) / (np.std(op) or 1.0)
         X = np.column_stack([p * z ** d for d in range(degree + 1)] + [w])
+        basis = self.background_basis()
+        if basis is not None and basis.shape[1] > 1:  # the background's slow part is not noise either
+            X = np.column_stack([X, basis.toarray()])
         coef, *_ = np.linalg.lstsq(X, y, rcond=None)
         r = y - X @ coef
         dof = max(p.size - X.shape[1], 1)
         what = ("k cubic in theta_op" if moving else "k constant (theta_op fixed)") + ", B constant"
+        if basis is not None and basis.shape[1] > 1:
+            what += ", T0 the chosen spline"
         return float(r @ r) / dof, f"the operating-point model ({what})"
