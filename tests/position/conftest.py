@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import numpy as np
@@ -14,7 +15,8 @@ from humanjoint.io.trial import Trial
 from humanjoint.synth.position import PositionTruth, generate_position_trial
 
 REPO = Path(__file__).resolve().parents[2]
-REALDATA = REPO.parent / "shared" / "realdata" / "reklab_ankle_stationary"
+#: the five stationary real ankle trials (HUMANJOINT_REALDATA names another copy of the same directory)
+REALDATA = Path(os.environ.get("HUMANJOINT_REALDATA", REPO.parent / "shared" / "realdata" / "reklab_ankle_stationary"))
 
 
 def raw_of(frame: pd.DataFrame, path: str = "synthetic.csv", with_target: bool = True) -> RawTrial:

@@ -9,14 +9,32 @@ cannot express would be called noise, and at one operating angle k(t) would
 come out flat however much it moved.
 
 The estimate here assumes only that k(t) is *locally smooth*: over every
-window the torque less the held parts is fitted by least squares with k a
+window the torque less the held parts -- and less the background torque's
+slow part T0(t) - T0 that the profile itself fits (:mod:`.background`,
+chosen without this estimate) -- is fitted by least squares with k a
 polynomial of degree ``degree`` (2) in time and one damping B::
 
-    y(i) = (c0 + c1 s + c2 s^2) p(i) + B ω(i) + e(i),   s in [-1, 1] across the window
+    y(i) - ΔT0(t_i) = (c0 + c1 s + c2 s^2) p(i) + B ω(i) + e(i),   s in [-1, 1] across the window
 
 and σ² is the pooled residual sum of squares over the pooled residual
-degrees of freedom, ``Σ SSE_w / Σ (n_w - degree - 2)``. A window holds
-``switches`` (30) correlation times of the perturbation (the lag at which its
+degrees of freedom, ``Σ SSE_w / Σ (n_w - degree - 2)``.
+
+The background torque: a contraction that changes moves T0, and a fit that
+held T0 at one constant would count the drift as noise (on the rig
+generator's contraction ramp, 0 to 12 N m over 20 s, σ² came out a hundred
+times the true 0.16 N^2 m^2 and the profile flat). The drift is taken out by
+the same T0(t) the profile fits, so the discrepancy principle compares the
+profile's residual with the noise of the profile's own model. The
+alternative, an intercept and a slope in every local fit
+(``background="local"``), also follows a drift, but it takes up the slow
+part of the noise too, which its degrees of freedom do not count: on the rig
+generator's 15 Hz coloured noise σ² came out 8 % below the estimate with the
+profile's T0(t), λ fell by more than a decade and the ``full`` profile hit
+its k'' limits at hundreds of steps; on the real ankle trials, whose torque
+holds much slow noise, the profiles' interquartile range rose from 7-19 % to
+15-39 %. It is kept for comparison.
+
+The window: it holds ``switches`` (30) correlation times of the perturbation (the lag at which its
 autocorrelation falls to one half: about one switch of a binary sequence),
 and at least ``min_window_s`` (0.5 s): a local fit must see many
 independent values of the perturbation, or it fits any torque that is not
@@ -25,10 +43,11 @@ as a local k and B (on the real ankle trials, whose sequence switches about
 every 140 ms, a 0.5 s window puts σ 26-44 % below the residual of a constant
 k and the profile follows that torque). The windows are
 disjoint, so the estimate is a sum of independent local fits (O(N)); none
-of them knows θ_op, T0 or the cycle. What it counts as noise: sensor noise,
-torque noise of any colour, the torque the model's structure cannot hold at
-any k (reflex, a sensor's own pole, a background torque that drifts from the
-held T0). What it does not: any k(t) smooth on the window's scale.
+of them knows θ_op or the cycle, and T0 only as the profile's T0(t). What
+it counts as noise: sensor noise, torque noise of any colour, the torque the model's structure cannot hold at
+any k (reflex, a sensor's own pole, a background torque that moves faster
+than the profile's T0(t) can follow). What it does not: any k(t) smooth on
+the window's scale, nor a background the profile's T0(t) holds.
 
 When it fails (the docs say the same): a k that changes faster than a
 quadratic can follow within one window (steps, bursts shorter than about a
@@ -72,7 +91,7 @@ class TorqueNoise:
     dof: int
     window_s: float
     degree: int
-    background_degree: int = 1
+    background_degree: int = -1
 
     def describe(self) -> str:
         bg = ("" if self.background_degree < 0 else
@@ -82,7 +101,7 @@ class TorqueNoise:
 
 
 def torque_noise(p: np.ndarray, omega: np.ndarray, y: np.ndarray, dt: float, window_s: float = 0.5,
-                 degree: int = 2, background_degree: int = 1) -> TorqueNoise:
+                 degree: int = 2, background_degree: int | None = None) -> TorqueNoise:
     """σ² [N^2 m^2] of ``y = k(t) p + B ω + T0(t) + e`` by pooled local polynomial fits (module docstring).
 
     Parameters
@@ -181,7 +200,7 @@ def measured_variance(problem, background: str = "held") -> tuple[float, str]:
                          background_degree=None if background == "held" else 1)
     what = noise.describe()
     if choice is not None:
-        what += f", the profile's T0(t) taken out"
+        what += ", the profile's T0(t) taken out"
     return noise.variance, what
 
 

@@ -2,7 +2,10 @@
 
 The trial table (``results/tables/position_trials.csv``) puts per trial the
 constant fit (K, B, I, T0, torque VAF), the ``full`` profile's median and
-spread after the first second, an ordinary least-squares K-B-I-T0 fit of the
+spread after the first second, its background torque T0(t) (the knot spacing
+held-out prediction chose, ``T0_knot_s`` [s], inf for one constant; the
+range of T0(t) after the first second, ``T0_full_range`` [N m]; its torque
+VAF ``vaf_full`` [%]), an ordinary least-squares K-B-I-T0 fit of the
 whole trial beside them, and the same constant fit with the reflex pathway.
 """
 
@@ -28,7 +31,8 @@ def spread(k: np.ndarray, t: np.ndarray, settle_s: float = SETTLE_S) -> dict:
 
 #: Columns of ``results/tables/position_trials.csv``.
 TRIAL_TABLE_COLUMNS = ("subject", "synthetic", "joint", "trial", "K", "K_stderr", "B", "I", "T0", "vaf",
-                       "k_full_median", "k_full_iqr", "k_full_iqr_pct", "K_ols", "K_vs_ols_pct",
+                       "k_full_median", "k_full_iqr", "k_full_iqr_pct", "T0_knot_s", "T0_full_range",
+                       "vaf_full", "K_ols", "K_vs_ols_pct",
                        "k_median_vs_ols_pct", "vaf_ols", "K_reflex", "vaf_reflex", "vaf_added_by_reflex",
                        "K_change_with_reflex_pct", "reflex_delay_s", "reflex_tau_s", "reflex_gain_pos",
                        "reflex_gain_neg", "status")
@@ -51,6 +55,7 @@ def trial_table_rows(subject: str, synthetic: bool, joint: str, trials, constant
         ols = ols_fit(trial)
         prof = profiles.get(trial.number)
         sp = spread(prof.k.to_numpy(), prof.t.to_numpy()) if prof is not None else spread([], [])
+        bg = background_summary(prof)
         ok = reflex_fit.status == st.OK
         rv = reflex_fit.values[j] if ok else {"K": np.nan}
         rp = reflex_fit.reflex[j] if ok and reflex_fit.reflex[j] else {}
@@ -59,13 +64,29 @@ def trial_table_rows(subject: str, synthetic: bool, joint: str, trials, constant
         rows.append({"subject": subject, "synthetic": bool(synthetic), "joint": joint, "trial": trial.number, "K": K,
                      "K_stderr": float(row.K_stderr), "B": float(row.B), "I": float(row.I), "T0": float(row.T0),
                      "vaf": float(row.vaf), "k_full_median": sp["median"], "k_full_iqr": sp["iqr"],
-                     "k_full_iqr_pct": sp["iqr_pct"], "K_ols": ols["K"], "K_vs_ols_pct": 100 * (K / ols["K"] - 1),
+                     "k_full_iqr_pct": sp["iqr_pct"], **bg, "K_ols": ols["K"], "K_vs_ols_pct": 100 * (K / ols["K"] - 1),
                      "k_median_vs_ols_pct": 100 * (sp["median"] / ols["K"] - 1), "vaf_ols": ols["vaf"],
                      "K_reflex": rv["K"], "vaf_reflex": rvaf, "vaf_added_by_reflex": rvaf - float(row.vaf),
                      "K_change_with_reflex_pct": 100 * (rv["K"] / K - 1), "reflex_delay_s": rp.get("delay_s", np.nan),
                      "reflex_tau_s": rp.get("tau_s", np.nan), "reflex_gain_pos": rp.get("gain_pos", np.nan),
                      "reflex_gain_neg": rp.get("gain_neg", np.nan), "status": str(row.status)})
     return rows
+
+
+def background_summary(profile: pd.DataFrame | None, settle_s: float = SETTLE_S) -> dict:
+    """``T0_knot_s`` [s] (the table's ``attrs``, from its metadata), ``T0_full_range`` [N m] after ``settle_s`` and
+    ``vaf_full`` [%] of a ``full`` profile table (NaN where there is none or it lacks the columns)."""
+    from .constants import vaf
+
+    nan = float("nan")
+    if profile is None:
+        return {"T0_knot_s": nan, "T0_full_range": nan, "vaf_full": nan}
+    late = profile.t.to_numpy() >= settle_s
+    t0 = profile["T0"].to_numpy(dtype=float)[late] if "T0" in profile else np.array([])
+    fit = (vaf(profile.torque_data.to_numpy(), profile.torque_model.to_numpy())
+           if {"torque_data", "torque_model"} <= set(profile.columns) else nan)
+    return {"T0_knot_s": float(profile.attrs.get("T0_knot_s", nan)),
+            "T0_full_range": float(np.ptp(t0)) if t0.size and np.all(np.isfinite(t0)) else nan, "vaf_full": fit}
 
 
 #: Scales of the estimated noise variance the noise-scaling table tries (1: the discrepancy principle itself).

@@ -76,7 +76,8 @@ def run_position_profile(trial_path, constant_csv, method: str, constraints: Map
     meta = {"subject": trial.subject, "task": "position", "trial": trial.number, "method": method,
             "synthetic": trial.synthetic, "status": result.status, "sse": result.sse, "B_intervals": result.B.tolist(),
             "lambda": result.lam, "noise_var": result.noise_var, "constraints": dict(constraints),
-            "regularization": regularization, "reflex": reflex}
+            "regularization": regularization, "reflex": reflex,
+            "T0_knot_s": result.extras.get("T0_knot_s", float("nan"))}
     write_table(paradigm.profile_frame(result, trial), out_parquet, meta, required=paradigm.profile_columns())
     write_json(row, out_row)
     return row
@@ -146,6 +147,7 @@ def write_position_table(subjects: Sequence[str], synthetic: Sequence[bool], joi
     profiles = {}
     for path in profile_paths:
         frame, meta = read_table(path, required=("t", "k"))
+        frame.attrs["T0_knot_s"] = meta.get("T0_knot_s", float("nan"))  # the background's chosen flexibility
         profiles[(meta["subject"], int(meta["trial"]))] = frame
     rows, scaling = [], []
     for subject, is_synthetic, joint, constant_csv in zip(subjects, synthetic, joints, constant_paths, strict=True):
@@ -166,11 +168,14 @@ def write_position_table(subjects: Sequence[str], synthetic: Sequence[bool], joi
     write_csv(relation, outputs["background"])
     write_csv(pd.DataFrame(scaling), outputs["noise_scaling"])
     shown = table[["subject", "synthetic", "trial", "K", "B", "I", "T0", "vaf", "k_full_median", "k_full_iqr_pct",
-                   "K_ols", "K_vs_ols_pct", "k_median_vs_ols_pct", "vaf_reflex", "K_reflex"]]
+                   "T0_knot_s", "T0_full_range", "K_ols", "K_vs_ols_pct", "k_median_vs_ols_pct", "vaf_reflex", "K_reflex"]]
     text = markdown(shown, "Imposed-position trials: constant fits, the full k(t), least squares, the reflex pathway",
                     ["K, B, I, T0: the constant fit [N m/rad, N m s/rad, kg m^2, N m]; vaf: its torque VAF [%].",
                      "k_full_median, k_full_iqr_pct: the full profile's median and interquartile range (% of the "
                      "median) after the first second.",
+                     "T0_knot_s, T0_full_range: the full profile's background spline, its knot spacing chosen by "
+                     "held-out prediction [s] (inf: one constant), and the range of T0(t) after the first second "
+                     "[N m].",
                      "K_ols: ordinary least squares of torque = K p + B omega + I alpha + T0 on the whole trial; "
                      "*_vs_ols_pct: differences from it [%].",
                      "vaf_reflex, K_reflex: the constant fit with the reflex pathway (docs/methods/position.md).",
