@@ -112,10 +112,11 @@ def test_a_spline_that_would_span_much_of_a_slow_perturbation_is_not_tried():
     n, dt = 12000, 0.005
     fast = np.repeat(rng.choice([-0.02, 0.02], n // 2), 2)
     slow = np.repeat(rng.choice([-0.02, 0.02], n // 28 + 1), 28)[:n]  # a switch every 140 ms
-    assert perturbation_share(fast, spline_basis(n, dt, 1.0)) < 0.02
+    assert perturbation_share(fast, spline_basis(n, dt, 1.0)) < SHARE_MAX
     assert perturbation_share(slow, spline_basis(n, dt, 1.0)) > SHARE_MAX
     choice = choose_knots(slow, np.gradient(slow, dt), 80.0 * slow + rng.normal(0, 0.3, n), dt, 4.0)
     assert 1.0 in choice.excluded and 1.0 not in choice.candidates and math.inf in choice.candidates
+    assert choose_knots(fast, np.gradient(fast, dt), 80.0 * fast, dt, 0.5).excluded == ()  # a fast one: all tried
     assert "not tried" in choice.describe()
 
 

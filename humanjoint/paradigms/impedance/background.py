@@ -39,12 +39,17 @@ that switches every 140 ms puts 30-40 % of its variance within reach of a
 the perturbation is then no longer evidence about k: k is estimated from the
 faster rest alone, and where the joint's torque follows slow angle changes
 with another slope than K (reflex, the response of a person to a slow
-push) k's level shifts by up to about ρ/(1 - ρ) of K (on the five
+push) k's level shifts by ρ (1 - K_slow/K) / (1 - ρ) of K, at most
+ρ/(1 - ρ) while that slow slope K_slow lies between 0 and 2K (on the five
 stationary real ankle trials, +1 % to +3 % at ρ of 3-6 %, +2 % to +8 % at
 5-15 %, +6 % to +23 % at 30-39 %). A candidate whose basis spans more than
-:data:`SHARE_MAX` (5 %) of the perturbation's variance is therefore not
-tried: the level of k moves by no more than about 5 % for making room for
-the background, whatever the slow band holds.
+:data:`SHARE_MAX` (2 %) of the perturbation's variance is therefore not
+tried: making room for the background moves k's level by at most about 2 %,
+well inside the 5 % by which a stationary trial's median k may differ from
+its least-squares K beside the 1-2 % it already differs with T0 constant.
+(With 5 % two of the five synthetic ankle trials of the default cohort took
+4 s and 16 s knots and their k(t) RMS error rose by 3-4 %; with 2 % they
+keep 32 s or one constant and the error is unchanged to 0.4 %.)
 
 When it fails: a background that changes as fast as the stiffness's own
 scale (faster than about a noise window) cannot be told from k(t) p by
@@ -67,7 +72,7 @@ T0_KNOTS_S = (math.inf, 32.0, 16.0, 8.0, 4.0, 2.0, 1.0)
 STRETCH_S, FOLDS = 0.25, 4
 #: The largest share of the perturbation's variance a T0 spline may span (module docstring, "What T0 may
 #: take from k"): a spacing whose basis spans more is not tried.
-SHARE_MAX = 0.05
+SHARE_MAX = 0.02
 #: Ridge on the spline coefficients, relative to the mean diagonal of their normal matrix: keeps a
 #: coefficient defined where a window sees little of its support, far below what the data decide.
 RIDGE = 1e-9
