@@ -16,7 +16,10 @@ them it is the answer, untouched; else the QP in the step from it on the same
 on, and the band ``k ± z σ sqrt(diag (H^-1)_kk)`` (:func:`~.base.band`), the
 posterior SD under the Gaussian reading of the penalty (it ignores active
 constraints and the residual's autocorrelation, so it is a lower bound where
-those matter).
+those matter). A window may also carry coefficients no constraint bounds
+(:attr:`WindowSolve.free`, the impedance's background spline), which add
+``offset_of(free)`` to the prediction: they join x in the QP with columns but
+no rows, and the run returns what they add (``offset``).
 """
 
 from __future__ import annotations

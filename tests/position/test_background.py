@@ -6,6 +6,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pandas as pd
 import pytest
 from conftest import REALDATA
 from scipy import sparse
@@ -25,13 +26,19 @@ from humanjoint.synth.position_rig import RigTruth, generate_rig_trial, truth_on
 PARADIGM = ImpedanceParadigm()
 
 
-def rig(kind: str, duration_s: float = 20.0, seed: int = 3):
-    """A rig trial on the 200 Hz grid, its constant fit and its truth on the grid."""
+def rig_grid(kind: str, duration_s: float = 20.0, seed: int = 3):
+    """A rig trial on the 200 Hz grid (the analysis trial's table), its raw-rate truth and its RigTruth."""
     truth = RigTruth(kind=kind, duration_s=duration_s)
     raw, ground = generate_rig_trial(truth, seed)
     rec = RawTrial("rig.csv", "position", raw.time_s.to_numpy(), raw.theta_rad.to_numpy(), raw.torque_nm.to_numpy(),
                    np.zeros(len(raw)), truth.rate_hz, has_target=False)
-    trial = Trial.from_frame(to_position_grid(rec, PositionSettings()), {"subject": "R9", "task": "position", "trial": 1})
+    return to_position_grid(rec, PositionSettings()), ground, truth
+
+
+def rig(kind: str, duration_s: float = 20.0, seed: int = 3):
+    """A rig trial on the 200 Hz grid, its constant fit and its truth on the grid."""
+    grid, ground, truth = rig_grid(kind, duration_s, seed)
+    trial = Trial.from_frame(grid, {"subject": "R9", "task": "position", "trial": 1})
     return trial, fit_constants([trial]).values[0], truth_on_grid(ground, trial.dt, trial.n), truth
 
 
@@ -189,3 +196,31 @@ def test_the_stationary_real_trials_stay_flat_with_a_background_spline(number, t
     q1, med, q3 = np.percentile(k, [25, 50, 75])
     assert med == pytest.approx(ols_fit(trial)["K"], rel=0.05)
     assert (q3 - q1) / med <= 0.25
+
+
+@pytest.mark.parametrize("kind", ["ramp", "constant"])
+def test_the_position_stage_writes_T0_and_its_knot_spacing(kind, tmp_path):
+    from humanjoint.io.trials import read_table
+    from humanjoint.paradigms.impedance.constants import constants_table
+    from humanjoint.paradigms.impedance.report import trial_table_rows
+    from humanjoint.workflow.atomic import write_table
+    from humanjoint.workflow.stages.position import run_position_profile
+
+    grid, _, _ = rig_grid(kind, duration_s=8.0)
+    write_table(grid, tmp_path / "trial01.parquet", {"subject": "R9", "task": "position", "trial": 1})
+    trial = Trial.load(tmp_path / "trial01.parquet")
+    fit = fit_constants([trial])
+    constants_table("R9", fit, "subject", False).to_csv(tmp_path / "constant.csv", index=False)
+    run_position_profile(tmp_path / "trial01.parquet", tmp_path / "constant.csv", "full", {},
+                         tmp_path / "full.parquet", tmp_path / "row.json")
+    profile, meta = read_table(tmp_path / "full.parquet")
+    assert "T0" in profile and np.all(np.isfinite(profile["T0"]))
+    assert (meta["T0_knot_s"] == math.inf) == (kind == "constant")
+    profile.attrs["T0_knot_s"] = meta["T0_knot_s"]
+    from humanjoint.paradigms.impedance.constants import fit_constants as refit
+    from humanjoint.paradigms.impedance.reflex import ReflexSpec
+
+    rows = trial_table_rows("R9", True, "ankle", [trial], pd.read_csv(tmp_path / "constant.csv"), {1: profile},
+                            refit([trial], reflex=ReflexSpec()))
+    assert rows[0]["T0_knot_s"] == meta["T0_knot_s"]
+    assert (rows[0]["T0_full_range"] > 5.0) == (kind == "ramp")
