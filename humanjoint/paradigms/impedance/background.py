@@ -129,7 +129,8 @@ class BackgroundChoice:
     se : float
         Standard error of the best candidate's held-out SSE difference [N^2 m^2] (the one-SE rule's margin).
     offset : ndarray (N,)
-        T0(t) - T0_const of the chosen spline fitted on all steps [N m].
+        T0(t) - T0_const of the chosen spline fitted on all steps [N m] (zero for one constant: the constant
+        fit's T0 stands).
     k_knot_s : float
         The k spline's knot spacing of the choice's fits [s].
     """
@@ -245,9 +246,12 @@ def choose_knots(p: np.ndarray, omega: np.ndarray, y: np.ndarray, dt: float, k_k
         if totals[i] <= totals[best] + se:
             chosen, se_best = i, se
             break
-    X, T = _design(p, omega, n, dt, k_knot_s, tried[chosen])
-    G = (X.T @ X).toarray()
-    coef = np.linalg.solve(G + ridge(G), X.T @ y)
-    offset = T @ coef[-T.shape[1]:]
+    if math.isinf(tried[chosen]):
+        offset = np.zeros(n)  # one constant: the constant fit's T0, already out of y
+    else:
+        X, T = _design(p, omega, n, dt, k_knot_s, tried[chosen])
+        G = (X.T @ X).toarray()
+        coef = np.linalg.solve(G + ridge(G), X.T @ y)
+        offset = T @ coef[-T.shape[1]:]
     return BackgroundChoice(tried[chosen], tuple(tried), tuple(excluded), tuple(float(v) for v in totals), se_best,
                             np.asarray(offset), float(k_knot_s))

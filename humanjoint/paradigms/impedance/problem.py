@@ -59,7 +59,7 @@ class PositionProblem(LinearProfileProblem):
         The held constant background torque [N m] (already out of ``y``; the profile's T0(t) adds to it).
     t0_knot_s : float, "auto" or None
         The background spline's knot spacing [s]: ``"auto"`` chosen by held-out prediction
-        (:func:`.background.choose_knots`), a number fixed (inf: one constant, re-fitted with k), None: T0 held
+        (:func:`.background.choose_knots`), a number fixed (inf: one constant, the constant fit's), None: T0 held
         at the constant fit (the background does not move).
     """
 
@@ -124,9 +124,12 @@ class PositionProblem(LinearProfileProblem):
         return self._background
 
     def background_basis(self):
-        """The chosen background spline's basis over the whole trial, sparse (N, q); None when T0 is held."""
+        """The chosen background spline's basis over the whole trial, sparse (N, q); None when T0 is held or
+        the choice is one constant (the constant fit's T0 stands: the profile is that of T0 held)."""
+        import math
+
         choice = self.background()
-        if choice is None:
+        if choice is None or math.isinf(choice.knot_s):
             return None
         if self._basis is None:
             from .background import spline_basis
@@ -140,7 +143,7 @@ class PositionProblem(LinearProfileProblem):
         p, w, y = self.p[rows], self.omega[rows], self.y[rows]
         choice, basis, held_offset = self.background(), None, None
         if choice is not None:
-            if window.c0 == 0 and window.c1 == self.N:
+            if window.c0 == 0 and window.c1 == self.N and self.background_basis() is not None:
                 basis = self.background_basis()  # the whole trial: the spline fitted with k and B
             else:
                 held_offset = choice.offset[rows]  # a shorter window sees too little of a slow spline: held
