@@ -35,8 +35,9 @@ class ReflexSpec:
         Candidate low-pass time constants τ [s].
     """
 
-    delays_s: tuple = tuple(np.round(np.arange(0.02, 0.1001, 0.005), 4))
-    taus_s: tuple = (0.01, 0.02, 0.04, 0.06, 0.08, 0.12, 0.16, 0.24)
+    # wide enough that a real ankle's pathway lies inside (on the measured trials the old 0.1 s and 0.24 s edges held)
+    delays_s: tuple = tuple(np.round(np.arange(0.02, 0.1501, 0.005), 4))
+    taus_s: tuple = (0.01, 0.02, 0.04, 0.06, 0.08, 0.12, 0.16, 0.24, 0.32, 0.48)
 
     def __post_init__(self) -> None:
         for name in ("delays_s", "taus_s"):

@@ -8,6 +8,7 @@ from __future__ import annotations
 import logging
 from collections.abc import Mapping, Sequence
 
+import numpy as np
 import pandas as pd
 
 from ... import status as st
@@ -98,10 +99,23 @@ def write_trial_constants(trial_paths: Sequence, nmm_json, out_csv, *, free: Seq
 def _with_position(table: pd.DataFrame, trials: Sequence[Trial], position: Mapping, log) -> pd.DataFrame:
     """The NMM rows with the position trials' impedance rows appended."""
     from ...paradigms.impedance.reflex import ReflexSpec
+    from ...paradigms.impedance.reflex_decision import decide_reflex
 
     inertia = position.get("inertia", "subject")
-    reflex = ReflexSpec() if position.get("reflex", False) else None
+    setting = position.get("reflex", "auto")
+    decision = decide_reflex(trials) if setting == "auto" else None
+    if decision is not None:
+        log.info("reflex pathway %s for %s: held-out torque VAF gain %.2f +- %.2f points over %d folds "
+                 "(delay or time constant on the grid's edge in %.0f %% of them)", "on" if decision.on else "off",
+                 trials[0].subject, decision.gain, decision.gain_se, len(decision.table),
+                 100 * decision.summary["reflex_at_edge"])
+    on = decision.on if decision is not None else bool(setting)
+    reflex = ReflexSpec() if on else None
     rows = paradigm_for("position").trial_constants(trials[0].subject, trials, inertia=inertia, reflex=reflex)
+    summary = decision.summary if decision is not None else {
+        "reflex_decided": "on" if on else "off", "reflex_vaf_gain": np.nan, "reflex_vaf_gain_se": np.nan,
+        "reflex_at_edge": np.nan, "reflex_rule": "stated"}
+    rows = rows.assign(**summary)
     for row in rows.itertuples():
         log.info("position trial %02d: K %.4g +- %.2g N m/rad, B %.4g N m s/rad, I %.4g kg m^2 (%s), T0 %.4g N m, "
                  "torque VAF %.1f %%%s, %s", row.trial, row.K, row.K_stderr, row.B, row.I, inertia, row.T0, row.vaf,

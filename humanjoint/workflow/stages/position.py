@@ -103,7 +103,7 @@ def with_reflex(trials: Sequence[Trial], constraints: Mapping, inertia: str = "s
 
 
 def write_position_recovery(profile_files: Sequence, truth_dirs: Mapping, out_csv, *, trial_paths: Sequence = (),
-                            reflex: bool = False, constraints: Mapping | None = None,
+                            reflex: bool | str = False, constraints: Mapping | None = None,
                             inertia: str = "subject") -> pd.DataFrame:
     """Rule ``position_recovery``: each synthetic position profile against its hidden k(θ_op).
 
@@ -111,14 +111,18 @@ def write_position_recovery(profile_files: Sequence, truth_dirs: Mapping, out_cs
     build does not (the default), the ``full`` profiles are also recomputed
     with it (from ``trial_paths``), so the recovery is read both ways.
     """
-    rows = []
+    rows, held = [], set()
     for path in profile_files:
         profile, meta = read_table(path)
         truth = truth_trial(truth_dirs[meta["subject"]], "position", meta["trial"])
-        rows.append({**position_recovery(profile, meta, truth), "reflex": bool(reflex)})
-    if not reflex and trial_paths:
+        # with reflex: auto the constant fit of each subject decided; its profiles say what they held
+        on = bool(meta.get("reflex")) if reflex == "auto" else bool(reflex)
+        if on:
+            held.add(meta["subject"])
+        rows.append({**position_recovery(profile, meta, truth), "reflex": on})
+    if reflex is not True and trial_paths:
         trials = [Trial.load(p) for p in trial_paths]
-        for subject in truth_dirs:
+        for subject in (s for s in truth_dirs if s not in held):
             mine = sorted((t for t in trials if t.subject == subject), key=lambda t: t.number)
             for trial, _, _, profile in with_reflex(mine, constraints or {}, inertia) if mine else []:
                 meta = {"subject": subject, "trial": trial.number, "method": "full", "status": profile.status}
