@@ -20,12 +20,16 @@ def zoh(K, B, J, h):
 
 
 def simulate_reference(params, D_sub, target_sub, S, k_steps, B_steps, h=0.001, theta0=0.0, law=None,
-                       law_signals=None, law_delay=1):
+                       law_signals=None, law_delay=1, law_every=None):
     """Reference NMM; inputs per simulation step, outputs on the analysis grid.
 
     ``law`` is a callable of the 7-signal vector; when given, ``k_steps`` is
-    added to its output, which is clipped to [-50, 100].
+    added to its output, which is clipped to [-50, 100]. The law is evaluated
+    every ``law_every`` simulation steps (``S``, once per analysis step, by
+    default; 1 for every step) from the state ``law_delay`` evaluations
+    before and ``law_signals[j]`` (one row per evaluation: D, D', D'', target).
     """
+    law_every = S if law_every is None else law_every
     J = params.J
     m_p = int(round(params.tau_p / h))
     m_v = int(round(params.tau_v / h))
@@ -37,18 +41,19 @@ def simulate_reference(params, D_sub, target_sub, S, k_steps, B_steps, h=0.001, 
     Fs, Gs = [None] * n_sub, [None] * n_sub
     integ = 0.0
     out = {"theta": np.zeros(N), "omega": np.zeros(N), "alpha": np.zeros(N), "k": np.zeros(N)}
+    alphas = np.zeros(n_sub)
     k = None
     for n in range(n_sub):
         i, r = divmod(n, S)
-        if r == 0:
+        if n % law_every == 0 or r == 0:
             k = k_steps[i]
             if law is not None:
-                j = i - law_delay
+                j = n // law_every - law_delay
                 if j < 0:
                     z = [theta0, 0.0, 0.0, *law_signals[0, :3], law_signals[0, 3] - theta0]
                 else:
-                    z = [out["theta"][j], out["omega"][j], out["alpha"][j], *law_signals[j, :3],
-                         law_signals[j, 3] - out["theta"][j]]
+                    s = j * law_every
+                    z = [*xs[s], alphas[s], *law_signals[j, :3], law_signals[j, 3] - xs[s, 0]]
                 k = float(np.clip(k + law(np.array(z)), -50.0, 100.0))
             F, Gm = zoh(k, B_steps[i], J, h)
         Fs[n], Gs[n] = F, Gm
@@ -64,6 +69,7 @@ def simulate_reference(params, D_sub, target_sub, S, k_steps, B_steps, h=0.001, 
         e = ref - xhat[0]
         u = params.G * (params.Kp * e + params.Ki * integ - params.Kd * xhat[1])
         us[n] = u
+        alphas[n] = (u + D_sub[n] - k * xs[n, 0] - B_steps[i] * xs[n, 1]) / J
         if r == 0:
             th, om = xs[n]
             out["theta"][i], out["omega"][i] = th, om

@@ -30,6 +30,7 @@ from .. import signals as _signals
 from .. import status as st
 from ..io.trial import Trial
 from ..nmm import NMMParams, StiffnessLaw
+from ..nmm import clock as _clock
 from ..nmm.kernel import STATUS_DIVERGED, simulate_kernel
 from ..nmm.params import K_MAX, K_MIN, SIMULATION_DT
 from ..nmm.simulator import THETA_LIMIT, law_arrays, substeps_per_step
@@ -58,7 +59,7 @@ class ClosedLoop:
     """
 
     def __init__(self, params: NMMParams, trial: Trial, *, k_bounds: tuple[float, float] = (K_MIN, K_MAX),
-                 h: float = SIMULATION_DT) -> None:
+                 h: float = SIMULATION_DT, law_clock: str | None = None) -> None:
         self.params, self.trial = params, trial
         dt = trial.dt
         self.S = substeps_per_step(dt, h)
@@ -70,9 +71,12 @@ class ClosedLoop:
         self.target_sub = np.ascontiguousarray(_signals.resample_hold(t_in, trial.target, t_sub))
         self.k_base = np.zeros(N)
         self.B_steps = np.full(N, float(params.B0))
-        self.signals4 = np.zeros((N, 4))
-        self.signals4[:, :3] = trial.law_signals
-        self.signals4[:, 3] = _signals.resample_hold(t_in, trial.target, t_in)
+        # the law's clock (humanjoint.nmm.clock): the process default unless given
+        self.law_clock = _clock.resolve(law_clock)
+        self.law_every = _clock.law_every(self.law_clock, self.S)
+        self.law_delay = self.S // self.law_every  # one analysis step, in law updates
+        self.signals4 = _clock.law_inputs(trial.law_signals, _signals.resample_hold(t_in, trial.target, t_in),
+                                          self.target_sub, dt, self.S, h, self.law_clock)
         self.k_bounds = (float(k_bounds[0]), float(k_bounds[1]))
         self.N = N
 
@@ -82,8 +86,8 @@ class ClosedLoop:
         exps, coefs = law_arrays(law)
         out = [np.empty(self.N) for _ in range(5)]
         status, _, n_pinned = simulate_kernel(
-            self.D_sub, self.target_sub, self.S, self.k_base, self.B_steps, exps, coefs, self.signals4, 1,
-            p.J, p.Kp, p.Ki, p.Kd, p.G, p.w_p, p.w_v, int(round(p.tau_p / self.h)), int(round(p.tau_v / self.h)),
+            self.D_sub, self.target_sub, self.S, self.k_base, self.B_steps, exps, coefs, self.signals4, self.law_delay,
+            self.law_every, p.J, p.Kp, p.Ki, p.Kd, p.G, p.w_p, p.w_v, int(round(p.tau_p / self.h)), int(round(p.tau_v / self.h)),
             self.h, float(self.trial.theta[0]), 0.0, self.k_bounds[0], self.k_bounds[1], float(THETA_LIMIT), *out)
         return out[0], status != STATUS_DIVERGED, int(n_pinned)
 

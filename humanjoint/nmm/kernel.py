@@ -33,114 +33,130 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-N_SIGNALS = 7  # theta omega alpha D dD ddD err
+from .discrete import N_SIGNALS, _law_value, grid_to_substeps, zoh_plant
+
+__all__ = ["N_SIGNALS", "STATUS_DIVERGED", "STATUS_OK", "grid_to_substeps", "simulate_kernel", "zoh_plant"]
 
 STATUS_OK = 0
 STATUS_DIVERGED = 1
 
 
 @njit(cache=True)
-def zoh_plant(K, B, J, h):
-    """Exact zero-order-hold discretization of the plant over ``h`` seconds.
+def _law_stiffness(i, S, k_base, law_exps, law_coefs, law_signals, law_delay, law_every, hist, theta0, omega0,
+                   k_min, k_max, kr, z):
+    """Stiffness of every substep of analysis step ``i`` into ``kr``: the profile ``k_base[i]`` plus the law,
+    evaluated at each law update (every ``law_every`` substeps) from the signals ``law_delay`` updates old and
+    clipped to the bounds. Returns (any substep clipped, k varies within the step)."""
+    has_law = law_coefs.shape[0] > 0
+    pinned = False
+    varying = False
+    k = k_base[i]
+    base = i * S
+    for r in range(S):
+        if r % law_every == 0:
+            k = k_base[i]
+            if has_law:
+                j = (base + r) // law_every - law_delay
+                if j < 0:
+                    z[0] = theta0
+                    z[1] = omega0
+                    z[2] = 0.0
+                    z[3] = law_signals[0, 0]
+                    z[4] = law_signals[0, 1]
+                    z[5] = law_signals[0, 2]
+                    z[6] = law_signals[0, 3] - theta0
+                else:
+                    z[0] = hist[j, 0]
+                    z[1] = hist[j, 1]
+                    z[2] = hist[j, 2]
+                    z[3] = law_signals[j, 0]
+                    z[4] = law_signals[j, 1]
+                    z[5] = law_signals[j, 2]
+                    z[6] = law_signals[j, 3] - hist[j, 0]
+                k += _law_value(law_exps, law_coefs, z)
+            if k < k_min or k > k_max or k != k:
+                if has_law:
+                    pinned = True
+                if k != k:
+                    k = k_max
+                k = min(max(k, k_min), k_max)
+        kr[r] = k
+        if r > 0 and k != kr[r - 1]:
+            varying = True
+    return pinned, varying
 
-    Plant (docs/model.md): ``J alpha = u + D - K theta - B omega``. Returns the
-    transition ``F = expm(A h)`` (as four scalars, row major) and the input
-    vector ``Gam = int_0^h expm(A s) ds b`` with ``b = (0, 1/J)``.
-    Scaling and squaring with a degree-16 Taylor series; no division by K, so
-    K = 0 and K < 0 are handled alike.
+
+@njit(cache=True)
+def _step_matrices(i, S, kr, varying, Bi, J, h, D_sub, Fr, Gr, P, R, Q, Mh, Hh):
+    """Per-substep transitions ``Fr, Gr`` of step ``i``, its prefix products and sums ``P, R``, and its
+    history entries: ``Mh[i]`` (the whole step's transition) and suffix sums ``Hh[i, q]``.
+
+    With one stiffness over the step the powers of one ``F`` serve (exactly the held-K discretization);
+    when the law changes K within the step every substep has its own ``F_r`` and the products are
+    ordered: ``P[r] = F_{r-1}..F_0``, ``Hh[i, q] = sum_{j>=q} F_{S-1}..F_{j+1} Gam_j D_j``.
     """
-    a10 = -K / J * h
-    a11 = -B / J * h
-    b1 = h / J
-    norm = max(abs(a10), h + abs(a11))  # 1-norm of A h
-    s = 0
-    while norm > 0.25:
-        norm *= 0.5
-        s += 1
-    scale = 0.5**s
-    x01 = h * scale
-    x10 = a10 * scale
-    x11 = a11 * scale
-    g1 = b1 * scale
-    # Taylor: F = sum X^k / k!, Gam = sum X^k / (k+1)! (0, g1)
-    f00 = 1.0
-    f01 = 0.0
-    f10 = 0.0
-    f11 = 1.0
-    t00 = 1.0
-    t01 = 0.0
-    t10 = 0.0
-    t11 = 1.0
-    gam0 = 0.0
-    gam1 = g1
-    for k in range(1, 17):
-        n00 = (t00 * 0.0 + t01 * x10) / k
-        n01 = (t00 * x01 + t01 * x11) / k
-        n10 = (t10 * 0.0 + t11 * x10) / k
-        n11 = (t10 * x01 + t11 * x11) / k
-        t00, t01, t10, t11 = n00, n01, n10, n11
-        f00 += t00
-        f01 += t01
-        f10 += t10
-        f11 += t11
-        gam0 += t01 * g1 / (k + 1)
-        gam1 += t11 * g1 / (k + 1)
-        # the remaining terms are below double precision of F (norm <= 1/4 after scaling)
-        if abs(t00) + abs(t01) + abs(t10) + abs(t11) < 1e-18:
-            break
-    for _ in range(s):
-        # [F, Gam] o [F, Gam] = [F F, F Gam + Gam]
-        ng0 = f00 * gam0 + f01 * gam1 + gam0
-        ng1 = f10 * gam0 + f11 * gam1 + gam1
-        n00 = f00 * f00 + f01 * f10
-        n01 = f00 * f01 + f01 * f11
-        n10 = f10 * f00 + f11 * f10
-        n11 = f10 * f01 + f11 * f11
-        f00, f01, f10, f11 = n00, n01, n10, n11
-        gam0, gam1 = ng0, ng1
-    return f00, f01, f10, f11, gam0, gam1
-
-
-@njit(cache=True)
-def grid_to_substeps(D, dt, N, S, h):
-    """``np.interp(arange(N * S) * h, arange(len(D)) * dt, D)``, operation for operation (so bit for bit the
-    same), without the search: the torque of ``N`` analysis steps on their ``S`` simulation steps each."""
-    M = D.size
-    out = np.empty(N * S)
-    x_last = (M - 1) * dt
-    for i in range(N):
-        j0 = min(i, M - 1)
-        x0 = j0 * dt
-        slope0 = (D[j0 + 1] - D[j0]) / ((j0 + 1) * dt - x0) if j0 + 1 < M else 0.0
+    base = i * S
+    P[0, 0] = 1.0
+    P[0, 1] = 0.0
+    P[0, 2] = 0.0
+    P[0, 3] = 1.0
+    if not varying:
+        f00, f01, f10, f11, g0, g1 = zoh_plant(kr[0], Bi, J, h)
         for r in range(S):
-            n = i * S + r
-            x = n * h
-            j, xj, slope = j0, x0, slope0
-            if x < xj:  # the float product fell just below the grid time: the search's answer
-                j -= 1
-                xj = j * dt
-                slope = (D[j + 1] - D[j]) / ((j + 1) * dt - xj)
-            if x >= x_last:
-                out[n] = D[M - 1]
-            elif x == xj:
-                out[n] = D[j]
+            Fr[r, 0] = f00
+            Fr[r, 1] = f01
+            Fr[r, 2] = f10
+            Fr[r, 3] = f11
+            Gr[r, 0] = g0
+            Gr[r, 1] = g1
+            P[r + 1, 0] = f00 * P[r, 0] + f01 * P[r, 2]
+            P[r + 1, 1] = f00 * P[r, 1] + f01 * P[r, 3]
+            P[r + 1, 2] = f10 * P[r, 0] + f11 * P[r, 2]
+            P[r + 1, 3] = f10 * P[r, 1] + f11 * P[r, 3]
+            d = D_sub[base + r]
+            R[r + 1, 0] = f00 * R[r, 0] + f01 * R[r, 1] + g0 * d
+            R[r + 1, 1] = f10 * R[r, 0] + f11 * R[r, 1] + g1 * d
+        for q in range(S - 1, -1, -1):
+            d = D_sub[base + q]
+            p = S - 1 - q
+            Hh[i, q, 0] = Hh[i, q + 1, 0] + (P[p, 0] * g0 + P[p, 1] * g1) * d
+            Hh[i, q, 1] = Hh[i, q + 1, 1] + (P[p, 2] * g0 + P[p, 3] * g1) * d
+    else:
+        for r in range(S):
+            if r > 0 and kr[r] == kr[r - 1]:
+                for c in range(4):
+                    Fr[r, c] = Fr[r - 1, c]
+                Gr[r, 0] = Gr[r - 1, 0]
+                Gr[r, 1] = Gr[r - 1, 1]
             else:
-                out[n] = slope * (x - xj) + D[j]
-    return out
-
-
-@njit(cache=True)
-def _law_value(exps, coefs, z):
-    total = 0.0
-    for t in range(coefs.shape[0]):
-        term = coefs[t]
-        for s in range(N_SIGNALS):
-            p = exps[t, s]
-            v = z[s]
-            for _ in range(p):
-                term *= v
-        total += term
-    return total
+                Fr[r, 0], Fr[r, 1], Fr[r, 2], Fr[r, 3], Gr[r, 0], Gr[r, 1] = zoh_plant(kr[r], Bi, J, h)
+            f00, f01, f10, f11 = Fr[r, 0], Fr[r, 1], Fr[r, 2], Fr[r, 3]
+            P[r + 1, 0] = f00 * P[r, 0] + f01 * P[r, 2]
+            P[r + 1, 1] = f00 * P[r, 1] + f01 * P[r, 3]
+            P[r + 1, 2] = f10 * P[r, 0] + f11 * P[r, 2]
+            P[r + 1, 3] = f10 * P[r, 1] + f11 * P[r, 3]
+            d = D_sub[base + r]
+            R[r + 1, 0] = f00 * R[r, 0] + f01 * R[r, 1] + Gr[r, 0] * d
+            R[r + 1, 1] = f10 * R[r, 0] + f11 * R[r, 1] + Gr[r, 1] * d
+        # suffix products Q[q] = F_{S-1}..F_q, built backwards
+        Q[S, 0] = 1.0
+        Q[S, 1] = 0.0
+        Q[S, 2] = 0.0
+        Q[S, 3] = 1.0
+        for q in range(S - 1, -1, -1):
+            d = D_sub[base + q]
+            g0 = Gr[q, 0]
+            g1 = Gr[q, 1]
+            Hh[i, q, 0] = Hh[i, q + 1, 0] + (Q[q + 1, 0] * g0 + Q[q + 1, 1] * g1) * d
+            Hh[i, q, 1] = Hh[i, q + 1, 1] + (Q[q + 1, 2] * g0 + Q[q + 1, 3] * g1) * d
+            Q[q, 0] = Q[q + 1, 0] * Fr[q, 0] + Q[q + 1, 1] * Fr[q, 2]
+            Q[q, 1] = Q[q + 1, 0] * Fr[q, 1] + Q[q + 1, 1] * Fr[q, 3]
+            Q[q, 2] = Q[q + 1, 2] * Fr[q, 0] + Q[q + 1, 3] * Fr[q, 2]
+            Q[q, 3] = Q[q + 1, 2] * Fr[q, 1] + Q[q + 1, 3] * Fr[q, 3]
+    Mh[i, 0] = P[S, 0]
+    Mh[i, 1] = P[S, 1]
+    Mh[i, 2] = P[S, 2]
+    Mh[i, 3] = P[S, 3]
 
 
 @njit(cache=True)
@@ -154,6 +170,7 @@ def simulate_kernel(
     law_coefs,
     law_signals,
     law_delay,
+    law_every,
     J,
     Kp,
     Ki,
@@ -189,10 +206,16 @@ def simulate_kernel(
         Damping per analysis step [N m s/rad].
     law_exps, law_coefs : ndarray, shapes (n_terms, 7) and (n_terms,)
         Stiffness law; ``n_terms = 0`` for none.
-    law_signals : ndarray, shape (N, 4)
-        Measured D, dD, ddD, theta_ref on the analysis grid, read by the law.
+    law_signals : ndarray, shape (N*S // law_every, 4)
+        Measured D, dD, ddD, theta_ref at each law update, read by the law.
     law_delay : int
-        Analysis steps between the signals a law reads and the k it sets (>= 1).
+        Law updates between the signals a law reads and the k it sets; at
+        least one analysis step (``law_delay * law_every >= S``), so a step's
+        stiffness is known when the step starts.
+    law_every : int
+        Substeps between law updates: ``S`` holds the law's output over each
+        analysis step (the thesis's clock), ``1`` updates it every substep
+        (docs/model.md, "The law's clock"). A divisor of ``S``.
     m_p, m_v : int
         Feedback delays in substeps.
 
@@ -201,7 +224,8 @@ def simulate_kernel(
     status, fail_step, n_pinned : int
         ``status`` is STATUS_OK or STATUS_DIVERGED (|theta| > theta_limit or not
         finite, first at analysis step ``fail_step``; later outputs are NaN);
-        ``n_pinned`` counts steps where a law's output was clipped to a bound.
+        ``n_pinned`` counts analysis steps in which a law's output was clipped
+        to a bound. ``out_k`` is the stiffness at each analysis time.
     """
     N = k_base.shape[0]
     wsum = w_p + w_v
@@ -211,6 +235,13 @@ def simulate_kernel(
     Hh = np.zeros((N, S + 1, 2))
     P = np.empty((S + 1, 4))
     R = np.zeros((S + 1, 2))
+    Q = np.empty((S + 1, 4))
+    Fr = np.empty((S, 4))
+    Gr = np.empty((S, 2))
+    kr = np.empty(S)
+    Phi = np.empty(4)
+    # the model's own theta, omega, alpha at every law update, read by later updates
+    hist = np.empty((law_signals.shape[0] if has_law else 0, 3))
     z = np.zeros(N_SIGNALS)
     ms = np.array([m_p, m_v])
     ws = np.array([w_p, w_v])
@@ -224,58 +255,15 @@ def simulate_kernel(
     integ = 0.0
     n_pinned = 0
     for i in range(N):
-        # ---- stiffness of this step: profile plus law read law_delay steps old
-        k = k_base[i]
-        if has_law:
-            j = i - law_delay
-            if j < 0:
-                z[0] = theta0
-                z[1] = omega0
-                z[2] = 0.0
-                z[3] = law_signals[0, 0]
-                z[4] = law_signals[0, 1]
-                z[5] = law_signals[0, 2]
-                z[6] = law_signals[0, 3] - theta0
-            else:
-                z[0] = out_theta[j]
-                z[1] = out_omega[j]
-                z[2] = out_alpha[j]
-                z[3] = law_signals[j, 0]
-                z[4] = law_signals[j, 1]
-                z[5] = law_signals[j, 2]
-                z[6] = law_signals[j, 3] - out_theta[j]
-            k += _law_value(law_exps, law_coefs, z)
-        if k < k_min or k > k_max or k != k:
-            if has_law:
-                n_pinned += 1
-            if k != k:
-                k = k_max
-            k = min(max(k, k_min), k_max)
+        # ---- stiffness of this step's substeps: profile plus law read law_delay updates old
+        pinned, varying = _law_stiffness(i, S, k_base, law_exps, law_coefs, law_signals, law_delay, law_every,
+                                         hist, theta0, omega0, k_min, k_max, kr, z)
+        if pinned:
+            n_pinned += 1
         Bi = B_steps[i]
-        f00, f01, f10, f11, g0, g1 = zoh_plant(k, Bi, J, h)
-        # ---- powers of F, prefix sums R (within this step), suffix sums H
-        P[0, 0] = 1.0
-        P[0, 1] = 0.0
-        P[0, 2] = 0.0
-        P[0, 3] = 1.0
         base = i * S
-        for r in range(S):
-            P[r + 1, 0] = f00 * P[r, 0] + f01 * P[r, 2]
-            P[r + 1, 1] = f00 * P[r, 1] + f01 * P[r, 3]
-            P[r + 1, 2] = f10 * P[r, 0] + f11 * P[r, 2]
-            P[r + 1, 3] = f10 * P[r, 1] + f11 * P[r, 3]
-            d = D_sub[base + r]
-            R[r + 1, 0] = f00 * R[r, 0] + f01 * R[r, 1] + g0 * d
-            R[r + 1, 1] = f10 * R[r, 0] + f11 * R[r, 1] + g1 * d
-        for q in range(S - 1, -1, -1):
-            d = D_sub[base + q]
-            p = S - 1 - q
-            Hh[i, q, 0] = Hh[i, q + 1, 0] + (P[p, 0] * g0 + P[p, 1] * g1) * d
-            Hh[i, q, 1] = Hh[i, q + 1, 1] + (P[p, 2] * g0 + P[p, 3] * g1) * d
-        Mh[i, 0] = P[S, 0]
-        Mh[i, 1] = P[S, 1]
-        Mh[i, 2] = P[S, 2]
-        Mh[i, 3] = P[S, 3]
+        # ---- transitions, prefix sums R (within this step), suffix sums H
+        _step_matrices(i, S, kr, varying, Bi, J, h, D_sub, Fr, Gr, P, R, Q, Mh, Hh)
         # ---- the window brackets of both channels: for a window starting in
         # step la < i, y = P[r] (T_la Hh[la, qa] + Y_la) + R[r] with T_la = M_{i-1}..M_{la+1}
         # and Y_la = sum_{l=la+1}^{i-1} (M_{i-1}..M_{l+1}) Hh[l, 0]; one backward pass over
@@ -345,9 +333,20 @@ def simulate_kernel(
                 qa = cur_qa[c]
                 wc = ws[c]
                 if la == i:
-                    pq = r - qa
-                    e0 += wc * (R[r, 0] - (P[pq, 0] * R[qa, 0] + P[pq, 1] * R[qa, 1]))
-                    e1 += wc * (R[r, 1] - (P[pq, 2] * R[qa, 0] + P[pq, 3] * R[qa, 1]))
+                    # a window inside this step (a delay under one analysis step): y = R[r] - F_{r-1}..F_qa R[qa]
+                    if varying:
+                        Phi[0], Phi[1], Phi[2], Phi[3] = 1.0, 0.0, 0.0, 1.0
+                        for s_ in range(qa, r):
+                            p0 = Fr[s_, 0] * Phi[0] + Fr[s_, 1] * Phi[2]
+                            p1 = Fr[s_, 0] * Phi[1] + Fr[s_, 1] * Phi[3]
+                            p2 = Fr[s_, 2] * Phi[0] + Fr[s_, 3] * Phi[2]
+                            p3 = Fr[s_, 2] * Phi[1] + Fr[s_, 3] * Phi[3]
+                            Phi[0], Phi[1], Phi[2], Phi[3] = p0, p1, p2, p3
+                    else:
+                        pq = r - qa
+                        Phi[0], Phi[1], Phi[2], Phi[3] = P[pq, 0], P[pq, 1], P[pq, 2], P[pq, 3]
+                    e0 += wc * (R[r, 0] - (Phi[0] * R[qa, 0] + Phi[1] * R[qa, 1]))
+                    e1 += wc * (R[r, 1] - (Phi[2] * R[qa, 0] + Phi[3] * R[qa, 1]))
                 else:
                     sgm = la - la_first[c]
                     h0 = Hh[la, qa, 0]
@@ -372,16 +371,22 @@ def simulate_kernel(
             err = ref - theta_hat
             u = G * (Kp * err + Ki * integ - Kd * omega_hat)
             d = D_sub[n]
+            k = kr[r]
             if r == 0:
                 out_theta[i] = theta
                 out_omega[i] = omega
                 out_alpha[i] = (u + d - k * theta - Bi * omega) / J
                 out_k[i] = k
                 out_u[i] = u
+            if has_law and r % law_every == 0:
+                tick = n // law_every
+                hist[tick, 0] = theta
+                hist[tick, 1] = omega
+                hist[tick, 2] = (u + d - k * theta - Bi * omega) / J
             integ += h * err
             tf = u + d
-            nt = f00 * theta + f01 * omega + g0 * tf
-            omega = f10 * theta + f11 * omega + g1 * tf
+            nt = Fr[r, 0] * theta + Fr[r, 1] * omega + Gr[r, 0] * tf
+            omega = Fr[r, 2] * theta + Fr[r, 3] * omega + Gr[r, 1] * tf
             theta = nt
         if not (abs(out_theta[i]) <= theta_limit):
             fail = i

@@ -2,9 +2,11 @@
 
 Inputs live on a uniform grid of period ``input_dt`` (by default the analysis
 grid). On the simulation step ``h`` the torque is interpolated linearly and
-the target held (a step stays a step); K and B are held over each analysis
-step ``dt``; theta, omega and alpha are reported at the analysis times
-``t_i = i dt``. Delays are rounded to whole simulation steps.
+the target held (a step stays a step); a stiffness profile and B are held over
+each analysis step ``dt``, and a law's output is updated on its clock
+(:mod:`.clock`: every simulation step by default, or held per analysis step);
+theta, omega and alpha are reported at the analysis times ``t_i = i dt``.
+Delays are rounded to whole simulation steps.
 """
 
 from __future__ import annotations
@@ -15,6 +17,7 @@ import numpy as np
 import pandas as pd
 
 from .. import signals as _signals
+from . import clock as _clock
 from .kernel import STATUS_DIVERGED, grid_to_substeps, simulate_kernel
 from .law import StiffnessLaw
 from .params import ANALYSIS_DT, K_MAX, K_MIN, SIMULATION_DT, SIMULATION_DT_MAX, NMMParams
@@ -118,6 +121,7 @@ def simulate(
     law: StiffnessLaw | None = None,
     law_signals=None,
     law_delay: float | None = None,
+    law_clock: str | None = None,
     plant_torque=None,
     theta0: float = 0.0,
     omega0: float = 0.0,
@@ -151,6 +155,11 @@ def simulate(
     law_delay : float, optional
         Age of the signals the law reads [s]; one analysis step ``dt`` by
         default (docs/model.md, thesis Section 7.3).
+    law_clock : {"substep", "hold"}, optional
+        When the law is evaluated: every simulation step ``h`` from the
+        signals ``law_delay`` old (``substep``), or once per analysis step and
+        held (``hold``, the thesis's 20 ms choice); the process default of
+        :func:`humanjoint.nmm.clock.set_law_clock` when omitted.
     law_signals : array_like, shape (N, 3), optional
         Measured D, D', D'' on the analysis grid [N m, N m/s, N m/s^2] for the
         law; estimated from ``disturbance`` with :func:`humanjoint.signals.derivatives`
@@ -209,7 +218,9 @@ def simulate(
     B_steps = np.broadcast_to(np.asarray(params.B0 if damping is None else damping, dtype=float), (N,)).copy()
     _as_series("damping", B_steps, N)
 
-    signals4 = np.zeros((N, 4))
+    clock = _clock.resolve(law_clock)
+    every = _clock.law_every(clock, S)
+    signals4 = np.zeros((1, 4))  # read only by a law
     if law is not None:
         if law_signals is None:
             fs = 1.0 / input_dt
@@ -223,10 +234,11 @@ def simulate(
             raise SimulationError(f"law_signals must have shape ({N}, 3), got {law_signals.shape}")
         if not np.all(np.isfinite(law_signals)):
             raise SimulationError("law_signals are not all finite")
-        signals4[:, :3] = law_signals
-        signals4[:, 3] = _signals.resample_hold(t_in, target_in, t_grid)
-    d_law = 1 if law_delay is None else int(round(law_delay / dt))
-    if law is not None and d_law < 1:
+        signals4 = _clock.law_inputs(law_signals, _signals.resample_hold(t_in, target_in, t_grid), target_sub, dt, S,
+                                     h, clock)
+    delay_s = dt if law_delay is None else float(law_delay)
+    d_law = _clock.law_delay_updates(delay_s, dt, h, clock)
+    if law is not None and d_law * every < S:
         raise SimulationError(f"law_delay={law_delay} s must be at least one analysis step ({dt} s)")
 
     out = {name: np.empty(N) for name in ("theta", "omega", "alpha", "k", "u")}
@@ -239,7 +251,8 @@ def simulate(
         exps,
         coefs,
         signals4,
-        max(d_law, 1),
+        max(d_law, S // every),
+        every,
         params.J,
         params.Kp,
         params.Ki,

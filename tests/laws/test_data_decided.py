@@ -98,35 +98,40 @@ def test_a_law_resting_on_constant_fits_on_a_bound_is_degenerate(known_trial, pa
     assert bad.status == st.DEGENERATE and "at_bound" in bad.verdict_reason
 
 
-def test_the_rig_s_law_and_the_pipeline_s_law_part_by_a_few_percent(params):
-    """Why exact coefficients within 5 % are not reached on the synthetic cohort: the rig updates its hidden
-    law every 1 ms from signals 20 ms old, the pipeline's NMM holds the law over each 20 ms step from signals
-    one step old (docs/model.md). With S2's law, no transient, no noise and the true constants, the best
-    coefficients in the pipeline's NMM still differ from the rig's by a few percent (printed with -s)."""
-    from humanjoint.laws.closed_loop import refit
+def test_the_refit_recovers_a_law_updated_every_millisecond(params):
+    """Known answer: the hidden law of S2 updated every 1 ms from signals 20 ms old, as the synthetic rig runs
+    it; noise-free data from the NMM at 1 kHz with the true constants (that path is checked against the literal
+    reference in tests/nmm/test_clock.py), read on the 50 Hz grid. With the law on the substep clock
+    (docs/model.md, "The law's clock") the refit's best coefficients are within 1 % of the truth -- what is
+    left is D, D', D'' read linearly between the 50 Hz samples -- and a term the hidden law lacks does not pay
+    for itself under Eq. 5.2. On the thesis's 20 ms hold both are measured and printed with -s, not asserted."""
+    from humanjoint.laws.closed_loop import ClosedLoop, refit
     from humanjoint.synth import signals as sig
 
     law = StiffnessLaw.from_dict({"1": 1.8, "theta": 2.0, "omega": 0.25, "D": 0.7, "D*dD*theta": 1.0,
                                   "D*dD*omega": 0.15})
     h, rng = 0.001, np.random.default_rng(1)
     t = np.arange(20000) * h
-    cases = []
+    trials = []
     for number in (1, 2):
         D, dD, ddD = sig.multisine(t, (0.1, 2.0), 20, 1.2, rng)
         fine = simulate(params, D, dt=h, h=h, input_dt=h, stiffness=0.0, law=law,
                         law_signals=np.column_stack([D, dD, ddD]), law_delay=0.02)
         g = slice(0, None, 20)
-        cases.append((params, Trial(t=t[g], theta=fine.theta[g], omega=fine.omega[g], alpha=fine.alpha[g], D=D[g],
-                                    dD=dD[g], ddD=ddD[g], target=np.zeros(1000), subject="X", task="disturbance",
-                                    number=number, synthetic=True)))
-    fitted = refit(law.terms, law.coefficients, cases)
-    errors = {term: c / c0 - 1 for term, c, c0 in zip(law.terms, fitted.law.coefficients, law.coefficients)}
-    print("best coefficients in the pipeline's NMM, relative to the rig's:", {k: round(v, 4) for k, v in errors.items()})
-    worst = max(abs(v) for v in errors.values())
-    assert 0.01 < worst < 0.15
-    # and a term the rig's law does not have pays for itself under Eq. 5.2: it fits the difference of the two
-    # discretizations, not a term of the hidden law (it is barely correlated with any of them)
-    extra = refit([*law.terms, "ddD^2*theta"], [*fitted.law.coefficients, 0.0], cases)
-    cost = float(np.mean((fitted.score.sse - extra.score.sse) / fitted.score.sse))
-    print("Eq. 5.2 cost of ddD^2*theta on the rig's noise-free trials:", round(cost, 3))
-    assert cost > 0.03
+        trials.append(Trial(t=t[g], theta=fine.theta[g], omega=fine.omega[g], alpha=fine.alpha[g], D=D[g],
+                            dD=dD[g], ddD=ddD[g], target=np.zeros(1000), subject="X", task="disturbance",
+                            number=number, synthetic=True))
+    worst, cost = {}, {}
+    for clock in ("substep", "hold"):
+        cases = [ClosedLoop(params, trial, law_clock=clock) for trial in trials]
+        fitted = refit(law.terms, law.coefficients, cases)
+        assert fitted.status == st.OK, fitted.message
+        errors = {term: c / c0 - 1 for term, c, c0 in zip(law.terms, fitted.law.coefficients, law.coefficients)}
+        worst[clock] = max(abs(v) for v in errors.values())
+        extra = refit([*law.terms, "ddD^2*theta"], [*fitted.law.coefficients, 0.0], cases)
+        cost[clock] = float(np.mean((fitted.score.sse - extra.score.sse) / fitted.score.sse))
+        print(f"\nlaw clock {clock}: best coefficients relative to the truth",
+              {k: round(v, 4) for k, v in errors.items()}, f"worst {worst[clock]:.2%};",
+              f"Eq. 5.2 cost of ddD^2*theta {cost[clock]:.4f}")
+    assert worst["substep"] < 0.01
+    assert cost["substep"] < 0.03

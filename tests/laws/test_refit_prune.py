@@ -101,15 +101,16 @@ def test_a_law_clipped_to_a_bound_is_pinned_not_ok(known_trial, params):
     assert (refitted.status == st.OK) == (refitted.score.n_pinned.sum() == 0)
 
 
-def test_closed_loop_runs_are_exactly_simulate_trial(known_trial, params):
+@pytest.mark.parametrize("clock", ["substep", "hold"])
+def test_closed_loop_runs_are_exactly_simulate_trial(known_trial, params, clock):
     from humanjoint.laws.closed_loop import ClosedLoop
     from humanjoint.paradigms.nmm.simulate import simulate_trial
 
     trial, _ = known_trial
-    loop = ClosedLoop(params, trial)
+    loop = ClosedLoop(params, trial, law_clock=clock)
     for law in (StiffnessLaw.from_dict({"1": 1.5, "theta": 2.0, "D*dD*omega": 0.3}), thesis_law("combined"),
                 StiffnessLaw.from_dict({"1": 60.0, "D": 50.0})):
         theta, ok, n_pinned = loop.run(law)
-        expected = simulate_trial(params, trial, law=law)
+        expected = simulate_trial(params, trial, law=law, law_clock=clock)
         np.testing.assert_array_equal(theta, expected.theta)
         assert ok == expected.ok and n_pinned == expected.n_pinned

@@ -127,7 +127,7 @@ def test_law_matches_literal_reference(multisine_20s):
     law = StiffnessLaw.from_dict({"1": 1.0, "theta": 3.0, "D*dD*omega": 0.5, "alpha^2": 0.01, "err": -1.0})
     target = np.where(t > 0.4, 0.1, 0.0)
     signals = np.column_stack([D, dD, ddD])
-    res = simulate(p, D, target, law=law, law_signals=signals)
+    res = simulate(p, D, target, law=law, law_signals=signals, law_clock="hold")  # both clocks: test_clock.py
     S = 20
     t_sub = np.arange(t.size * S) * 0.001
     ref = simulate_reference(p, np.interp(t_sub, t, D), target[np.arange(t.size * S) // S], S,
@@ -138,21 +138,27 @@ def test_law_matches_literal_reference(multisine_20s):
 
 
 def test_fidelity_against_continuously_updated_law(multisine_20s):
-    """docs/model.md: K held per 20 ms step vs the law updated every 1 ms, on a 20 s trial."""
+    """docs/model.md: the pipeline's simulator on either law clock vs the model integrated at 1 kHz with the law
+    updated every 1 ms, on a 20 s trial; the substep clock differs from it only by reading D, D', D'' linearly
+    between the 50 Hz samples."""
     t, D, dD, ddD = multisine_20s
     p = NMMParams()
     law = StiffnessLaw.from_dict({"1": 1.5, "theta": 3.0, "omega": 0.3, "D": 0.8, "D*dD*theta": 1.0, "D*dD*omega": 0.2})
-    default = simulate(p, D, law=law, law_signals=np.column_stack([D, dD, ddD]))
     fine_t = np.arange(20000) * 0.001
     fine = [np.interp(fine_t, t, x) for x in (D, dD, ddD)]
     continuous = simulate(p, fine[0], dt=0.001, input_dt=0.001, law=law,
                           law_signals=np.column_stack(fine), law_delay=0.02)
     reference = continuous.theta[::20]
-    rel_rms = np.sqrt(np.mean((default.theta - reference) ** 2) / np.mean(reference**2))
-    print(f"\nfidelity: relative RMS of theta, 20 ms hold vs 1 ms law update = {rel_rms:.4%}")
-    assert default.ok and continuous.ok
-    assert rel_rms < 0.03
-    assert np.ptp(default.k) > 1.0  # the law really varies k
+    rel_rms = {}
+    for clock in ("substep", "hold"):
+        res = simulate(p, D, law=law, law_signals=np.column_stack([D, dD, ddD]), law_clock=clock)
+        assert res.ok and np.ptp(res.k) > 1.0  # the law really varies k
+        rel_rms[clock] = np.sqrt(np.mean((res.theta - reference) ** 2) / np.mean(reference**2))
+        print(f"\nfidelity: relative RMS of theta, law clock {clock} vs 1 ms law update = {rel_rms[clock]:.4%}")
+    assert continuous.ok
+    # the same inputs, the same law updates: only round-off apart
+    assert rel_rms["substep"] < 1e-9
+    assert rel_rms["hold"] < 0.03
 
 
 def test_diverging_law_is_reported_not_scored(multisine_20s):
