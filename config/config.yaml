@@ -9,6 +9,7 @@
 analysis:
   dt: 0.02                # analysis step [s] (thesis Section 4.2)
   h: 0.001                # simulation step [s] (docs/model.md)
+  law_clock: substep      # a law updated every simulation step; hold = once per 20 ms step, the thesis's (docs/model.md)
   filter:                 # anti-aliasing + derivative filter (humanjoint/signals.py)
     cutoff_hz: 10.0
     order: 4

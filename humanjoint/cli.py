@@ -240,6 +240,7 @@ def run_benchmark(args: argparse.Namespace) -> int:
         print("median wall time of one 20 s trial (1000 analysis steps of 20 ms, 1 ms simulation step):")
         for name, seconds in times.items():
             print(f"  {name:9s} {seconds * 1e3:7.3f} ms")
+        print(f"  law clock substep / hold: {times['law'] / times['law_hold']:.2f}")
     elif args.what == "law":
         per_call, law = perf.time_law(args.law_file, repeats=max(args.repeats, 1) * 1000)
         c_call = perf.time_law_c(law)

@@ -21,9 +21,15 @@ def _multisine(n: int, dt: float, seed: int = 0) -> tuple[np.ndarray, np.ndarray
 def time_simulator(repeats: int = 200) -> dict[str, float]:
     """Median wall time of one 20 s trial (1000 analysis steps, 20 000 simulation steps).
 
-    Returns seconds for: constant stiffness, a time-varying k and B profile, and
-    the six-term law of the synthetic S2, each after a warm-up call (JIT).
+    Returns seconds for: constant stiffness, a time-varying k and B profile, the
+    six-term law of the synthetic S2 on each law clock (``law``: updated every
+    simulation step, the default; ``law_hold``: held over each analysis step,
+    the thesis's choice; docs/model.md, "The law's clock"), and the profile's
+    Jacobian over the trial (a column per step and per 1 s damping interval,
+    the same on both clocks), each after a warm-up call (JIT).
     """
+    from ..nmm.jacobian import simulate_jacobian
+
     p = NMMParams()
     t, D = _multisine(1000, 0.02)
     Dd = np.gradient(D, 0.02)
@@ -34,13 +40,15 @@ def time_simulator(repeats: int = 200) -> dict[str, float]:
     cases = {
         "constant": lambda: simulate(p, D),
         "profile": lambda: simulate(p, D, stiffness=k, damping=B),
-        "law": lambda: simulate(p, D, law=law, law_signals=signals),
+        "law": lambda: simulate(p, D, law=law, law_signals=signals, law_clock="substep"),
+        "law_hold": lambda: simulate(p, D, law=law, law_signals=signals, law_clock="hold"),
+        "jacobian": lambda: simulate_jacobian(p, D, None, k, B, np.arange(1000) // 50),
     }
     out = {}
     for name, run in cases.items():
         run()
         times = []
-        for _ in range(repeats):
+        for _ in range(max(repeats // 20, 3) if name == "jacobian" else repeats):
             start = time.perf_counter()
             run()
             times.append(time.perf_counter() - start)

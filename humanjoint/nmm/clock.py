@@ -15,6 +15,8 @@ Chapter 4): only a law's output changes within a step.
 
 from __future__ import annotations
 
+import os
+
 import numpy as np
 
 from .kernel import grid_to_substeps
@@ -24,14 +26,19 @@ LAW_CLOCKS = ("substep", "hold")
 #: The project's default: the law updated every simulation step.
 DEFAULT_LAW_CLOCK = "substep"
 
-_current = [DEFAULT_LAW_CLOCK]
+#: Environment variable the workflow sets from ``analysis.law_clock`` for every job (workflow/rules/common.smk).
+ENV_VAR = "HUMANJOINT_LAW_CLOCK"
+
+_current = [os.environ.get(ENV_VAR, DEFAULT_LAW_CLOCK)]
 
 
 def resolve(clock: str | None) -> str:
     """``clock``, or the process default (:func:`set_law_clock`) when None; unknown names are an error."""
     name = _current[0] if clock is None else clock
     if name not in LAW_CLOCKS:
-        raise ValueError(f"law clock {name!r} is not one of {list(LAW_CLOCKS)} (docs/model.md, \"The law's clock\")")
+        origin = f" (from ${ENV_VAR})" if clock is None else ""
+        raise ValueError(f"law clock {name!r}{origin} is not one of {list(LAW_CLOCKS)} "
+                         "(docs/model.md, \"The law's clock\")")
     return name
 
 

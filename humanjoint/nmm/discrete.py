@@ -104,14 +104,66 @@ def grid_to_substeps(D, dt, N, S, h):
 
 
 @njit(cache=True)
-def _law_value(exps, coefs, z):
+def zoh_plant_fast(K, B, J, h):
+    """:func:`zoh_plant` by the Cayley-Hamilton form, for a law that changes K every simulation step.
+
+    With ``M = A h``, ``M^2 = tr(M) M - det(M) I``, so every power is ``p_k M + q_k I`` and the series of
+    ``F`` and ``Gam`` reduce to four scalar sums (a quarter of the matrix series' work). Used when
+    ``||A h||_1 <= 1/4`` (the 1 ms step below |K| = 16 J/h), where no scaling is needed; otherwise
+    :func:`zoh_plant`. The two agree to round-off (tests/nmm/test_clock.py).
+    """
+    a = -K / J * h
+    b = -B / J * h
+    if max(abs(a), h + abs(b)) > 0.25:
+        return zoh_plant(K, B, J, h)
+    ah = a * h
+    p = 0.0  # M^k = p M + q I
+    q = 1.0
+    c0 = 1.0  # F = c0 I + c1 M
+    c1 = 0.0
+    e0 = 1.0  # sum M^k / (k+1)! = e0 I + e1 M
+    e1 = 0.0
+    fac = 1.0  # 1 / k!
+    for k in range(1, 17):
+        p, q = b * p + q, ah * p
+        fac /= k
+        c0 += q * fac
+        c1 += p * fac
+        e0 += q * fac / (k + 1)
+        e1 += p * fac / (k + 1)
+        # the remaining terms are below double precision (||M|| <= 1/4)
+        if (abs(p) + abs(q)) * fac < 1e-18:
+            break
+    g = h / J
+    return c0, c1 * h, c1 * a, c0 + c1 * b, g * e1 * h, g * (e0 + e1 * b)
+
+
+@njit(cache=True)
+def law_factors(exps):
+    """The signals each term of a law multiplies, signal by signal in the order of :data:`.law.SIGNALS`:
+    ``(idx, degree)``, ``idx[t, :degree[t]]`` the signal indices of term ``t`` (exponents ``exps``, (n, 7))."""
+    n = exps.shape[0]
+    degree = np.zeros(n, dtype=np.int64)
+    for t in range(n):
+        for s in range(N_SIGNALS):
+            degree[t] += exps[t, s]
+    idx = np.zeros((n, max(1, degree.max() if n else 1)), dtype=np.int64)
+    for t in range(n):
+        c = 0
+        for s in range(N_SIGNALS):
+            for _ in range(exps[t, s]):
+                idx[t, c] = s
+                c += 1
+    return idx, degree
+
+
+@njit(cache=True)
+def law_value_factors(idx, degree, coefs, z):
+    """A law's value ``sum_t coefs[t] prod_c z[idx[t, c]]`` at the signals ``z`` (7,), from :func:`law_factors`."""
     total = 0.0
     for t in range(coefs.shape[0]):
         term = coefs[t]
-        for s in range(N_SIGNALS):
-            p = exps[t, s]
-            v = z[s]
-            for _ in range(p):
-                term *= v
+        for c in range(degree[t]):
+            term *= z[idx[t, c]]
         total += term
     return total

@@ -3,9 +3,13 @@
 Discrete model on the simulation step ``h`` (substep ``n``, analysis step
 ``i = n // S`` with ``S = dt / h``):
 
-* plant, exact zero-order hold over a substep with K_i, B_i held::
+* plant, exact zero-order hold over a substep with K[n], B_i held::
 
-      x[n+1] = F_i x[n] + Gam_i (u[n] + D[n]),   x = (theta, omega)
+      x[n+1] = F_n x[n] + Gam_n (u[n] + D[n]),   x = (theta, omega)
+
+  K[n] is a profile's k(i) plus a law's output, updated every ``law_every``
+  substeps (1 or S: the law's clock, :mod:`.clock`) from the signals
+  ``law_delay`` updates old;
 
 * forward model of channel c (delay ``m_c`` substeps): the estimate misses
   exactly the disturbance of the last ``m_c`` substeps::
@@ -18,9 +22,9 @@ Discrete model on the simulation step ``h`` (substep ``n``, analysis step
       u[n] = G (Kp e_c[n] + Ki I[n] - Kd omegahat[n]),  I[n+1] = I[n] + h e_c[n]
 
 The window sums ``y_c`` are evaluated exactly but in O(1) work per substep:
-because F is constant over an analysis step, the part of the window lying in
-earlier analysis steps is a short product of per-step transitions
-``M_l = F_l^S`` and per-step contributions, recomputed at every analysis step
+the part of the window lying in earlier analysis steps is a short product of
+per-step transitions ``M_l = F_{l,S-1}..F_{l,0}`` (``F_l^S`` when K is constant
+over the step, as for a profile or a held law) and per-step contributions, recomputed at every analysis step
 (never carried by a long recursion, which would amplify round-off whenever the
 open-loop plant is unstable, i.e. K < 0). One backward pass over the last
 steps builds the products for every window start both channels need in the
@@ -33,7 +37,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from .discrete import N_SIGNALS, _law_value, grid_to_substeps, zoh_plant
+from .discrete import N_SIGNALS, grid_to_substeps, law_factors, law_value_factors, zoh_plant, zoh_plant_fast
 
 __all__ = ["N_SIGNALS", "STATUS_DIVERGED", "STATUS_OK", "grid_to_substeps", "simulate_kernel", "zoh_plant"]
 
@@ -42,7 +46,7 @@ STATUS_DIVERGED = 1
 
 
 @njit(cache=True)
-def _law_stiffness(i, S, k_base, law_exps, law_coefs, law_signals, law_delay, law_every, hist, theta0, omega0,
+def _law_stiffness(i, S, k_base, law_idx, law_deg, law_coefs, law_signals, law_delay, law_every, hist, theta0, omega0,
                    k_min, k_max, kr, z):
     """Stiffness of every substep of analysis step ``i`` into ``kr``: the profile ``k_base[i]`` plus the law,
     evaluated at each law update (every ``law_every`` substeps) from the signals ``law_delay`` updates old and
@@ -73,7 +77,7 @@ def _law_stiffness(i, S, k_base, law_exps, law_coefs, law_signals, law_delay, la
                     z[4] = law_signals[j, 1]
                     z[5] = law_signals[j, 2]
                     z[6] = law_signals[j, 3] - hist[j, 0]
-                k += _law_value(law_exps, law_coefs, z)
+                k += law_value_factors(law_idx, law_deg, law_coefs, z)
             if k < k_min or k > k_max or k != k:
                 if has_law:
                     pinned = True
@@ -129,7 +133,7 @@ def _step_matrices(i, S, kr, varying, Bi, J, h, D_sub, Fr, Gr, P, R, Q, Mh, Hh):
                 Gr[r, 0] = Gr[r - 1, 0]
                 Gr[r, 1] = Gr[r - 1, 1]
             else:
-                Fr[r, 0], Fr[r, 1], Fr[r, 2], Fr[r, 3], Gr[r, 0], Gr[r, 1] = zoh_plant(kr[r], Bi, J, h)
+                Fr[r, 0], Fr[r, 1], Fr[r, 2], Fr[r, 3], Gr[r, 0], Gr[r, 1] = zoh_plant_fast(kr[r], Bi, J, h)
             f00, f01, f10, f11 = Fr[r, 0], Fr[r, 1], Fr[r, 2], Fr[r, 3]
             P[r + 1, 0] = f00 * P[r, 0] + f01 * P[r, 2]
             P[r + 1, 1] = f00 * P[r, 1] + f01 * P[r, 3]
@@ -243,6 +247,7 @@ def simulate_kernel(
     # the model's own theta, omega, alpha at every law update, read by later updates
     hist = np.empty((law_signals.shape[0] if has_law else 0, 3))
     z = np.zeros(N_SIGNALS)
+    law_idx, law_deg = law_factors(law_exps)
     ms = np.array([m_p, m_v])
     ws = np.array([w_p, w_v])
     la_first = np.zeros(2, dtype=np.int64)
@@ -256,7 +261,7 @@ def simulate_kernel(
     n_pinned = 0
     for i in range(N):
         # ---- stiffness of this step's substeps: profile plus law read law_delay updates old
-        pinned, varying = _law_stiffness(i, S, k_base, law_exps, law_coefs, law_signals, law_delay, law_every,
+        pinned, varying = _law_stiffness(i, S, k_base, law_idx, law_deg, law_coefs, law_signals, law_delay, law_every,
                                          hist, theta0, omega0, k_min, k_max, kr, z)
         if pinned:
             n_pinned += 1

@@ -8,6 +8,8 @@ from humanjoint.workflow import plan as hj_plan
 from humanjoint.workflow.config import SYNTHETIC_ROOT
 
 PLAN = hj_plan.load(config, workflow.source_path("../schemas/config.schema.yaml"))
+# the NMM's law clock of every job (humanjoint/nmm/clock.py): jobs inherit the environment
+os.environ["HUMANJOINT_LAW_CLOCK"] = config["analysis"]["law_clock"]
 subject_rule = hj_plan.subject_rule  # the name of a subject's rule of a stage (ingest_S1, profiles_S1)
 SUBJECTS = PLAN.subjects
 MODELS = PLAN.models

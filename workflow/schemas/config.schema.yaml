@@ -80,6 +80,10 @@ properties:
         maximum: 0.005
         default: 0.001
         description: "simulation step [s], at most 5 ms (docs/model.md)"
+      law_clock:
+        enum: [substep, hold]
+        default: substep
+        description: "when the NMM evaluates a stiffness law: every simulation step, or once per analysis step and held (the thesis's choice; docs/model.md)"
       filter:
         description: Zero-phase Butterworth low-pass used for anti-aliasing and derivatives.
         type: object

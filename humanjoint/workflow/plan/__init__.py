@@ -60,12 +60,16 @@ class Plan(KernelsPlan, TrialsPlan, ConstantPlan, SensitivityPlan, ProfilesPlan,
 
     # ---- package code: a rule's jobs re-run when the code its script imports changes ----
 
-    @staticmethod
-    def code(script: str) -> str:
-        """Hash of the package modules ``workflow/scripts/<script>`` imports (:mod:`.provenance`)."""
-        from ..provenance import code_hash
+    def code(self, script: str) -> str:
+        """Hash of the package modules ``workflow/scripts/<script>`` imports (:mod:`.provenance`), with the
+        NMM's law clock (``analysis.law_clock``) where they include the simulator: another clock re-runs them."""
+        from ..provenance import code_closure, code_hash
 
-        return code_hash(ROOT.parent / "workflow" / "scripts" / script)
+        path = ROOT.parent / "workflow" / "scripts" / script
+        digest = code_hash(path)
+        if "humanjoint.nmm.clock" in code_closure(path):
+            digest += f"+law_clock={self.config['analysis'].get('law_clock', 'substep')}"
+        return digest
 
 
     # ---- everything -----------------------------------------------------------------
