@@ -111,3 +111,13 @@ def test_the_process_default_is_set_and_an_unknown_clock_refused(multisine_20s):
         simulate(NMMParams(), D, law=law, law_signals=signals, law_clock="fast")
     with pytest.raises(ValueError, match="not one of"):
         nmm_clock.set_law_clock("20ms")
+
+
+@pytest.mark.parametrize("K,B,h", [(1.2, 0.25, 0.001), (-50.0, 0.05, 0.001), (0.0, 0.0, 0.001), (100.0, 2.0, 0.001),
+                                   (30.0, 0.4, 0.005)])
+def test_the_substep_zero_order_hold_equals_the_matrix_series(K, B, h):
+    """The Cayley-Hamilton form the substep clock uses against the scaled matrix series of the held clock
+    (the last two cases are beyond its range and take the series itself)."""
+    from humanjoint.nmm.discrete import zoh_plant, zoh_plant_fast
+
+    np.testing.assert_allclose(zoh_plant_fast(K, B, 0.065, h), zoh_plant(K, B, 0.065, h), rtol=1e-14, atol=1e-19)

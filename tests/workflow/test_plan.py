@@ -95,3 +95,15 @@ def test_the_comparison_weighs_only_named_models_it_can_score():
     config["laws"]["comparison"] = {"models": ["ankle_synthetic", "model1", "no_such_model"]}
     p = plan.load(config, SCHEMA)
     assert "ankle_synthetic" in p.models and p.comparison_models() == ["model1"]
+
+
+def test_the_law_clock_re_runs_exactly_the_jobs_that_simulate():
+    """analysis.law_clock enters the code param of a rule whose script imports the simulator, not of others."""
+    config = yaml.safe_load((REPO / "config" / "config.yaml").read_text())
+    substep = plan.load(config, SCHEMA)
+    config = yaml.safe_load((REPO / "config" / "config.yaml").read_text())
+    config["analysis"]["law_clock"] = "hold"
+    hold = plan.load(config, SCHEMA)
+    assert substep.config["analysis"]["law_clock"] == "substep"
+    assert substep.code("law_model.py") != hold.code("law_model.py")
+    assert substep.code("ingest_subject.py") == hold.code("ingest_subject.py")
