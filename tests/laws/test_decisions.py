@@ -64,9 +64,9 @@ def test_decisions_csv_has_the_contract_s_columns():
 
 def _subject(params: NMMParams, law: StiffnessLaw, n_trials: int, seed: int, clock: str):
     """Disturbance trials and two step trials of a subject with ``law``, read on the 50 Hz grid with
-    encoder-sized angle noise. ``clock``: ``rig``, the law updated every 1 ms from signals 20 ms old, as the
-    synthetic rig runs it; ``pipeline``, held over each 20 ms step from signals one step old, as the
-    pipeline's NMM runs it (docs/model.md)."""
+    encoder-sized angle noise. ``clock``: ``rig``, the model at 1 kHz, the law updated every 1 ms from signals
+    20 ms old, as the synthetic rig runs it; ``pipeline``, the pipeline's NMM on the 50 Hz grid on its default
+    law clock (docs/model.md, "The law's clock")."""
     h, rng = 0.001, np.random.default_rng(seed)
     t = np.arange(20000) * h
     g = slice(0, None, 20)
@@ -104,11 +104,12 @@ def _subject(params: NMMParams, law: StiffnessLaw, n_trials: int, seed: int, clo
 @pytest.mark.parametrize("clock", ["pipeline", "rig"])
 def test_a_default_controller_subject_keeps_its_gain_and_its_law_s_signs(clock):
     """Known answer: a subject with the default controller and a hidden law, three training trials whose
-    k(t) is the true one. On the pipeline's clock the law is exactly representable: freeing constants
-    cannot predict the held-out trials better, and the simplest alternative (none) is kept, or one with G
-    within 3 % of the truth. On the rig's clock (1 ms law updates) the freed constants absorb part of the
-    clocks' difference (docs/model.md) and do predict the held-out trials better: G is then within 10 %
-    (measured: 7.6 %, printed with -s). Either way the law's terms keep their signs."""
+    k(t) is the true one. On the pipeline's data the law is exactly representable; on the rig's (1 ms law
+    updates, D exact between the 50 Hz samples) the pipeline's substep clock differs from the rig only by
+    reading D linearly between samples. Either way freeing constants cannot predict the held-out trials
+    better: the simplest alternative (none) is kept, or one with G within 3 % of the truth (printed with
+    -s), and the law's terms keep their signs. (On the thesis's 20 ms hold the rig's data made the freed
+    constants absorb the clocks' difference, G 7.6 % off.)"""
     params = NMMParams(**BODY)
     hidden = StiffnessLaw.from_dict(HIDDEN)
     trials, steps = _subject(params, hidden, 3, 3, clock)
@@ -126,7 +127,7 @@ def test_a_default_controller_subject_keeps_its_gain_and_its_law_s_signs(clock):
     best = controller.loc[controller.score.idxmax()]
     assert chosen.score >= best.score - best.score_se  # the one-SE rule
     G = params.G if fit.params is None else fit.params.G
-    assert G == pytest.approx(params.G, rel=0.03 if clock == "pipeline" else 0.10)
+    assert G == pytest.approx(params.G, rel=0.03)
     law = fit.final.law.to_dict()
     for term, coef in HIDDEN.items():
         assert term in law and np.sign(law[term]) == np.sign(coef), (term, law)
