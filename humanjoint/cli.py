@@ -237,10 +237,11 @@ def run_benchmark(args: argparse.Namespace) -> int:
 
     if args.what == "simulator":
         times = perf.time_simulator(args.repeats)
-        print("median wall time of one 20 s trial (1000 analysis steps of 20 ms, 1 ms simulation step):")
-        for name, seconds in times.items():
-            print(f"  {name:9s} {seconds * 1e3:7.3f} ms")
-        print(f"  law clock substep / hold: {times['law'] / times['law_hold']:.2f}")
+        print("median time of one 20 s trial (1000 analysis steps of 20 ms, 1 ms simulation step), wall and CPU:")
+        for name, t in times.items():
+            print(f"  {name:9s} {t['wall_s'] * 1e3:7.3f} ms  {t['cpu_s'] * 1e3:7.3f} ms")
+        print(f"  law clock substep / hold: {times['law']['wall_s'] / times['law_hold']['wall_s']:.2f} wall, "
+              f"{times['law']['cpu_s'] / times['law_hold']['cpu_s']:.2f} CPU")
     elif args.what == "law":
         per_call, law = perf.time_law(args.law_file, repeats=max(args.repeats, 1) * 1000)
         c_call = perf.time_law_c(law)

@@ -18,15 +18,17 @@ def _multisine(n: int, dt: float, seed: int = 0) -> tuple[np.ndarray, np.ndarray
     return t, D
 
 
-def time_simulator(repeats: int = 200) -> dict[str, float]:
-    """Median wall time of one 20 s trial (1000 analysis steps, 20 000 simulation steps).
+def time_simulator(repeats: int = 200) -> dict[str, dict[str, float]]:
+    """Median wall and CPU time of one 20 s trial (1000 analysis steps, 20 000 simulation steps).
 
     Returns seconds for: constant stiffness, a time-varying k and B profile, the
     six-term law of the synthetic S2 on each law clock (``law``: updated every
     simulation step, the default; ``law_hold``: held over each analysis step,
     the thesis's choice; docs/model.md, "The law's clock"), and the profile's
     Jacobian over the trial (a column per step and per 1 s damping interval,
-    the same on both clocks), each after a warm-up call (JIT).
+    the same on both clocks), each after a warm-up call (JIT): name ->
+    ``{"wall_s": ..., "cpu_s": ...}``. The CPU time is this thread's, which
+    other processes on a shared machine do not inflate.
     """
     from ..nmm.jacobian import simulate_jacobian
 
@@ -47,10 +49,11 @@ def time_simulator(repeats: int = 200) -> dict[str, float]:
     out = {}
     for name, run in cases.items():
         run()
-        times = []
+        wall, cpu = [], []
         for _ in range(max(repeats // 20, 3) if name == "jacobian" else repeats):
-            start = time.perf_counter()
+            start, start_cpu = time.perf_counter(), time.thread_time()
             run()
-            times.append(time.perf_counter() - start)
-        out[name] = float(np.median(times))
+            wall.append(time.perf_counter() - start)
+            cpu.append(time.thread_time() - start_cpu)
+        out[name] = {"wall_s": float(np.median(wall)), "cpu_s": float(np.median(cpu))}
     return out

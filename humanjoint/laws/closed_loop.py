@@ -75,8 +75,9 @@ class ClosedLoop:
         self.law_clock = _clock.resolve(law_clock)
         self.law_every = _clock.law_every(self.law_clock, self.S)
         self.law_delay = self.S // self.law_every  # one analysis step, in law updates
-        self.signals4 = _clock.law_inputs(trial.law_signals, _signals.resample_hold(t_in, trial.target, t_in),
-                                          self.target_sub, dt, self.S, h, self.law_clock)
+        self.signals4 = np.zeros((N, 4))
+        self.signals4[:, :3] = trial.law_signals
+        self.signals4[:, 3] = _signals.resample_hold(t_in, trial.target, t_in)
         self.k_bounds = (float(k_bounds[0]), float(k_bounds[1]))
         self.N = N
 

@@ -4,7 +4,7 @@
 (1 ms), from the signals of ``delta`` seconds before, as a rig's controller
 and a person do: the model's own theta, omega, alpha at that substep and the
 measured D, D', D'' read between the analysis samples by linear interpolation
-(the same reading of the torque the plant gets), the target held.
+(the reading of the torque the plant gets), the target held.
 ``hold`` is the thesis's choice (Sections 4.2, 7.3): the law is evaluated once
 per analysis step ``dt`` (20 ms) from the signals one step old, and its output
 held over the step.
@@ -16,10 +16,6 @@ Chapter 4): only a law's output changes within a step.
 from __future__ import annotations
 
 import os
-
-import numpy as np
-
-from .kernel import grid_to_substeps
 
 #: The clocks a law can run on.
 LAW_CLOCKS = ("substep", "hold")
@@ -45,7 +41,7 @@ def resolve(clock: str | None) -> str:
 def set_law_clock(clock: str) -> str:
     """Make ``clock`` the default of every later simulation in this process; returns the previous one.
 
-    The workflow calls it once per job with ``analysis.law_clock`` of the configuration.
+    The workflow's jobs get theirs from :data:`ENV_VAR` instead, read when this module is imported.
     """
     previous = _current[0]
     _current[0] = resolve(clock)
@@ -60,23 +56,3 @@ def law_every(clock: str, S: int) -> int:
 def law_delay_updates(law_delay: float, dt: float, h: float, clock: str) -> int:
     """The law's delay [s] in law updates: whole simulation steps (``substep``) or analysis steps (``hold``)."""
     return int(round(law_delay / (h if resolve(clock) == "substep" else dt)))
-
-
-def law_inputs(signals: np.ndarray, target_grid: np.ndarray, target_sub: np.ndarray, dt: float, S: int, h: float,
-               clock: str) -> np.ndarray:
-    """The measured signals a law reads at each of its updates, shape (updates, 4): D, D', D'', theta_ref.
-
-    ``signals`` (N, 3) and ``target_grid`` (N,) are on the analysis grid. On the ``substep`` clock D, D',
-    D'' are interpolated linearly to the simulation steps, operation for operation as the plant's torque
-    (:func:`.kernel.grid_to_substeps`), and the target is the held ``target_sub`` the controller sees.
-    """
-    N = signals.shape[0]
-    out = np.empty((N * S if resolve(clock) == "substep" else N, 4))
-    if resolve(clock) == "substep":
-        for c in range(3):
-            out[:, c] = grid_to_substeps(np.ascontiguousarray(signals[:, c]), float(dt), N, S, float(h))
-        out[:, 3] = target_sub[:N * S]
-    else:
-        out[:, :3] = signals
-        out[:, 3] = target_grid
-    return out

@@ -808,7 +808,7 @@ def simulate_theta(params, disturbance, target, stiffness, damping, *, dt: float
     k[n_steps:], B[n_steps:] = ks[min(n_steps, ks.size - 1)], Bs[min(n_steps, Bs.size - 1)]
     out = [np.empty(n_out) for _ in range(5)]
     status, fail, _ = simulate_kernel(
-        D_sub, target_sub, S, k, B, np.zeros((0, 7), dtype=np.int64), np.zeros(0), np.zeros((1, 4)), 1, S,
+        D_sub, target_sub, S, k, B, np.zeros((0, 7), dtype=np.int64), np.zeros(0), np.zeros((n_out, 4)), 1, S,
         params.J, params.Kp, params.Ki, params.Kd, params.G, params.w_p, params.w_v,
         int(round(params.tau_p / h)), int(round(params.tau_v / h)), h, float(theta0), 0.0, -np.inf, np.inf,
         float(theta_limit), *out,

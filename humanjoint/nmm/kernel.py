@@ -50,7 +50,9 @@ def _law_stiffness(i, S, k_base, law_idx, law_deg, law_coefs, law_signals, law_d
                    k_min, k_max, kr, z):
     """Stiffness of every substep of analysis step ``i`` into ``kr``: the profile ``k_base[i]`` plus the law,
     evaluated at each law update (every ``law_every`` substeps) from the signals ``law_delay`` updates old and
-    clipped to the bounds. Returns (any substep clipped, k varies within the step)."""
+    clipped to the bounds. The measured D, D', D'' of an update between two analysis samples are linear
+    between them, the target that of the sample before (held); ``hist`` is a ring of the model's own theta,
+    omega, alpha at the last ``hist.shape[0]`` updates. Returns (any substep clipped, k varies within the step)."""
     has_law = law_coefs.shape[0] > 0
     pinned = False
     varying = False
@@ -70,13 +72,23 @@ def _law_stiffness(i, S, k_base, law_idx, law_deg, law_coefs, law_signals, law_d
                     z[5] = law_signals[0, 2]
                     z[6] = law_signals[0, 3] - theta0
                 else:
-                    z[0] = hist[j, 0]
-                    z[1] = hist[j, 1]
-                    z[2] = hist[j, 2]
-                    z[3] = law_signals[j, 0]
-                    z[4] = law_signals[j, 1]
-                    z[5] = law_signals[j, 2]
-                    z[6] = law_signals[j, 3] - hist[j, 0]
+                    slot = j % hist.shape[0]
+                    z[0] = hist[slot, 0]
+                    z[1] = hist[slot, 1]
+                    z[2] = hist[slot, 2]
+                    sj = j * law_every
+                    g = sj // S
+                    w = (sj - g * S) / S
+                    if w == 0.0 or g + 1 >= law_signals.shape[0]:
+                        g = min(g, law_signals.shape[0] - 1)
+                        z[3] = law_signals[g, 0]
+                        z[4] = law_signals[g, 1]
+                        z[5] = law_signals[g, 2]
+                    else:
+                        z[3] = law_signals[g, 0] + (law_signals[g + 1, 0] - law_signals[g, 0]) * w
+                        z[4] = law_signals[g, 1] + (law_signals[g + 1, 1] - law_signals[g, 1]) * w
+                        z[5] = law_signals[g, 2] + (law_signals[g + 1, 2] - law_signals[g, 2]) * w
+                    z[6] = law_signals[g, 3] - hist[slot, 0]
                 k += law_value_factors(law_idx, law_deg, law_coefs, z)
             if k < k_min or k > k_max or k != k:
                 if has_law:
@@ -210,8 +222,9 @@ def simulate_kernel(
         Damping per analysis step [N m s/rad].
     law_exps, law_coefs : ndarray, shapes (n_terms, 7) and (n_terms,)
         Stiffness law; ``n_terms = 0`` for none.
-    law_signals : ndarray, shape (N*S // law_every, 4)
-        Measured D, dD, ddD, theta_ref at each law update, read by the law.
+    law_signals : ndarray, shape (N, 4)
+        Measured D, dD, ddD, theta_ref on the analysis grid, read by the law
+        (linear, and held, between the samples).
     law_delay : int
         Law updates between the signals a law reads and the k it sets; at
         least one analysis step (``law_delay * law_every >= S``), so a step's
@@ -244,8 +257,9 @@ def simulate_kernel(
     Gr = np.empty((S, 2))
     kr = np.empty(S)
     Phi = np.empty(4)
-    # the model's own theta, omega, alpha at every law update, read by later updates
-    hist = np.empty((law_signals.shape[0] if has_law else 0, 3))
+    # the model's own theta, omega, alpha at the law updates later updates read: a ring over the delay
+    # and one step's updates (the reads of a step come before its writes)
+    hist = np.empty((law_delay + S // law_every if has_law else 1, 3))
     z = np.zeros(N_SIGNALS)
     law_idx, law_deg = law_factors(law_exps)
     ms = np.array([m_p, m_v])
@@ -384,10 +398,10 @@ def simulate_kernel(
                 out_k[i] = k
                 out_u[i] = u
             if has_law and r % law_every == 0:
-                tick = n // law_every
-                hist[tick, 0] = theta
-                hist[tick, 1] = omega
-                hist[tick, 2] = (u + d - k * theta - Bi * omega) / J
+                slot = (n // law_every) % hist.shape[0]
+                hist[slot, 0] = theta
+                hist[slot, 1] = omega
+                hist[slot, 2] = (u + d - k * theta - Bi * omega) / J
             integ += h * err
             tf = u + d
             nt = Fr[r, 0] * theta + Fr[r, 1] * omega + Gr[r, 0] * tf

@@ -39,7 +39,7 @@ class SimResult:
     ----------
     t : ndarray, shape (N,)        analysis times [s]
     theta, omega, alpha : ndarray  elbow angle [rad], velocity [rad/s], acceleration [rad/s^2]
-    k : ndarray                    stiffness in force over each step [N m/rad]
+    k : ndarray                    stiffness at each analysis time [N m/rad] (over the step on the hold clock)
     u : ndarray                    controller torque at each analysis time [N m]
     status : str                   ``"ok"`` or ``"diverged"``
     fail_time : float or None      first analysis time with |theta| > limit
@@ -220,7 +220,7 @@ def simulate(
 
     clock = _clock.resolve(law_clock)
     every = _clock.law_every(clock, S)
-    signals4 = np.zeros((1, 4))  # read only by a law
+    signals4 = np.zeros((N, 4))
     if law is not None:
         if law_signals is None:
             fs = 1.0 / input_dt
@@ -234,8 +234,8 @@ def simulate(
             raise SimulationError(f"law_signals must have shape ({N}, 3), got {law_signals.shape}")
         if not np.all(np.isfinite(law_signals)):
             raise SimulationError("law_signals are not all finite")
-        signals4 = _clock.law_inputs(law_signals, _signals.resample_hold(t_in, target_in, t_grid), target_sub, dt, S,
-                                     h, clock)
+        signals4[:, :3] = law_signals
+        signals4[:, 3] = _signals.resample_hold(t_in, target_in, t_grid)
     delay_s = dt if law_delay is None else float(law_delay)
     d_law = _clock.law_delay_updates(delay_s, dt, h, clock)
     if law is not None and d_law * every < S:
