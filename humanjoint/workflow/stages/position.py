@@ -137,6 +137,22 @@ def write_position_recovery(profile_files: Sequence, truth_dirs: Mapping, out_cs
 
 # ---- the trial table ------------------------------------------------------------------
 
+#: the constant table's columns of the reflex verdict (:mod:`humanjoint.paradigms.impedance.reflex_decision`)
+REFLEX_VERDICT = ("reflex_decided", "reflex_vaf_gain", "reflex_vaf_gain_se", "reflex_at_edge", "reflex_rule")
+
+
+def _with_reflex_verdict(table: pd.DataFrame, constant_paths: Sequence) -> pd.DataFrame:
+    """The trial table with each subject's reflex verdict from its constant table (NaN where none is written)."""
+    parts = []
+    for path in constant_paths:
+        frame = pd.read_csv(path)
+        frame = frame[frame.task == "position"]
+        parts.append(frame.reindex(columns=["subject", "trial", *REFLEX_VERDICT]))
+    verdicts = pd.concat(parts, ignore_index=True) if parts else pd.DataFrame(columns=["subject", "trial",
+                                                                                          *REFLEX_VERDICT])
+    verdicts = verdicts.astype({"subject": str, "trial": int})
+    return table.merge(verdicts, on=["subject", "trial"], how="left")
+
 def write_position_table(subjects: Sequence[str], synthetic: Sequence[bool], joints: Sequence[str],
                          trial_paths: Sequence, constant_paths: Sequence, profile_paths: Sequence, inertia: str,
                          outputs: Mapping, log: logging.Logger | None = None,
@@ -166,13 +182,14 @@ def write_position_table(subjects: Sequence[str], synthetic: Sequence[bool], joi
             if values is not None:
                 scaling += noise_scaling(subject, is_synthetic, trial, values,
                                          Constraints(**(constraints or {})), reflex, noise=noise)
-    table = pd.DataFrame(rows, columns=list(TRIAL_TABLE_COLUMNS))
+    table = _with_reflex_verdict(pd.DataFrame(rows, columns=list(TRIAL_TABLE_COLUMNS)), constant_paths)
     relation = background_relation(table)
     write_csv(table, outputs["csv"])
     write_csv(relation, outputs["background"])
     write_csv(pd.DataFrame(scaling), outputs["noise_scaling"])
     shown = table[["subject", "synthetic", "trial", "K", "B", "I", "T0", "vaf", "k_full_median", "k_full_iqr_pct",
-                   "T0_knot_s", "T0_full_range", "K_ols", "K_vs_ols_pct", "k_median_vs_ols_pct", "vaf_reflex", "K_reflex"]]
+                   "T0_knot_s", "T0_full_range", "K_ols", "K_vs_ols_pct", "k_median_vs_ols_pct", "vaf_reflex", "K_reflex",
+                   "reflex_decided", "reflex_vaf_gain"]]
     text = markdown(shown, "Imposed-position trials: constant fits, the full k(t), least squares, the reflex pathway",
                     ["K, B, I, T0: the constant fit [N m/rad, N m s/rad, kg m^2, N m]; vaf: its torque VAF [%].",
                      "k_full_median, k_full_iqr_pct: the full profile's median and interquartile range (% of the "
@@ -183,6 +200,8 @@ def write_position_table(subjects: Sequence[str], synthetic: Sequence[bool], joi
                      "K_ols: ordinary least squares of torque = K p + B omega + I alpha + T0 on the whole trial; "
                      "*_vs_ols_pct: differences from it [%].",
                      "vaf_reflex, K_reflex: the constant fit with the reflex pathway (docs/methods/position.md).",
+                     "reflex_decided, reflex_vaf_gain: whether the subject's fits hold the pathway (on, off; "
+                     "decided by its held-out torque VAF gain [% points], or stated) and that gain.",
                      "synthetic = True: generated from a written ground truth; False: measured in a person."])
     write_text(text, outputs["md"])
     for row in relation.itertuples():
