@@ -296,3 +296,39 @@ subjects:
         inertia: 0.018
         damping: 1.1
         reflex_gain: 4.0
+  # Three short subjects, each telling one story the angle law of A1, A2 does not (their truth is
+  # written beside the raw files as for the others; no fitting stage reads it). A3 and A4 hold one
+  # operating angle, without a reflex; A5 moves over the five angles with a strong, late reflex.
+  A3:
+    joint: ankle
+    cycle_s: 1.5              # the movement's period: what the experimenter knows (phase model, rule position_phase)
+    synthetic:
+      trials: {position: 2}
+      position:
+        stiffness: {shape: cycle, k_low: 8.0, k_high: 96.0, cycle_s: 1.5}   # twelvefold within each 1.5 s cycle
+        angles_rad: [0.05]
+        length_s: 30.0        # 20 whole cycles
+        inertia: 0.017
+        damping: 0.7
+        reflex_gain: 0.0
+  A4:
+    joint: ankle
+    synthetic:
+      trials: {position: 2}
+      position:
+        stiffness: {shape: ramp, k0: 25.0, gain: 7.0, T0_nm: [0.0, 12.0]}   # a contraction: k 25 -> 109 N m/rad
+        angles_rad: [0.05]
+        length_s: 30.0
+        inertia: 0.017
+        damping: 0.7
+        reflex_gain: 0.0
+  A5:
+    joint: ankle
+    synthetic:
+      trials: {position: 2}
+      position:
+        stiffness: {shape: exponential, k0: 80.0, rate: 3.0}   # 44 -> 146 N m/rad over -0.2..0.2 rad
+        inertia: 0.016
+        damping: 0.8
+        reflex_gain: 15.0     # 2.5 x A1's, and later: the model holds no reflex by default
+        reflex_delay_s: 0.06

@@ -118,7 +118,7 @@ def profile_band(subject: str, number: int, profiles: dict, synthetic: bool, tru
             ax.fill_between(t, frame.k_lo, frame.k_hi, color=color, alpha=0.25, lw=0, label="full: 95 % band")
         ax.plot(t, frame.k, color=color, ls=ls, lw=1.2, label=f"{method}")
     if truth is not None:
-        ax.plot(truth.t, truth.k, color=COLORS["truth"], lw=1.0, label="hidden k(theta_op)")
+        ax.plot(truth.t, truth.k, color=COLORS["truth"], lw=1.0, label="hidden k(t)")
     frame = next(iter(profiles.values()))
     ax2.plot(frame.t, frame.theta_op, color=COLORS["data"], lw=1.0)
     ax.set_ylabel("k [N m/rad]")

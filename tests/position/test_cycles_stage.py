@@ -29,13 +29,17 @@ def plan_with(patch: dict) -> Plan:
     return Plan(cfg)
 
 
-def test_the_default_build_has_no_cycles():
-    assert plan_with({}).position_phase_outputs() == []
+def test_the_default_build_has_the_cycles_of_A3_alone():
+    """A3, the synthetic subject whose stiffness changes within each 1.5 s cycle, declares them; no other does."""
+    plan = plan_with({})
+    assert plan.position_cycles() == {("A3", 1): 1.5, ("A3", 2): 1.5}
+    assert "results/profiles/A3/position/trial02.phase.csv" in plan.position_phase_outputs()
 
 
 def test_a_subject_cycle_and_a_trial_override():
     plan = plan_with({"cycle_s": 1.5, "trial_cycle_s": {2: 2.0}})
-    assert plan.position_cycles() == {("A1", 1): 1.5, ("A1", 2): 2.0, ("A1", 3): 1.5}
+    cycles = {ref: c for ref, c in plan.position_cycles().items() if ref[0] == "A1"}
+    assert cycles == {("A1", 1): 1.5, ("A1", 2): 2.0, ("A1", 3): 1.5}
     assert "results/profiles/A1/position/trial02.phase.csv" in plan.position_phase_outputs()
     assert "results/tables/position_phase.csv" in plan.position_phase_outputs()
     assert "results/figures/position/A1_trial03_phase.png" in plan.position_phase_outputs()

@@ -22,9 +22,12 @@ def test_the_default_cohort_builds_every_stage():
     outputs = p.all_outputs()
     trials = [f for f in outputs if f.startswith("results/trials/")]
     # 12 subjects with 6 step trials, S1 and S2 with 10 disturbance trials, the synthetic ankles A1, A2 with 3 + 2
-    # position trials
-    assert len(trials) == 12 * 6 + 2 * 10 + 3 + 2
-    assert len([f for f in outputs if "/position/" in f and f.startswith("results/profiles/")]) == 5 * 2
+    # position trials, A3 (cycles), A4 (a contraction ramp), A5 (a late reflex) with 2 each
+    assert len(trials) == 12 * 6 + 2 * 10 + 3 + 2 + 3 * 2
+    position = [f for f in outputs if "/position/" in f and f.startswith("results/profiles/")]
+    assert len([f for f in position if f.endswith(".parquet")]) == (5 + 3 * 2) * 2  # two methods
+    assert sorted(f for f in position if f.endswith(".phase.csv")) == [
+        "results/profiles/A3/position/trial01.phase.csv", "results/profiles/A3/position/trial02.phase.csv"]
     assert len([f for f in outputs if f.startswith("results/profiles/S")]) == 2 * 10 * 2  # two methods
     assert "results/profiles/recovery.csv" in outputs  # S1 and S2 are synthetic
     assert list(p.law_figures()) == ["fig5_2", "fig5_3", "fig5_4", "fig5_5", "fig5_6"]

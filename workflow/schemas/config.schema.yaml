@@ -723,10 +723,15 @@ properties:
                   additionalProperties: false
                   required: [shape]
                   properties:
-                    shape: {enum: [exponential, polynomial]}
-                    k0: {type: number}
+                    shape: {enum: [exponential, polynomial, cycle, ramp], description: "what k follows (humanjoint/synth/position.py)"}
+                    k0: {type: number, description: "exponential: k at theta_op = 0; ramp: k at T0 = 0 [N m/rad]"}
                     rate: {type: number}
                     coefficients: {type: array, items: {type: number}, minItems: 1}
+                    k_low: {type: number, description: "cycle: least k in a cycle [N m/rad]"}
+                    k_high: {type: number, description: "cycle: greatest k in a cycle [N m/rad]"}
+                    cycle_s: {$ref: "#/$defs/positive", description: "cycle: the period k repeats with [s]"}
+                    gain: {type: number, description: "ramp: dk/dT0 [1/rad]"}
+                    T0_nm: {$ref: "#/$defs/range", description: "ramp: background torque at the trial's start and end [N m]"}
                 inertia: {$ref: "#/$defs/positive"}
                 damping: {type: number, minimum: 0}
                 background_nm: {$ref: "#/$defs/range"}
@@ -742,6 +747,7 @@ properties:
                 theta_sd_rad: {type: number, minimum: 0}
                 torque_sd_nm: {type: number, minimum: 0}
                 rate_hz: {type: number, minimum: 200}
+                length_s: {$ref: "#/$defs/positive", description: "trial length [s]; default one hold and one ramp per angle"}
             nmm: {$ref: "#/$defs/nmm_constants"}
             law: {$ref: "#/$defs/law"}
             transient_scale: {type: number, minimum: 0}

@@ -42,7 +42,8 @@ def write_position_figures(subject: str, inputs, trial_number: int, synthetic: b
     if synthetic and (truth_dir / "truth" / "subject.json").exists():
         from ....synth.position import PositionTruth
 
-        hidden = PositionTruth.from_config(truth_subject(truth_dir)["position"]).k
+        written = PositionTruth.from_config(truth_subject(truth_dir)["position"])
+        hidden = written.k if written.angle_law else None  # a k(t) of time or contraction has no curve over θ_op
         truth_grid = truth_trial(truth_dir, "position", trial_number)
     full = {n: p["full"] for n, p in profiles.items() if "full" in p}
     shown = full or {n: next(iter(p.values())) for n, p in profiles.items()}
