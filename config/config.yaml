@@ -63,6 +63,9 @@ profiles:                 # optimized k(t) and B per disturbance trial (thesis C
     reml: {knot_steps: 3, torque_knot_steps: 4, level: 0.95}   # spline knots of k and of the unknown torque [steps]; band level
   recovery_min_abs_theta_rad: 0.05  # k(t) is compared with the truth only where |theta| >= this
   recovery_skip_s: 1.0    # ... and after the first second
+  # the targets every synthetic trial of both paradigms is judged by, on every sample after the first
+  # second (results/tables/recovery_targets.csv; docs/methods/recovery.md)
+  recovery_targets: {method: full, corr_min: 0.95, rms_over_sd_max: 0.25, coverage: [0.90, 0.98]}
 
 validation:               # laws on trials and subjects they were not fitted on (thesis Sections 5.4, 7.1)
   strategies: [as_is, refit_constants, refit_law, refit_subject, constants_only, leave_one_out]   # docs/methods/validation.md explains each (rescreen: opt-in); each paradigm runs those it has

@@ -30,6 +30,12 @@ def test_the_default_cohort_builds_every_stage():
         "results/profiles/A3/position/trial01.phase.csv", "results/profiles/A3/position/trial02.phase.csv"]
     assert len([f for f in outputs if f.startswith("results/profiles/S")]) == 2 * 10 * 2  # two methods
     assert "results/profiles/recovery.csv" in outputs  # S1 and S2 are synthetic
+    # the recovery targets: the full profile of every synthetic trial of both paradigms, one table
+    assert "results/tables/recovery_targets.csv" in outputs
+    targets = p.recovery_targets_inputs(SimpleNamespace())
+    assert len(targets["disturbance"]) == 2 * 10 and len(targets["position"]) == 5 + 3 * 2
+    assert all(f.endswith(".full.parquet") for f in targets["disturbance"] + targets["position"])
+    assert [d.rsplit("/", 1)[1] for d in targets["truth"]] == ["S1", "S2", "A1", "A2", "A3", "A4", "A5"]
     assert list(p.law_figures()) == ["fig5_2", "fig5_3", "fig5_4", "fig5_5", "fig5_6"]
     assert p.recovery_models == ["model1", "model2", "combined"]
     assert {"results/figures/fig6_4.png", "results/validation/mixed_effects.csv"} <= set(outputs)
@@ -86,7 +92,7 @@ def test_a_cohort_of_measured_position_trials_alone_plans_no_recovery():
     p = plan.load(config, SCHEMA)
     assert [d["path"] for d in p.downloads()] == [str(raw / "original" / "experimental_data.mat")]
     outputs = p.all_outputs()
-    assert p.synthetic == [] and p.synthetic_position_refs() == []
+    assert p.synthetic == [] and p.synthetic_position_refs() == [] and p.recovery_targets_outputs() == []
     assert not [f for f in outputs if "recovery" in f or f.startswith("results/synthetic")]
     assert "results/tables/position_trials.csv" in outputs and "results/validation/position/reklab_ankle.csv" in outputs
     assert len([f for f in outputs if f.startswith("results/figures/position/RK1_")]) == 5

@@ -157,6 +157,35 @@ rule position_recovery:
         "../scripts/position_recovery.py"
 
 
+# The recovery targets (docs/methods/recovery.md): every synthetic trial of both paradigms, one definition.
+rule recovery_targets:
+    input:
+        unpack(PLAN.recovery_targets_inputs),
+        kernels=kernels("recovery_targets.py"),
+    output:
+        csv=report(
+            "results/tables/recovery_targets.csv",
+            caption="../report/recovery_targets.rst",
+            category="Chapter 4",
+            labels={"table": "recovery targets", "content": "synthetic k(t) of both paradigms against the targets"},
+        ),
+        md="results/tables/recovery_targets.md",
+    params:
+        code=code("recovery_targets.py"),
+        targets=config["profiles"]["recovery_targets"],
+        skip_s=config["profiles"]["recovery_skip_s"],
+    resources:
+        **JOB["short"],
+    conda:
+        ENV
+    log:
+        "results/logs/tables/recovery_targets.log",
+    benchmark:
+        "results/benchmarks/tables/recovery_targets.tsv"
+    script:
+        "../scripts/recovery_targets.py"
+
+
 rule position_table:
     input:
         unpack(PLAN.position_table_inputs),

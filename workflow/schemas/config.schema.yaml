@@ -307,6 +307,21 @@ properties:
         minimum: 0
         default: 1.0
         description: "... and after this many seconds [s]"
+      recovery_targets:
+        description: >
+          What a profile must recover of a synthetic subject's k(t), the same for every paradigm: on every sample
+          after recovery_skip_s (humanjoint/profiles/targets.py; docs/methods/recovery.md)
+        type: object
+        default: {}
+        additionalProperties: false
+        properties:
+          method: {type: string, default: full, description: "the profile method scored"}
+          corr_min: {type: number, minimum: -1, maximum: 1, default: 0.95, description: "least Pearson correlation with the true k"}
+          rms_over_sd_max: {type: number, minimum: 0, default: 0.25, description: "greatest RMS error / SD of the true k"}
+          coverage:
+            $ref: "#/$defs/range"
+            default: [0.90, 0.98]
+            description: "the share of samples whose true k lies in the 95 % band, [least, greatest]"
 
   position:
     description: >

@@ -14,6 +14,7 @@ with logged(snakemake.log[0]):
               "recovery": dict(zip(p.recovered, i.get("recovery", [])))} if models else None,
         validation={"cross": i.cross, **({"mixed": i.mixed} if "mixed" in i.keys() else {})} if "cross" in i.keys() else None,
         bench_csv=i.bench if "bench" in i.keys() else None,
+        targets_csv=i.get("recovery_targets"),
         position={"table": i.position_table, "background": i.position_background,
                   "noise_scaling": i.get("position_noise_scaling"),
                   "recovery": i.get("position_recovery"), "law_recovery": i.get("position_law_recovery", []),

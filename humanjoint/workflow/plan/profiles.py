@@ -121,6 +121,32 @@ class ProfilesPlan:
         return {"profiles": [self.profile_file(s, n, m) for s, n in refs for m in self.profile_methods],
                 "truth": sorted({f"{hj.SYNTHETIC_ROOT}/{s}" for s, _ in refs})}
 
+    # ---- recovery targets: both paradigms' synthetic trials, one definition (profiles.smk) ----
+
+    def recovery_targets_refs(self) -> dict[str, list[tuple[str, int]]]:
+        """Per paradigm's task, the synthetic trials whose profiles of the targets' method the build makes."""
+        method = self.config["profiles"]["recovery_targets"]["method"]
+        refs = {}
+        if method in self.profile_methods and self.synthetic_disturbance_refs():
+            refs["disturbance"] = self.synthetic_disturbance_refs()
+        if method in self.position_methods and self.synthetic_position_refs():
+            refs["position"] = self.synthetic_position_refs()
+        return refs
+
+    def recovery_targets_inputs(self, wildcards) -> dict:
+        """The scored profiles, per paradigm, and the folders of their subjects' ground truth."""
+        method = self.config["profiles"]["recovery_targets"]["method"]
+        refs = self.recovery_targets_refs()
+        files = {"disturbance": [self.profile_file(s, n, method) for s, n in refs.get("disturbance", [])],
+                 "position": [self.position_profile_file(s, n, method) for s, n in refs.get("position", [])]}
+        subjects = dict.fromkeys(s for task in refs.values() for s, _ in task)
+        return {**files, "truth": [f"{hj.SYNTHETIC_ROOT}/{s}" for s in subjects]}
+
+    def recovery_targets_outputs(self) -> list[str]:
+        if not self.recovery_targets_refs():
+            return []
+        return [PATHS["table"].format(name="recovery_targets.csv"), PATHS["table"].format(name="recovery_targets.md")]
+
     def profile_outputs(self) -> list[str]:
         if not self.disturbance_refs() and not self.position_refs():
             return []
@@ -131,5 +157,5 @@ class ProfilesPlan:
         files += [self.position_profile_file(s, n, m) for s, n in self.position_refs() for m in self.position_methods]
         if self.synthetic_position_refs():
             files.append("results/profiles/position_recovery.csv")
-        return files
+        return files + self.recovery_targets_outputs()
 

@@ -26,6 +26,8 @@ class SummaryPlan:
             files["cross"] = "results/validation/cross_subject.csv"
             if "results/validation/mixed_effects.csv" in validation:
                 files["mixed"] = "results/validation/mixed_effects.csv"
+        if self.recovery_targets_outputs():
+            files["recovery_targets"] = self.recovery_targets_outputs()[0]
         if self.bench_outputs():
             files["bench"] = "results/bench/summary.csv"
             files["bench_robot"] = [f for f in self.bench_outputs() if f != files["bench"]]  # read beside it

@@ -60,6 +60,20 @@ def profile_part(summary_csv, recovery_csv=None, synthetic: Sequence[str] = ()) 
     return lines
 
 
+def targets_part(targets_csv) -> list[str]:
+    """The recovery targets (tables/recovery_targets.csv): per paradigm, how many synthetic trials meet each."""
+    from ...profiles.targets import target_counts
+
+    table = pd.read_csv(targets_csv)
+    if table.empty:
+        return []
+    medians = table.groupby("paradigm")[["corr", "rms_over_sd", "coverage"]].median().add_prefix("median_")
+    counts = target_counts(table).merge(medians.reset_index(), on="paradigm")
+    return _table(counts, "Recovery targets: synthetic trials of both paradigms (the full k(t), one definition)",
+                  (f"Every sample after the first second, from {targets_csv} (its .md beside it names the targets "
+                   "and gives every trial); `*_met`: trials meeting that target, `all_met`: all three.",))
+
+
 def law_part(performance: Mapping[str, str], recovery: Mapping[str, str], fits: Mapping[str, str],
              synthetic: Sequence[str]) -> tuple[list[str], list[str]]:
     """Chapter 5: per model its terms and median improvements, split by synthetic / measured subjects."""
@@ -223,7 +237,7 @@ def bench_part(bench_csv) -> list[str]:
 
 def write_summary(out_md, *, synthetic: Sequence[str], profiles: Mapping | None = None,
                   laws: Mapping | None = None, validation: Mapping | None = None, bench_csv=None,
-                  benchmarks_csv=None, position: Mapping | None = None) -> str:
+                  benchmarks_csv=None, position: Mapping | None = None, targets_csv=None) -> str:
     """Rule ``results_summary``: write ``results/summary.md`` from the build's tables (those that exist)."""
     synthetic = list(synthetic)
     lines = ["# What this build measured", "",
@@ -238,6 +252,8 @@ def write_summary(out_md, *, synthetic: Sequence[str], profiles: Mapping | None 
     body = []
     if profiles:
         body += profile_part(profiles["summary"], profiles.get("recovery"), synthetic)
+    if targets_csv is not None:
+        body += targets_part(targets_csv)
     lines += _section("Chapter 4: optimized stiffness profiles", body)
     lines += _section("Chapter 5 and validation: synthetic subjects (recovery of a known law)", synth_laws + synth_val)
     lines += _section("Chapter 5 and validation: measured subjects", real_laws + real_val)
