@@ -219,8 +219,7 @@ rule position_table:
 
 
 # Movement cycles (docs/methods/position.md, "Movement cycles"): the phase model of every position
-# trial whose subject or trial declares cycle_s. No default subject does, so the default build has
-# no such job.
+# trial whose subject or trial declares cycle_s (in the default cohort, the synthetic A3).
 rule position_phase:
     input:
         unpack(PLAN.position_phase_inputs),
