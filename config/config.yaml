@@ -64,6 +64,9 @@ profiles:                 # optimized k(t) and B per disturbance trial (thesis C
     reml: {knot_steps: 3, torque_knot_steps: 4, level: 0.95}   # spline knots of k and of the unknown torque [steps]; band level
   recovery_min_abs_theta_rad: 0.05  # k(t) is compared with the truth only where |theta| >= this
   recovery_skip_s: 1.0    # ... and after the first second
+  # the targets every synthetic trial of both paradigms is judged by, on every sample after the first
+  # second (results/tables/recovery_targets.csv; docs/methods/recovery.md)
+  recovery_targets: {method: full, corr_min: 0.95, rms_over_sd_max: 0.25, coverage: [0.90, 0.98]}
 
 validation:               # laws on trials and subjects they were not fitted on (thesis Sections 5.4, 7.1)
   strategies: [as_is, refit_constants, refit_law, refit_subject, constants_only, leave_one_out]   # docs/methods/validation.md explains each (rescreen: opt-in); each paradigm runs those it has
@@ -301,3 +304,39 @@ subjects:
         inertia: 0.018
         damping: 1.1
         reflex_gain: 4.0
+  # Three short subjects, each telling one story the angle law of A1, A2 does not (their truth is
+  # written beside the raw files as for the others; no fitting stage reads it). A3 and A4 hold one
+  # operating angle, without a reflex; A5 moves over the five angles with a strong, late reflex.
+  A3:
+    joint: ankle
+    cycle_s: 1.5              # the movement's period: what the experimenter knows (phase model, rule position_phase)
+    synthetic:
+      trials: {position: 2}
+      position:
+        stiffness: {shape: cycle, k_low: 8.0, k_high: 96.0, cycle_s: 1.5}   # twelvefold within each 1.5 s cycle
+        angles_rad: [0.05]
+        length_s: 30.0        # 20 whole cycles
+        inertia: 0.017
+        damping: 0.7
+        reflex_gain: 0.0
+  A4:
+    joint: ankle
+    synthetic:
+      trials: {position: 2}
+      position:
+        stiffness: {shape: ramp, k0: 25.0, gain: 7.0, T0_nm: [0.0, 12.0]}   # a contraction: k 25 -> 109 N m/rad
+        angles_rad: [0.05]
+        length_s: 30.0
+        inertia: 0.017
+        damping: 0.7
+        reflex_gain: 0.0
+  A5:
+    joint: ankle
+    synthetic:
+      trials: {position: 2}
+      position:
+        stiffness: {shape: exponential, k0: 80.0, rate: 3.0}   # 44 -> 146 N m/rad over -0.2..0.2 rad
+        inertia: 0.016
+        damping: 0.8
+        reflex_gain: 15.0     # 2.5 x A1's, and later: the model holds no reflex by default
+        reflex_delay_s: 0.06
