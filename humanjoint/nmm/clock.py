@@ -48,6 +48,13 @@ def set_law_clock(clock: str) -> str:
     return previous
 
 
+def export_law_clock(clock: str) -> str:
+    """Set :data:`ENV_VAR` to ``clock`` (checked) in this process's environment, which the jobs it starts
+    inherit (the workflow's, from config ``analysis.law_clock``), and make it this process's default too."""
+    os.environ[ENV_VAR] = resolve(clock)
+    return set_law_clock(clock)
+
+
 def law_every(clock: str, S: int) -> int:
     """Substeps between two law updates: 1 (``substep``) or ``S`` (``hold``)."""
     return 1 if resolve(clock) == "substep" else int(S)

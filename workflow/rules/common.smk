@@ -1,15 +1,15 @@
 # The configuration, checked once, and the plan of every rule's inputs and outputs
 # (humanjoint/workflow/plan/: result paths, input functions; testable without Snakemake).
-import os
 
+from humanjoint.nmm.clock import export_law_clock
 from humanjoint.registries import registry
 from humanjoint.tasks import TASKS
 from humanjoint.workflow import plan as hj_plan
 from humanjoint.workflow.config import SYNTHETIC_ROOT
 
 PLAN = hj_plan.load(config, workflow.source_path("../schemas/config.schema.yaml"))
-# the NMM's law clock of every job (humanjoint/nmm/clock.py): jobs inherit the environment
-os.environ["HUMANJOINT_LAW_CLOCK"] = config["analysis"]["law_clock"]
+# the NMM's law clock of every job (humanjoint/nmm/clock.py): jobs inherit it from Snakemake's environment
+export_law_clock(config["analysis"]["law_clock"])
 subject_rule = hj_plan.subject_rule  # the name of a subject's rule of a stage (ingest_S1, profiles_S1)
 SUBJECTS = PLAN.subjects
 MODELS = PLAN.models
