@@ -185,31 +185,46 @@ def _start(params: NMMParams, free: Sequence[str], lo: np.ndarray, hi: np.ndarra
     return np.clip(x0, lo + margin, hi - margin)
 
 
-def _residual_function(params: NMMParams, trials: Sequence[Trial], free: Sequence[str], law=None):
+def _residual_function(params: NMMParams, trials: Sequence[Trial], free: Sequence[str], law=None, held=None):
     """theta_NMM - theta_data [rad] over all trials; a diverged stretch counts pi per sample.
 
-    With ``law`` (a :class:`~humanjoint.nmm.StiffnessLaw`) the stiffness follows it instead of ``K0``.
+    With ``law`` (a :class:`~humanjoint.nmm.StiffnessLaw`) the stiffness follows it instead of ``K0``; with
+    ``held`` (per trial None or the ``stiffness``/``damping`` arrays of a profile, per analysis step) that
+    trial's stiffness and damping are held there instead of ``K0`` and ``B0``.
 
     The fixed penalty keeps the residual finite where the model leaves the
     angle range, larger than any residual of a run that stays in it, so the
     solver is pushed back into the stable region.
     """
     data = [np.asarray(trial.theta) for trial in trials]
+    held = _check_held(trials, held, law)
 
     def residual(x: np.ndarray) -> np.ndarray:
         p = params.replace(**dict(zip(free, map(float, x))))
         parts = []
-        for trial, theta in zip(trials, data):
-            r = simulate_trial(p, trial, law=law).theta - theta
+        for trial, theta, kw in zip(trials, data, held):
+            r = simulate_trial(p, trial, law=law, **kw).theta - theta
             parts.append(np.where(np.isfinite(r), r, THETA_LIMIT))
         return np.concatenate(parts)
 
     return residual
 
 
+def _check_held(trials: Sequence[Trial], held, law) -> list[dict]:
+    """``held`` as one keyword dict per trial (empty where nothing is held)."""
+    if held is None:
+        return [{} for _ in trials]
+    held = [dict(h or {}) for h in held]
+    if len(held) != len(trials):
+        raise ValueError(f"held: {len(held)} entries for {len(trials)} trials; give one (or None) per trial")
+    if law is not None and any(held):
+        raise ValueError("held: a held stiffness and a law cannot both drive a trial")
+    return held
+
+
 def fit_trials(params: NMMParams, trials: Sequence[Trial], *, free: Sequence[str] = ("K0",),
                bounds: Mapping | None = None, max_nfev: int | None = None, law=None,
-               max_correlation: float = MAX_CORRELATION) -> ConstantFit:
+               max_correlation: float = MAX_CORRELATION, held=None, delay_rounds: int = DELAY_ROUNDS) -> ConstantFit:
     """Fit constants ``free`` of ``params`` jointly to ``trials`` (Eq. 2.1 summed over them).
 
     With ``law`` the stiffness law runs in the loop (it replaces ``K0``); the
@@ -235,6 +250,11 @@ def fit_trials(params: NMMParams, trials: Sequence[Trial], *, free: Sequence[str
     law : StiffnessLaw, optional
     max_correlation : float
         Identifiability limit (:data:`MAX_CORRELATION`).
+    held : sequence, optional
+        Per trial None or ``{"stiffness": k, "damping": B}`` per analysis step: a profile held while the
+        controller's constants are fitted around it (:mod:`.controller`).
+    delay_rounds : int
+        Alternations of the gradient fit and the delay search at most (:data:`DELAY_ROUNDS`).
 
     Returns
     -------
@@ -252,12 +272,12 @@ def fit_trials(params: NMMParams, trials: Sequence[Trial], *, free: Sequence[str
     ranges = dict(zip(free, zip(lo, hi)))
     calls, message, fit = 0, "", None
     moved = True
-    for _ in range(DELAY_ROUNDS if delays else 1):
+    for _ in range(delay_rounds if delays else 1):
         if continuous:
             c_lo = np.array([ranges[k][0] for k in continuous])
             c_hi = np.array([ranges[k][1] for k in continuous])
             x0 = _start(current, continuous, c_lo, c_hi)
-            residual = _residual_function(current, trials, continuous, law)
+            residual = _residual_function(current, trials, continuous, law, held)
             fit = least_squares_fit(residual, x0, bounds=(c_lo, c_hi), jac="3-point", x_scale="jac",
                                     max_nfev=max_nfev or NFEV_PER_PARAMETER * len(continuous))
             calls += fit.calls
@@ -271,7 +291,7 @@ def fit_trials(params: NMMParams, trials: Sequence[Trial], *, free: Sequence[str
             break
         moved = False
         for name in delays:
-            value, used = _delay_search(current, trials, name, ranges[name], law)
+            value, used = _delay_search(current, trials, name, ranges[name], law, held=held)
             calls += used
             if _delay_steps(value, SIMULATION_DT) != _delay_steps(getattr(current, name), SIMULATION_DT):
                 moved = True
@@ -280,10 +300,10 @@ def fit_trials(params: NMMParams, trials: Sequence[Trial], *, free: Sequence[str
             break
     if delays:
         message = (message + "; " if message else "") + (
-            "delays by profile search" + ("" if not moved else f", still moving after {DELAY_ROUNDS} rounds"))
+            "delays by profile search" + ("" if not moved else f", still moving after {delay_rounds} rounds"))
     values = {name: float(getattr(current, name)) for name in free}
     fitted = current
-    jac, r = _jacobian(fitted, trials, free, law, ranges)
+    jac, r = _jacobian(fitted, trials, free, law, ranges, held)
     calls += 2 * len(free) + 1
     sse = float(r @ r)
     tol = 1e-6 * (hi - lo)
@@ -291,7 +311,7 @@ def fit_trials(params: NMMParams, trials: Sequence[Trial], *, free: Sequence[str
                      or values[name] >= ranges[name][1] - max(tol[free.index(name)], 1e-9))
     if fit is not None:  # the solver's own verdict on the continuous constants
         at_bound = tuple(dict.fromkeys([*at_bound, *(k for k, a in zip(continuous, fit.active) if a)]))
-    diverged = any(not simulate_trial(fitted, trial, law=law).ok for trial in trials)
+    diverged = any(not simulate_trial(fitted, trial, law=law, **kw).ok for trial, kw in zip(trials, _check_held(trials, held, law)))
     corr = identifiability(jac)
     worst = float(np.nanmax(np.where(np.eye(len(free), dtype=bool), 0.0, corr))) if len(free) > 1 else 0.0
     singular = len(free) > 0 and not np.all(np.isfinite(corr))
@@ -322,13 +342,14 @@ def fit_trials(params: NMMParams, trials: Sequence[Trial], *, free: Sequence[str
     )
 
 
-def _jacobian(params: NMMParams, trials: Sequence[Trial], free: Sequence[str], law, ranges) -> tuple[np.ndarray, np.ndarray]:
+def _jacobian(params: NMMParams, trials: Sequence[Trial], free: Sequence[str], law, ranges,
+              held=None) -> tuple[np.ndarray, np.ndarray]:
     """Residual at ``params`` and its Jacobian in the free constants by central differences.
 
     A delay's difference spans :data:`DELAY_STEP_S` on each side (whole simulation steps); a continuous
     constant's a relative step of 1e-4 of its range, kept inside the range.
     """
-    base = _residual_function(params, trials, (), law)(np.zeros(0))
+    base = _residual_function(params, trials, (), law, held)(np.zeros(0))
     cols = []
     for name in free:
         value = float(getattr(params, name))
@@ -340,8 +361,8 @@ def _jacobian(params: NMMParams, trials: Sequence[Trial], free: Sequence[str], l
         if not b > a:
             cols.append(np.zeros_like(base))
             continue
-        up = _residual_function(params.replace(**{name: b}), trials, (), law)(np.zeros(0))
-        down = _residual_function(params.replace(**{name: a}), trials, (), law)(np.zeros(0))
+        up = _residual_function(params.replace(**{name: b}), trials, (), law, held)(np.zeros(0))
+        down = _residual_function(params.replace(**{name: a}), trials, (), law, held)(np.zeros(0))
         cols.append((up - down) / (b - a))
     jac = np.column_stack(cols) if cols else np.zeros((base.size, 0))
     return jac, base

@@ -19,10 +19,10 @@ def _delay_steps(value: float, h: float) -> int:
     return int(round(value / h))
 
 
-def _sse(params: NMMParams, trials: Sequence[Trial], law=None) -> float:
+def _sse(params: NMMParams, trials: Sequence[Trial], law=None, held=None) -> float:
     total = 0.0
-    for trial in trials:
-        result = simulate_trial(params, trial, law=law)
+    for i, trial in enumerate(trials):
+        result = simulate_trial(params, trial, law=law, **(dict(held[i] or {}) if held is not None else {}))
         if not result.ok:
             return float("inf")
         total += result.sse(trial.theta)
@@ -55,10 +55,11 @@ def step_search(cost, lo: int, hi: int, here: int, coarse: int, *, full: bool = 
 
 
 def _delay_search(params: NMMParams, trials: Sequence[Trial], name: str, bounds, law=None,
-                  h: float = SIMULATION_DT, full: bool = True) -> tuple[float, int]:
+                  h: float = SIMULATION_DT, full: bool = True, held=None) -> tuple[float, int]:
     """Best delay on the simulation-step grid by :func:`step_search` (every :data:`DELAY_COARSE_S` across
-    ``bounds``, then every quarter of that, then every step). Returns the delay [s] and the evaluations."""
-    best, used = step_search(lambda k: _sse(params.replace(**{name: k * h}), trials, law),
+    ``bounds``, then every quarter of that, then every step); ``held``: per trial a held profile
+    (:func:`.constants.fit_trials`). Returns the delay [s] and the evaluations."""
+    best, used = step_search(lambda k: _sse(params.replace(**{name: k * h}), trials, law, held),
                              _delay_steps(float(bounds[0]), h), _delay_steps(float(bounds[1]), h),
                              _delay_steps(getattr(params, name), h), _delay_steps(DELAY_COARSE_S, h), full=full)
     return best * h, used

@@ -25,7 +25,7 @@ STEP_CANDIDATES = ("K0", "B0", "G", "Ki", "tau_v", "w_p", "Kp", "Kd")
 
 def choose_free(params: NMMParams, trials: Sequence[Trial], candidates: Sequence[str] = STEP_CANDIDATES, *,
                 bounds: Mapping | None = None, law=None, max_correlation: float = MAX_CORRELATION,
-                always: Sequence[str] = ()) -> tuple[tuple[str, ...], list[dict]]:
+                always: Sequence[str] = (), held=None) -> tuple[tuple[str, ...], list[dict]]:
     """The constants these trials can identify, decided by the correlation of their estimates.
 
     From the Jacobian of the residual in every candidate at ``params`` (one
@@ -33,12 +33,13 @@ def choose_free(params: NMMParams, trials: Sequence[Trial], candidates: Sequence
     each is kept when, with the ones kept before it, ``J'J`` stays regular
     and no two estimates are correlated beyond ``max_correlation``. Returns the
     chosen constants and one row per candidate: ``constant chosen
-    max_correlation with`` (the kept constant it is most correlated with).
+    max_correlation with`` (the kept constant it is most correlated with). ``held``: per trial a profile
+    held in place of ``K0``/``B0`` (:func:`.constants.fit_trials`).
     """
     candidates = tuple(dict.fromkeys([*always, *candidates]))
     lo, hi = resolve_bounds(candidates, bounds)
     ranges = dict(zip(candidates, zip(lo, hi)))
-    jac, _ = _jacobian(params, trials, candidates, law, ranges)
+    jac, _ = _jacobian(params, trials, candidates, law, ranges, held)
     chosen: list[int] = []
     rows = []
     for j, name in enumerate(candidates):
@@ -57,13 +58,14 @@ def choose_free(params: NMMParams, trials: Sequence[Trial], candidates: Sequence
 
 
 def auto_free(params: NMMParams, trials: Sequence[Trial], candidates: Sequence[str] = STEP_CANDIDATES, *,
-              bounds: Mapping | None = None, law=None, log=None) -> tuple[str, ...]:
+              bounds: Mapping | None = None, law=None, log=None, held=None) -> tuple[str, ...]:
     """The constants to free on ``trials``: the candidates :func:`choose_free` admits, each then kept only while
-    the fit with it stays ``ok`` (identified and off its bounds), in order; the first candidate always."""
-    admitted, rows = choose_free(params, trials, candidates, bounds=bounds, law=law)
+    the fit with it stays ``ok`` (identified and off its bounds), in order; the first candidate always.
+    ``held``: per trial a profile held in place of ``K0``/``B0`` (:func:`.constants.fit_trials`)."""
+    admitted, rows = choose_free(params, trials, candidates, bounds=bounds, law=law, held=held)
     chosen: list[str] = []
     for name in admitted:
-        trial = fit_trials(params, trials, free=(*chosen, name), bounds=bounds, law=law)
+        trial = fit_trials(params, trials, free=(*chosen, name), bounds=bounds, law=law, held=held)
         if trial.status == st.OK or not chosen:
             chosen.append(name)
         if log is not None:
