@@ -63,6 +63,13 @@ profiles:                 # optimized k(t) and B per disturbance trial (thesis C
     reml: {knot_steps: 3, torque_knot_steps: 4, level: 0.95}   # spline knots of k and of the unknown torque [steps]; band level
   recovery_min_abs_theta_rad: 0.05  # k(t) is compared with the truth only where |theta| >= this
   recovery_skip_s: 1.0    # ... and after the first second
+  controller: joint       # step: the step-fitted constants; joint: refitted with the profiles (docs/methods/controller.md)
+  controller_joint:       # profiles and controller in turn, on every other disturbance trial; the rest held out
+    method: interval      # the profile method of the rounds
+    max_iter: 3           # rounds at most
+    min_gain: 0.01        # a round is kept when it lowers the held-out SSE by more than this fraction
+    use_steps: true       # the step trials are refitted too (K0 held)
+    delay_rounds: 20      # delay search / gradient fit alternations per refit at most
 
 validation:               # laws on trials and subjects they were not fitted on (thesis Sections 5.4, 7.1)
   strategies: [as_is, refit_constants, refit_law, refit_subject, constants_only, leave_one_out]   # docs/methods/validation.md explains each (rescreen: opt-in); each paradigm runs those it has

@@ -4,6 +4,33 @@
 # k(t); Figs 4.1 and 4.2.
 
 
+# With profiles.controller: joint, a subject's controller constants identified with its profiles
+# (docs/methods/controller.md); its profile job and its laws then use them.
+rule controller_subject:
+    input:
+        unpack(PLAN.controller_inputs),
+        kernels=kernels("controller_subject.py"),
+    output:
+        nmm="results/constant/{subject}/controller_joint.json",
+        rounds="results/constant/{subject}/controller_joint.csv",
+    params:
+        code=code("controller_subject.py"),
+        profile=PLAN.profile_params(),
+        joint=PLAN.controller_params(),
+        bounds=config["constant"]["bounds"],
+    resources:
+        mem_mb=1000,
+        runtime=30,
+    conda:
+        ENV
+    log:
+        "results/logs/constant/{subject}_controller.log",
+    benchmark:
+        "results/benchmarks/constant/{subject}_controller.tsv"
+    script:
+        "../scripts/controller_subject.py"
+
+
 for subject in PLAN.profile_subjects():
 
     rule:

@@ -307,6 +307,27 @@ properties:
         minimum: 0
         default: 1.0
         description: "... and after this many seconds [s]"
+      controller:
+        enum: [step, joint]
+        default: joint
+        description: "step: the NMM constants fitted on the step trials; joint: refitted with the profiles, kept while held-out disturbance trials are predicted better (docs/methods/controller.md)"
+      controller_joint:
+        type: object
+        default: {}
+        additionalProperties: false
+        description: "settings of profiles.controller: joint (humanjoint/paradigms/nmm/controller.py)"
+        properties:
+          method: {x-registry: profile_method, default: interval, description: "profile method of the rounds"}
+          max_iter: {type: integer, minimum: 1, default: 3, description: "rounds of profiles and controller at most"}
+          min_gain: {type: number, minimum: 0, exclusiveMaximum: 1, default: 0.01, description: "a round is kept when it lowers the held-out SSE by more than this fraction"}
+          use_steps: {type: boolean, default: true, description: "refit the step trials too (K0 held)"}
+          candidates:
+            type: array
+            items: {enum: [G, Kp, Ki, Kd, tau_p, tau_v, w_p, w_v]}
+            minItems: 1
+            uniqueItems: true
+            description: "constants the identifiability check may free, in order (default tau_p w_p Kp Kd Ki tau_v w_v G)"
+          delay_rounds: {type: integer, minimum: 1, default: 20, description: "delay search / gradient fit alternations per refit at most"}
 
   position:
     description: >

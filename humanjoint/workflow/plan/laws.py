@@ -27,7 +27,8 @@ class LawsPlan:
         subjects = list(dict.fromkeys(r["subject"] for r in refs))
         return {"trials": [self.disturbance_file(r["subject"], r["trial"]) for r in refs],
                 "profiles": [self.profile_file(r["subject"], r["trial"], self.law_profile) for r in refs],
-                "nmm": [self.nmm_file(r["subject"]) for r in refs],
+                # the constants the profiles were fitted with (profiles.controller)
+                "nmm": [self.controller_file(r["subject"]) for r in refs],
                 "constant": [self.constants_file(r["subject"]) for r in refs],
                 # the joint refit of the law with its subject's controller also fits the step trials
                 "steps": self.trial_files(task="step", subjects=subjects)}
@@ -39,7 +40,7 @@ class LawsPlan:
     def performance_inputs(self, wildcards) -> dict:
         """Every model's law; every trial of every subject with its subject's constants and per-trial fits."""
         return {"laws": [self.model_file(m, "law.json") for m in self.models], "trials": self.trial_files(),
-                "nmm": [self.nmm_file(s) for s in self.subjects],
+                "nmm": [self.controller_file(s) for s in self.subjects],
                 "constant": [self.constants_file(s) for s in self.subjects],
                 "fits": [self.model_file(m, "fit.json") for m in self.models]}
 

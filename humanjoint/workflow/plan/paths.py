@@ -6,6 +6,8 @@ PATHS = {
     "trial": "results/trials/{subject}/{task}/trial{nn}.parquet",
     "constants": "results/constant/{subject}.csv",
     "subject_nmm": "results/constant/{subject}_nmm.json",
+    "controller_nmm": "results/constant/{subject}/controller_joint.json",
+    "controller_rounds": "results/constant/{subject}/controller_joint.csv",
     "sweep": "results/sensitivity/{subject}_trial{nn}.csv",
     "profile": "results/profiles/{subject}/trial{nn}.{method}.parquet",
     "profile_row": "results/profiles/rows/{subject}_trial{nn}.{method}.json",

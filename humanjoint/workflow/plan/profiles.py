@@ -36,6 +36,35 @@ class ProfilesPlan:
         return [PATHS["profile_row"].format(subject=s, nn=f"{n:02d}", method=m)
                 for s, n in self.disturbance_refs() for m in self.profile_methods] + self.position_profile_rows()
 
+    # ---- the controller identified with the profiles (profiles.smk, docs/methods/controller.md) ----
+
+    def controller_subjects(self) -> list[str]:
+        """With ``profiles.controller: joint``, the subjects with two or more disturbance trials (one held out)."""
+        if self.config["profiles"].get("controller", "step") != "joint":
+            return []
+        return [s for s in self.subjects if len(self.disturbance_refs([s])) >= 2]
+
+    def controller_file(self, subject: str) -> str:
+        """The NMM constants the profiles and laws of ``subject`` use: the jointly identified ones under
+        ``profiles.controller: joint``, else (and for a subject with one disturbance trial) the step-fitted ones."""
+        if subject in self.controller_subjects():
+            return PATHS["controller_nmm"].format(subject=subject)
+        return self.nmm_file(subject)
+
+    def controller_inputs(self, wildcards) -> dict:
+        """A subject's disturbance and step trials, its step-fitted constants and per-trial constant fits."""
+        s = wildcards.subject
+        return {"trials": self.trial_files(task="disturbance", subjects=[s]) + self.trial_files(task="step", subjects=[s]),
+                "nmm": self.nmm_file(s), "constant": self.constants_file(s)}
+
+    def controller_params(self) -> dict:
+        """``profiles.controller_joint`` (its profile method ``method``, the rest JointSettings)."""
+        return dict(self.config["profiles"].get("controller_joint") or {})
+
+    def controller_outputs(self) -> list[str]:
+        return [PATHS[k].format(subject=s) for s in self.controller_subjects()
+                for k in ("controller_nmm", "controller_rounds")]
+
     # ---- one job per subject (profiles.smk): every profile of its trials, of every paradigm ----
 
     def profile_subjects(self) -> list[str]:
@@ -59,7 +88,7 @@ class ProfilesPlan:
         files = {"trials": list(dict.fromkeys(j["trial"] for task in jobs.values() for j in task)),
                  "constant": self.constants_file(subject)}
         if jobs["disturbance"]:
-            files["nmm"] = self.nmm_file(subject)
+            files["nmm"] = self.controller_file(subject)
         return files
 
     def profile_subject_outputs(self, subject: str) -> list[str]:
@@ -124,7 +153,7 @@ class ProfilesPlan:
     def profile_outputs(self) -> list[str]:
         if not self.disturbance_refs() and not self.position_refs():
             return []
-        files = ["results/profiles/summary.csv"]
+        files = ["results/profiles/summary.csv", *self.controller_outputs()]
         files += [self.profile_file(s, n, m) for s, n in self.disturbance_refs() for m in self.profile_methods]
         if self.synthetic_disturbance_refs():
             files.append("results/profiles/recovery.csv")
