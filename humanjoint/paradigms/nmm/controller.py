@@ -10,9 +10,11 @@ controller held). :func:`identify_controller` alternates:
 2. the constants the identifiability check admits (:func:`.free.auto_free`,
    candidates :data:`DISTURBANCE_CANDIDATES`), fitted with each training
    trial's k(t) and B held at its profile (``fit_trials(..., held=...)``),
-   on those trials and, with ``use_steps``, the step trials (K0 held);
-3. the held-out score of the new constants on the disturbance trials not used
-   in 1-2 (:func:`held_out_sse`).
+   on those trials and, with ``use_steps``, the step trials (K0 held); and
+   the same refit with each training trial's constant stiffness (K0 fitted
+   per trial with the current constants) held instead;
+3. the held-out score of each refit on the disturbance trials not used in
+   1-2 (:func:`held_out_sse`); the better of the two goes on.
 
 Round ``r`` is kept while its held-out SSE is lower than the best so far by
 more than ``min_gain`` of it; the first round that does not improve, a failed
@@ -44,7 +46,7 @@ DISTURBANCE_CANDIDATES = ("tau_p", "w_p", "Kp", "Kd", "Ki", "tau_v", "w_v", "G")
 #: Controller constants a round reports (before/after), whether freed or not.
 REPORTED = ("G", "Kp", "Ki", "Kd", "tau_p", "tau_v", "w_p", "w_v")
 #: Columns of ``results/constant/{subject}/controller_joint.csv``, one row per round (round 0: step constants).
-JOINT_COLUMNS = ("subject", "round", "free", "status", "profile_sse", "train_sse", "heldout_sse", "heldout_gain", "kept",
+JOINT_COLUMNS = ("subject", "round", "hold", "free", "status", "profile_sse", "train_sse", "heldout_sse", "heldout_gain", "kept",
                  *REPORTED, "train_trials", "heldout_trials", "message")
 
 
@@ -124,8 +126,9 @@ def _sse_at(params: NMMParams, trial: Trial) -> float:
 
 
 def _row(subject, r, params, free, status, train_sse, heldout, gain, kept, train, test, message,
-         profile_sse=np.nan) -> dict:
-    return {"subject": subject, "round": r, "free": " ".join(free), "status": status, "profile_sse": profile_sse,
+         profile_sse=np.nan, hold="") -> dict:
+    return {"subject": subject, "round": r, "hold": hold, "free": " ".join(free), "status": status,
+            "profile_sse": profile_sse,
             "train_sse": train_sse,
             "heldout_sse": heldout, "heldout_gain": gain, "kept": kept,
             **{k: float(getattr(params, k)) for k in REPORTED},
@@ -175,24 +178,38 @@ def identify_controller(params: NMMParams, disturbance: Sequence[Trial], steps: 
             rounds.append(_row(subject, r, current, (), st.FAILED, np.nan, np.nan, np.nan, False, train, test, message))
             break
         held = [{"stiffness": p.k, "damping": p.B_steps} for p in profiles]
-        fit_set, fit_held = list(train), list(held)
-        if settings.use_steps:
-            fit_set += list(steps)
-            fit_held += [None] * len(steps)
-        free = auto_free(current, fit_set, settings.candidates, bounds=bounds, held=fit_held)
-        fit = fit_trials(current, fit_set, free=free, bounds=bounds, held=fit_held, delay_rounds=settings.delay_rounds)
-        if fit.status not in (st.OK, st.AT_BOUND):
-            message = f"round {r}: the refit of {', '.join(free)} is {fit.status} ({fit.message}); stopped"
+        # the same refit with each trial's constant stiffness held instead: the held-out score's own model,
+        # which a profile bent by a wrong controller cannot mislead; the candidate that predicts better is taken
+        constant = [fit_constant(current, trial, free=("K0",), bounds=bounds) for trial in train]
+        candidates = {"profile": held,
+                      "constant": [{"stiffness": c.params.K0, "damping": current.B0} for c in constant]}
+        tried = {}
+        for hold, held_k in candidates.items():
+            fit_set, fit_held = list(train), list(held_k)
+            if settings.use_steps:
+                fit_set += list(steps)
+                fit_held += [None] * len(steps)
+            free = auto_free(current, fit_set, settings.candidates, bounds=bounds, held=fit_held)
+            fit = fit_trials(current, fit_set, free=free, bounds=bounds, held=fit_held,
+                             delay_rounds=settings.delay_rounds)
+            sse = held_out_sse(fit.params, test, bounds) if fit.status in (st.OK, st.AT_BOUND) else float("inf")
+            logger.info("%s round %d, %s held: freed %s, %s, held-out SSE %.4g", subject, r, hold, ",".join(free),
+                        fit.status, sse)
+            tried[hold] = (sse, free, fit)
+        hold = min(tried, key=lambda h: tried[h][0])
+        sse, free, fit = tried[hold]
+        if not np.isfinite(sse):
+            message = (f"round {r}: no refit predicts the held-out trials "
+                       f"({'; '.join(f'{h}: {f.status} {f.message}' for h, (_, _, f) in tried.items())}); stopped")
             rounds.append(_row(subject, r, fit.params, free, fit.status, np.nan, np.nan, np.nan, False, train, test,
-                               message))
+                               message, hold=hold))
             break
-        sse = held_out_sse(fit.params, test, bounds)
         gain = 1.0 - sse / best_sse if np.isfinite(best_sse) and best_sse > 0 else (0.0 if not np.isfinite(sse) else 1.0)
         kept = bool(np.isfinite(sse) and gain > settings.min_gain)
-        logger.info("%s round %d: freed %s, train SSE %.4g, held-out SSE %.4g (gain %.3g over round %d): %s",
-                    subject, r, ",".join(free), fit.sse, sse, gain, best_round, "kept" if kept else "not kept")
+        logger.info("%s round %d (%s held): freed %s, train SSE %.4g, held-out SSE %.4g (gain %.3g over round %d): %s",
+                    subject, r, hold, ",".join(free), fit.sse, sse, gain, best_round, "kept" if kept else "not kept")
         rounds.append(_row(subject, r, fit.params, free, fit.status, fit.sse, sse, gain, kept, train, test,
-                           fit.message, profile_sse=sum(float(p.sse) for p in profiles)))
+                           fit.message, profile_sse=sum(float(p.sse) for p in profiles), hold=hold))
         if not kept:
             message = f"round {r} did not lower the held-out SSE by more than {settings.min_gain:g}; stopped"
             break
