@@ -9,6 +9,7 @@
 analysis:
   dt: 0.02                # analysis step [s] (thesis Section 4.2)
   h: 0.001                # simulation step [s] (docs/model.md)
+  law_clock: substep      # a law updated every simulation step; hold = once per 20 ms step, the thesis's (docs/model.md)
   filter:                 # anti-aliasing + derivative filter (humanjoint/signals.py)
     cutoff_hz: 10.0
     order: 4
@@ -70,6 +71,9 @@ profiles:                 # optimized k(t) and B per disturbance trial (thesis C
     min_gain: 0.01        # a round is kept when it lowers the held-out SSE by more than this fraction
     use_steps: true       # the step trials are refitted too (K0 held)
     delay_rounds: 20      # delay search / gradient fit alternations per refit at most
+  # the targets every synthetic trial of both paradigms is judged by, on every sample after the first
+  # second (results/tables/recovery_targets.csv; docs/methods/recovery.md)
+  recovery_targets: {method: full, corr_min: 0.95, rms_over_sd_max: 0.25, coverage: [0.90, 0.98]}
 
 validation:               # laws on trials and subjects they were not fitted on (thesis Sections 5.4, 7.1)
   strategies: [as_is, refit_constants, refit_law, refit_subject, constants_only, leave_one_out]   # docs/methods/validation.md explains each (rescreen: opt-in); each paradigm runs those it has
@@ -126,14 +130,16 @@ position:                 # imposed-position trials, task position (docs/model.m
   limits: {min_rate_hz: 200.0, max_abs_torque_nm: 300.0, min_duration_s: 5.0}
   constant:
     inertia: subject      # one I per subject, fitted on all its position trials (or: trial)
-    reflex: false         # the reflex pathway (delay, gain, time constant per trial), off by default
+    reflex: auto          # the reflex pathway (delay, gains, time constant per trial): on for a subject where it predicts held-out torque better
   profiles:
     methods: [interval, full]
     k_bounds: [0.0, 1000.0]   # N m/rad: the task's own (a contracting ankle reaches 150-200)
     B_bounds: [0.0, 20.0]     # N m s/rad
     optimize_damping: true    # B per interval (profiles.interval_s); k' and k'' are profiles.dk_max, ddk_max converted
     regularization: {method: discrepancy}   # noise: measured (default; local fits, k any smooth k(t)) or operating_point
-  laws: {max_factors: 4, max_power: 3, max_degree: 4, profile_method: full, samples: all, skip_s: 1.0, stride_s: 0.02}
+  laws:
+    {max_factors: 4, max_power: 3, max_degree: 4, profile_method: full, samples: all, skip_s: 1.0, stride_s: 0.02,
+     decide: {signals: [[theta_op], [theta_op, T0]]}}   # libraries weighed against all five signals (decisions.csv)
 
 models:                   # predictive stiffness models (thesis Table 5.1; docs/data-formats.md, "Adding a subject"), each with its training trials
   model1: {train: [{subject: S2, trial: 1}]}
@@ -152,8 +158,10 @@ laws:                     # how a model's law is found (thesis Chapter 5)
     samples: identifiable     # screen only samples where k is identifiable: where the profile's band says so ...
     min_abs_theta_rad: 0.05   # ... (samples: abs_theta: where |theta| >= this) ...
     skip_s: 3.0               # ... after the early stiffness swing of thesis Fig. 4.1
+    decide: {skip_s: [1.0, 5.0], samples: [all]}   # weighed against the stated ones by held-out prediction (decisions.csv)
   prune: {threshold: 0.03, keep_constant: true}   # Eq. 5.2: the 3 % rule
   refit: {nfev_per_term: 40}
+  se: {method: hac}         # standard errors: Newey-West within each run (covers on held-out synthetic subjects); or iid, block_bootstrap
   controller: {free: auto}   # none or the constants the data identify (of B0, G, w_p, tau_p, tau_v, Ki, Kp), decided by held-out prediction (decisions.csv)
   thesis_models: {model1: model1, model2: model2, combined: combined}  # Tables/Figs 5.2, 5.3, 5.4 (5.5, 5.6: combined)
   other_subject_trial: {subject: S1, trial: 1}   # Fig. 5.6: the other subject under the combined law
@@ -303,3 +311,39 @@ subjects:
         inertia: 0.018
         damping: 1.1
         reflex_gain: 4.0
+  # Three short subjects, each telling one story the angle law of A1, A2 does not (their truth is
+  # written beside the raw files as for the others; no fitting stage reads it). A3 and A4 hold one
+  # operating angle, without a reflex; A5 moves over the five angles with a strong, late reflex.
+  A3:
+    joint: ankle
+    cycle_s: 1.5              # the movement's period: what the experimenter knows (phase model, rule position_phase)
+    synthetic:
+      trials: {position: 2}
+      position:
+        stiffness: {shape: cycle, k_low: 8.0, k_high: 96.0, cycle_s: 1.5}   # twelvefold within each 1.5 s cycle
+        angles_rad: [0.05]
+        length_s: 30.0        # 20 whole cycles
+        inertia: 0.017
+        damping: 0.7
+        reflex_gain: 0.0
+  A4:
+    joint: ankle
+    synthetic:
+      trials: {position: 2}
+      position:
+        stiffness: {shape: ramp, k0: 25.0, gain: 7.0, T0_nm: [0.0, 12.0]}   # a contraction: k 25 -> 109 N m/rad
+        angles_rad: [0.05]
+        length_s: 30.0
+        inertia: 0.017
+        damping: 0.7
+        reflex_gain: 0.0
+  A5:
+    joint: ankle
+    synthetic:
+      trials: {position: 2}
+      position:
+        stiffness: {shape: exponential, k0: 80.0, rate: 3.0}   # 44 -> 146 N m/rad over -0.2..0.2 rad
+        inertia: 0.016
+        damping: 0.8
+        reflex_gain: 15.0     # 2.5 x A1's, and later: the model holds no reflex by default
+        reflex_delay_s: 0.06

@@ -29,16 +29,33 @@ def plan_with(patch: dict) -> Plan:
     return Plan(cfg)
 
 
-def test_the_default_build_has_no_cycles():
-    assert plan_with({}).position_phase_outputs() == []
+def test_the_default_build_has_the_cycles_of_A3_alone():
+    """A3, the synthetic subject whose stiffness changes within each 1.5 s cycle, declares them; no other does."""
+    plan = plan_with({})
+    assert plan.position_cycles() == {("A3", 1): 1.5, ("A3", 2): 1.5}
+    assert "results/profiles/A3/position/trial02.phase.csv" in plan.position_phase_outputs()
 
 
 def test_a_subject_cycle_and_a_trial_override():
     plan = plan_with({"cycle_s": 1.5, "trial_cycle_s": {2: 2.0}})
-    assert plan.position_cycles() == {("A1", 1): 1.5, ("A1", 2): 2.0, ("A1", 3): 1.5}
+    cycles = {ref: c for ref, c in plan.position_cycles().items() if ref[0] == "A1"}
+    assert cycles == {("A1", 1): 1.5, ("A1", 2): 2.0, ("A1", 3): 1.5}
     assert "results/profiles/A1/position/trial02.phase.csv" in plan.position_phase_outputs()
     assert "results/tables/position_phase.csv" in plan.position_phase_outputs()
     assert "results/figures/position/A1_trial03_phase.png" in plan.position_phase_outputs()
+
+
+def test_cycles_from_the_file_and_a_list_of_starts():
+    plan = plan_with({"cycle_s": "file", "trial_cycle_starts_s": {"3": [0.0, 1.4, 2.9]}, "rate_hz": 1000})
+    assert plan.position_cycles() == {("A1", 1): "file", ("A1", 2): "file", ("A1", 3): [0.0, 1.4, 2.9]}
+    inputs = plan.position_phase_inputs(None)
+    assert inputs["profiles"] == [f"results/profiles/A1/position/trial0{n}.full.parquet" for n in (1, 2, 3)]
+    assert plan.position_phase_params()["cycles"][2] == [0.0, 1.4, 2.9]
+
+
+def test_starts_that_do_not_increase_are_named():
+    with pytest.raises(ValueError, match=r"subjects\.A1\.trial_cycle_starts_s\.2: the times must increase"):
+        plan_with({"trial_cycle_starts_s": {2: [0.0, 2.0, 1.0]}}).position_cycles()
 
 
 def test_a_trial_cycle_of_a_missing_trial_is_named():

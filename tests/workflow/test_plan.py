@@ -22,11 +22,20 @@ def test_the_default_cohort_builds_every_stage():
     outputs = p.all_outputs()
     trials = [f for f in outputs if f.startswith("results/trials/")]
     # 12 subjects with 6 step trials, S1 and S2 with 10 disturbance trials, the synthetic ankles A1, A2 with 3 + 2
-    # position trials
-    assert len(trials) == 12 * 6 + 2 * 10 + 3 + 2
-    assert len([f for f in outputs if "/position/" in f and f.startswith("results/profiles/")]) == 5 * 2
+    # position trials, A3 (cycles), A4 (a contraction ramp), A5 (a late reflex) with 2 each
+    assert len(trials) == 12 * 6 + 2 * 10 + 3 + 2 + 3 * 2
+    position = [f for f in outputs if "/position/" in f and f.startswith("results/profiles/")]
+    assert len([f for f in position if f.endswith(".parquet")]) == (5 + 3 * 2) * 2  # two methods
+    assert sorted(f for f in position if f.endswith(".phase.csv")) == [
+        "results/profiles/A3/position/trial01.phase.csv", "results/profiles/A3/position/trial02.phase.csv"]
     assert len([f for f in outputs if f.startswith("results/profiles/S")]) == 2 * 10 * 2  # two methods
     assert "results/profiles/recovery.csv" in outputs  # S1 and S2 are synthetic
+    # the recovery targets: the full profile of every synthetic trial of both paradigms, one table
+    assert "results/tables/recovery_targets.csv" in outputs
+    targets = p.recovery_targets_inputs(SimpleNamespace())
+    assert len(targets["disturbance"]) == 2 * 10 and len(targets["position"]) == 5 + 3 * 2
+    assert all(f.endswith(".full.parquet") for f in targets["disturbance"] + targets["position"])
+    assert [d.rsplit("/", 1)[1] for d in targets["truth"]] == ["S1", "S2", "A1", "A2", "A3", "A4", "A5"]
     assert list(p.law_figures()) == ["fig5_2", "fig5_3", "fig5_4", "fig5_5", "fig5_6"]
     assert p.recovery_models == ["model1", "model2", "combined"]
     assert {"results/figures/fig6_4.png", "results/validation/mixed_effects.csv"} <= set(outputs)
@@ -83,7 +92,7 @@ def test_a_cohort_of_measured_position_trials_alone_plans_no_recovery():
     p = plan.load(config, SCHEMA)
     assert [d["path"] for d in p.downloads()] == [str(raw / "original" / "experimental_data.mat")]
     outputs = p.all_outputs()
-    assert p.synthetic == [] and p.synthetic_position_refs() == []
+    assert p.synthetic == [] and p.synthetic_position_refs() == [] and p.recovery_targets_outputs() == []
     assert not [f for f in outputs if "recovery" in f or f.startswith("results/synthetic")]
     assert "results/tables/position_trials.csv" in outputs and "results/validation/position/reklab_ankle.csv" in outputs
     assert len([f for f in outputs if f.startswith("results/figures/position/RK1_")]) == 5
@@ -95,3 +104,15 @@ def test_the_comparison_weighs_only_named_models_it_can_score():
     config["laws"]["comparison"] = {"models": ["ankle_synthetic", "model1", "no_such_model"]}
     p = plan.load(config, SCHEMA)
     assert "ankle_synthetic" in p.models and p.comparison_models() == ["model1"]
+
+
+def test_the_law_clock_re_runs_exactly_the_jobs_that_simulate():
+    """analysis.law_clock enters the code param of a rule whose script imports the simulator, not of others."""
+    config = yaml.safe_load((REPO / "config" / "config.yaml").read_text())
+    substep = plan.load(config, SCHEMA)
+    config = yaml.safe_load((REPO / "config" / "config.yaml").read_text())
+    config["analysis"]["law_clock"] = "hold"
+    hold = plan.load(config, SCHEMA)
+    assert substep.config["analysis"]["law_clock"] == "substep"
+    assert substep.code("law_model.py") != hold.code("law_model.py")
+    assert substep.code("ingest_subject.py") == hold.code("ingest_subject.py")

@@ -80,6 +80,10 @@ properties:
         maximum: 0.005
         default: 0.001
         description: "simulation step [s], at most 5 ms (docs/model.md)"
+      law_clock:
+        enum: [substep, hold]
+        default: substep
+        description: "when the NMM evaluates a stiffness law: every simulation step, or once per analysis step and held (the thesis's choice; docs/model.md)"
       filter:
         description: Zero-phase Butterworth low-pass used for anti-aliasing and derivatives.
         type: object
@@ -328,6 +332,21 @@ properties:
             uniqueItems: true
             description: "constants the identifiability check may free, in order (default tau_p w_p Kp Kd Ki tau_v w_v G)"
           delay_rounds: {type: integer, minimum: 1, default: 20, description: "delay search / gradient fit alternations per refit at most"}
+      recovery_targets:
+        description: >
+          What a profile must recover of a synthetic subject's k(t), the same for every paradigm: on every sample
+          after recovery_skip_s (humanjoint/profiles/targets.py; docs/methods/recovery.md)
+        type: object
+        default: {}
+        additionalProperties: false
+        properties:
+          method: {type: string, default: full, description: "the profile method scored"}
+          corr_min: {type: number, minimum: -1, maximum: 1, default: 0.95, description: "least Pearson correlation with the true k"}
+          rms_over_sd_max: {type: number, minimum: 0, default: 0.25, description: "greatest RMS error / SD of the true k"}
+          coverage:
+            $ref: "#/$defs/range"
+            default: [0.90, 0.98]
+            description: "the share of samples whose true k lies in the 95 % band, [least, greatest]"
 
   position:
     description: >
@@ -362,7 +381,7 @@ properties:
         additionalProperties: false
         properties:
           inertia: {enum: [subject, trial], default: subject, description: "one I per subject (fitted on all its position trials) or per trial"}
-          reflex: {type: boolean, default: false, description: "add the reflex pathway (delay, gain, time constant per trial)"}
+          reflex: {enum: [auto, true, false], default: auto, description: "the reflex pathway (delay, gains, time constant per trial): auto decides per subject by the held-out torque VAF (humanjoint/paradigms/impedance/reflex_decision.py), true or false states it"}
       profiles:
         type: object
         default: {}
@@ -402,6 +421,14 @@ properties:
           samples: {enum: [all, band], default: all, description: "screened samples: all of them, or those with a band weighted by 1/width^2 (humanjoint/laws/samples.py)"}
           skip_s: {type: number, minimum: 0, default: 1.0, description: "seconds of each trial the screen skips"}
           stride_s: {$ref: "#/$defs/positive", default: 0.02, description: "one screened sample per this [s] of those the rule keeps"}
+          signals: {type: array, minItems: 1, uniqueItems: true, items: {enum: [theta, theta_op, omega, alpha, T0]}, description: "the signals the library's terms read (default all)"}
+          decide:
+            description: "libraries weighed against the stated one by held-out prediction on the torque (humanjoint/laws/position_decision.py; decisions.csv)"
+            type: object
+            default: {}
+            additionalProperties: false
+            properties:
+              signals: {type: array, items: {type: array, minItems: 1, uniqueItems: true, items: {enum: [theta, theta_op, omega, alpha, T0]}}, description: "other signal sets of the library"}
       figures:
         type: object
         default: {}
@@ -474,6 +501,14 @@ properties:
           min_abs_theta_rad: {type: number, minimum: 0, default: 0.05, description: "screen only samples with |theta| >= this [rad]"}
           skip_s: {type: number, minimum: 0, default: 3.0, description: "and not the first seconds of a trial [s]"}
           samples: {enum: [abs_theta, identifiable, band, all], default: identifiable, description: "screened samples (humanjoint/laws/samples.py): |theta| >= min_abs_theta_rad, where the profile's band says k is identifiable (its identifiable column), every sample with a band weighted by 1/width^2, or every sample"}
+          decide:
+            description: "alternatives of skip_s and samples weighed by held-out prediction before the screen (humanjoint/laws/sample_decision.py; decisions.csv); an empty list or {}: as stated"
+            type: object
+            default: {}
+            additionalProperties: false
+            properties:
+              skip_s: {type: array, items: {type: number, minimum: 0}, description: "skip_s values weighed besides the stated one [s]"}
+              samples: {type: array, items: {enum: [abs_theta, identifiable, band, all]}, description: "sample rules weighed besides the stated one"}
       prune:
         description: Eq. 5.2, the 3 % rule.
         type: object
@@ -484,6 +519,16 @@ properties:
           method: {x-registry: selector, x-registry-default: selector, description: "how the refitted law is cut (three_percent: Eq. 5.2)"}
           threshold: {type: number, minimum: 0, exclusiveMaximum: 1, default: 0.03, description: "smallest mean relative SSE increase that keeps a term"}
           keep_constant: {type: boolean, default: true, description: "never drop the constant term"}
+      se:
+        type: object
+        default: {}
+        description: >
+          How the standard errors of the law's coefficients (the screen's and the closed-loop refit's) and of
+          the freed controller constants allow for autocorrelated residuals (docs/methods/standard-errors.md):
+          the method, and a block of settings per method under its name (x-registry-settings).
+        x-registry-settings: {registry: standard_error}
+        properties:
+          method: {x-registry: standard_error, x-registry-default: standard_error}
       refit:
         description: The closed-loop refit (scipy least_squares, finite differences).
         type: object
@@ -678,12 +723,31 @@ properties:
           default: 1
           description: "-1 for a rig that records the joint's reaction torque: the torque is negated on reading"
         cycle_s:
-          $ref: "#/$defs/positive"
+          oneOf: [{$ref: "#/$defs/positive"}, {const: file}]
           description: >
             period [s] of a movement its position trials repeat: each such trial also gets k, B and T0 over the
-            cycle phase (docs/methods/position.md, "Movement cycles"); cycles are counted from the trial's t = 0
+            cycle phase (docs/methods/position.md, "Movement cycles"); cycles are counted from the trial's t = 0.
+            `file`: the cycles the trial file marks (a cycle_start column, or samples x cycles matrices)
         trial_cycle_s:
-          description: "per position trial number, its cycle period [s], e.g. {1: 1.5}; overrides cycle_s for that trial"
+          description: "per position trial number, its cycle period [s] or `file`, e.g. {1: 1.5}; overrides cycle_s for that trial"
+          type: object
+          propertyNames: {pattern: "^[0-9]{1,2}$"}
+          additionalProperties:
+            oneOf: [{$ref: "#/$defs/positive"}, {const: file}]
+        trial_cycle_starts_s:
+          description: >
+            per position trial number, the times [s since its first sample] at which its cycles start, the last one
+            ending the last cycle, e.g. {1: [0.0, 1.42, 2.95, 4.40]}; overrides cycle_s and trial_cycle_s for that trial
+          type: object
+          propertyNames: {pattern: "^[0-9]{1,2}$"}
+          additionalProperties: {type: array, minItems: 2, items: {type: number, minimum: 0}}
+        rate_hz:
+          $ref: "#/$defs/positive"
+          description: >
+            sample rate [Hz] of its position .mat files that hold one samples x cycles matrix per signal and no
+            time_s (docs/data-formats.md, "Movement cycles in the file")
+        trial_rate_hz:
+          description: "per position trial number, the rate [Hz] of its file of cycle matrices; overrides rate_hz"
           type: object
           propertyNames: {pattern: "^[0-9]{1,2}$"}
           additionalProperties: {$ref: "#/$defs/positive"}
@@ -744,10 +808,15 @@ properties:
                   additionalProperties: false
                   required: [shape]
                   properties:
-                    shape: {enum: [exponential, polynomial]}
-                    k0: {type: number}
+                    shape: {enum: [exponential, polynomial, cycle, ramp], description: "what k follows (humanjoint/synth/position.py)"}
+                    k0: {type: number, description: "exponential: k at theta_op = 0; ramp: k at T0 = 0 [N m/rad]"}
                     rate: {type: number}
                     coefficients: {type: array, items: {type: number}, minItems: 1}
+                    k_low: {type: number, description: "cycle: least k in a cycle [N m/rad]"}
+                    k_high: {type: number, description: "cycle: greatest k in a cycle [N m/rad]"}
+                    cycle_s: {$ref: "#/$defs/positive", description: "cycle: the period k repeats with [s]"}
+                    gain: {type: number, description: "ramp: dk/dT0 [1/rad]"}
+                    T0_nm: {$ref: "#/$defs/range", description: "ramp: background torque at the trial's start and end [N m]"}
                 inertia: {$ref: "#/$defs/positive"}
                 damping: {type: number, minimum: 0}
                 background_nm: {$ref: "#/$defs/range"}
@@ -763,6 +832,7 @@ properties:
                 theta_sd_rad: {type: number, minimum: 0}
                 torque_sd_nm: {type: number, minimum: 0}
                 rate_hz: {type: number, minimum: 200}
+                length_s: {$ref: "#/$defs/positive", description: "trial length [s]; default one hold and one ramp per angle"}
             nmm: {$ref: "#/$defs/nmm_constants"}
             law: {$ref: "#/$defs/law"}
             transient_scale: {type: number, minimum: 0}

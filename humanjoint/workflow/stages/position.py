@@ -76,7 +76,8 @@ def run_position_profile(trial_path, constant_csv, method: str, constraints: Map
     meta = {"subject": trial.subject, "task": "position", "trial": trial.number, "method": method,
             "synthetic": trial.synthetic, "status": result.status, "sse": result.sse, "B_intervals": result.B.tolist(),
             "lambda": result.lam, "noise_var": result.noise_var, "constraints": dict(constraints),
-            "regularization": regularization, "reflex": reflex}
+            "regularization": regularization, "reflex": reflex,
+            "T0_knot_s": result.extras.get("T0_knot_s", float("nan"))}
     write_table(paradigm.profile_frame(result, trial), out_parquet, meta, required=paradigm.profile_columns())
     write_json(row, out_row)
     return row
@@ -103,7 +104,7 @@ def with_reflex(trials: Sequence[Trial], constraints: Mapping, inertia: str = "s
 
 
 def write_position_recovery(profile_files: Sequence, truth_dirs: Mapping, out_csv, *, trial_paths: Sequence = (),
-                            reflex: bool = False, constraints: Mapping | None = None,
+                            reflex: bool | str = False, constraints: Mapping | None = None,
                             inertia: str = "subject") -> pd.DataFrame:
     """Rule ``position_recovery``: each synthetic position profile against its hidden k(θ_op).
 
@@ -111,14 +112,18 @@ def write_position_recovery(profile_files: Sequence, truth_dirs: Mapping, out_cs
     build does not (the default), the ``full`` profiles are also recomputed
     with it (from ``trial_paths``), so the recovery is read both ways.
     """
-    rows = []
+    rows, held = [], set()
     for path in profile_files:
         profile, meta = read_table(path)
         truth = truth_trial(truth_dirs[meta["subject"]], "position", meta["trial"])
-        rows.append({**position_recovery(profile, meta, truth), "reflex": bool(reflex)})
-    if not reflex and trial_paths:
+        # with reflex: auto the constant fit of each subject decided; its profiles say what they held
+        on = bool(meta.get("reflex")) if reflex == "auto" else bool(reflex)
+        if on:
+            held.add(meta["subject"])
+        rows.append({**position_recovery(profile, meta, truth), "reflex": on})
+    if reflex is not True and trial_paths:
         trials = [Trial.load(p) for p in trial_paths]
-        for subject in truth_dirs:
+        for subject in (s for s in truth_dirs if s not in held):
             mine = sorted((t for t in trials if t.subject == subject), key=lambda t: t.number)
             for trial, _, _, profile in with_reflex(mine, constraints or {}, inertia) if mine else []:
                 meta = {"subject": subject, "trial": trial.number, "method": "full", "status": profile.status}
@@ -131,6 +136,22 @@ def write_position_recovery(profile_files: Sequence, truth_dirs: Mapping, out_cs
 
 
 # ---- the trial table ------------------------------------------------------------------
+
+#: the constant table's columns of the reflex verdict (:mod:`humanjoint.paradigms.impedance.reflex_decision`)
+REFLEX_VERDICT = ("reflex_decided", "reflex_vaf_gain", "reflex_vaf_gain_se", "reflex_at_edge", "reflex_rule")
+
+
+def _with_reflex_verdict(table: pd.DataFrame, constant_paths: Sequence) -> pd.DataFrame:
+    """The trial table with each subject's reflex verdict from its constant table (NaN where none is written)."""
+    parts = []
+    for path in constant_paths:
+        frame = pd.read_csv(path)
+        frame = frame[frame.task == "position"]
+        parts.append(frame.reindex(columns=["subject", "trial", *REFLEX_VERDICT]))
+    verdicts = pd.concat(parts, ignore_index=True) if parts else pd.DataFrame(columns=["subject", "trial",
+                                                                                          *REFLEX_VERDICT])
+    verdicts = verdicts.astype({"subject": str, "trial": int})
+    return table.merge(verdicts, on=["subject", "trial"], how="left")
 
 def write_position_table(subjects: Sequence[str], synthetic: Sequence[bool], joints: Sequence[str],
                          trial_paths: Sequence, constant_paths: Sequence, profile_paths: Sequence, inertia: str,
@@ -146,6 +167,7 @@ def write_position_table(subjects: Sequence[str], synthetic: Sequence[bool], joi
     profiles = {}
     for path in profile_paths:
         frame, meta = read_table(path, required=("t", "k"))
+        frame.attrs["T0_knot_s"] = meta.get("T0_knot_s", float("nan"))  # the background's chosen flexibility
         profiles[(meta["subject"], int(meta["trial"]))] = frame
     rows, scaling = [], []
     for subject, is_synthetic, joint, constant_csv in zip(subjects, synthetic, joints, constant_paths, strict=True):
@@ -160,20 +182,26 @@ def write_position_table(subjects: Sequence[str], synthetic: Sequence[bool], joi
             if values is not None:
                 scaling += noise_scaling(subject, is_synthetic, trial, values,
                                          Constraints(**(constraints or {})), reflex, noise=noise)
-    table = pd.DataFrame(rows, columns=list(TRIAL_TABLE_COLUMNS))
+    table = _with_reflex_verdict(pd.DataFrame(rows, columns=list(TRIAL_TABLE_COLUMNS)), constant_paths)
     relation = background_relation(table)
     write_csv(table, outputs["csv"])
     write_csv(relation, outputs["background"])
     write_csv(pd.DataFrame(scaling), outputs["noise_scaling"])
     shown = table[["subject", "synthetic", "trial", "K", "B", "I", "T0", "vaf", "k_full_median", "k_full_iqr_pct",
-                   "K_ols", "K_vs_ols_pct", "k_median_vs_ols_pct", "vaf_reflex", "K_reflex"]]
+                   "T0_knot_s", "T0_full_range", "K_ols", "K_vs_ols_pct", "k_median_vs_ols_pct", "vaf_reflex", "K_reflex",
+                   "reflex_decided", "reflex_vaf_gain"]]
     text = markdown(shown, "Imposed-position trials: constant fits, the full k(t), least squares, the reflex pathway",
                     ["K, B, I, T0: the constant fit [N m/rad, N m s/rad, kg m^2, N m]; vaf: its torque VAF [%].",
                      "k_full_median, k_full_iqr_pct: the full profile's median and interquartile range (% of the "
                      "median) after the first second.",
+                     "T0_knot_s, T0_full_range: the full profile's background spline, its knot spacing chosen by "
+                     "held-out prediction [s] (inf: one constant), and the range of T0(t) after the first second "
+                     "[N m].",
                      "K_ols: ordinary least squares of torque = K p + B omega + I alpha + T0 on the whole trial; "
                      "*_vs_ols_pct: differences from it [%].",
                      "vaf_reflex, K_reflex: the constant fit with the reflex pathway (docs/methods/position.md).",
+                     "reflex_decided, reflex_vaf_gain: whether the subject's fits hold the pathway (on, off; "
+                     "decided by its held-out torque VAF gain [% points], or stated) and that gain.",
                      "synthetic = True: generated from a written ground truth; False: measured in a person."])
     write_text(text, outputs["md"])
     for row in relation.itertuples():
