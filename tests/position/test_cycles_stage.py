@@ -47,10 +47,13 @@ def test_a_subject_cycle_and_a_trial_override():
 
 def test_cycles_from_the_file_and_a_list_of_starts():
     plan = plan_with({"cycle_s": "file", "trial_cycle_starts_s": {"3": [0.0, 1.4, 2.9]}, "rate_hz": 1000})
-    assert plan.position_cycles() == {("A1", 1): "file", ("A1", 2): "file", ("A1", 3): [0.0, 1.4, 2.9]}
+    cycles = {ref: c for ref, c in plan.position_cycles().items() if ref[0] == "A1"}  # A3 declares its own
+    assert cycles == {("A1", 1): "file", ("A1", 2): "file", ("A1", 3): [0.0, 1.4, 2.9]}
     inputs = plan.position_phase_inputs(None)
-    assert inputs["profiles"] == [f"results/profiles/A1/position/trial0{n}.full.parquet" for n in (1, 2, 3)]
-    assert plan.position_phase_params()["cycles"][2] == [0.0, 1.4, 2.9]
+    mine = [p for p in inputs["profiles"] if "/A1/" in p]
+    assert mine == [f"results/profiles/A1/position/trial0{n}.full.parquet" for n in (1, 2, 3)]
+    refs = list(plan.position_cycles())
+    assert plan.position_phase_params()["cycles"][refs.index(("A1", 3))] == [0.0, 1.4, 2.9]
 
 
 def test_starts_that_do_not_increase_are_named():
