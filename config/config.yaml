@@ -64,7 +64,7 @@ profiles:                 # optimized k(t) and B per disturbance trial (thesis C
     reml: {knot_steps: 3, torque_knot_steps: 4, level: 0.95}   # spline knots of k and of the unknown torque [steps]; band level
   recovery_min_abs_theta_rad: 0.05  # k(t) is compared with the truth only where |theta| >= this
   recovery_skip_s: 1.0    # ... and after the first second
-  controller: joint       # step: the step-fitted constants; joint: refitted with the profiles (docs/methods/controller.md)
+  controller: step        # step: the step-fitted constants; joint: refitted with the profiles (docs/methods/controller.md: why step stays the default)
   controller_joint:       # profiles and controller in turn, on every other disturbance trial; the rest held out
     method: interval      # the profile method of the rounds
     max_iter: 3           # rounds at most

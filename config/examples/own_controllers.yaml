@@ -11,6 +11,7 @@
 # 4 step trials; models d1-d3 are trained on trials 1 and 2, so trials 3 and 4 are held out from the law.
 profiles:
   methods: [full]         # the profile the law screen reads (laws.screen.profile_method); interval is not needed here
+  controller: joint       # these subjects' controllers identified with their profiles (docs/methods/controller.md)
 subjects:
   D1:
     height_m: 1.72
