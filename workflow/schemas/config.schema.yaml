@@ -381,7 +381,7 @@ properties:
         additionalProperties: false
         properties:
           inertia: {enum: [subject, trial], default: subject, description: "one I per subject (fitted on all its position trials) or per trial"}
-          reflex: {enum: [auto, true, false], default: auto, description: "the reflex pathway (delay, gains, time constant per trial): auto decides per subject by the held-out torque VAF (humanjoint/paradigms/impedance/reflex_decision.py), true or false states it"}
+          reflex: {enum: [auto, true, false], default: false, description: "the reflex pathway (delay, gains, time constant per trial): auto decides per subject by the held-out torque VAF (humanjoint/paradigms/impedance/reflex_decision.py), true or false states it"}
       profiles:
         type: object
         default: {}

@@ -102,7 +102,7 @@ def _with_position(table: pd.DataFrame, trials: Sequence[Trial], position: Mappi
     from ...paradigms.impedance.reflex_decision import decide_reflex
 
     inertia = position.get("inertia", "subject")
-    setting = position.get("reflex", "auto")
+    setting = position.get("reflex", False)
     decision = decide_reflex(trials) if setting == "auto" else None
     if decision is not None:
         log.info("reflex pathway %s for %s: held-out torque VAF gain %.2f +- %.2f points over %d folds "

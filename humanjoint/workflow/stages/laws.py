@@ -460,7 +460,7 @@ def run_position_law_recovery(models: Mapping, law_paths: Mapping, fit_paths: Ma
     position_cfg = dict(position_cfg or {})
     constant_cfg = position_cfg.get("constant") or {}
     # the recovery is also read with the pathway refitted unless the build held it (stated, or decided per subject)
-    configured = constant_cfg.get("reflex", "auto") is True
+    configured = constant_cfg.get("reflex", False) is True
     trials = [Trial.load(p) for p in trial_paths]
     tables = {}
     for model, out_csv in outputs.items():
