@@ -35,6 +35,8 @@ STATUS_TABLES = {
     "profiles/position_recovery.csv": ("corr", "rmse", "rmse_rel", "bias", "coverage"),
     "validation/position/*.csv": ("improvement",),
     "tables/position_trials.csv": (),
+    # every synthetic trial of both paradigms against its written truth: scores only where the profile is ok
+    "tables/recovery_targets.csv": ("corr", "rms_over_sd", "coverage"),
 }
 
 
