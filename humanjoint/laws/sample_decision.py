@@ -67,7 +67,7 @@ def _fold_law(training, fold, screen, library_terms, keep_constant, k_bounds, nf
     from .base import run_screen
     from .closed_loop import refit
     from .model import screen_sources
-    from .samples import select
+    from .samples import MIN_SAMPLES, select
 
     sources = []
     for j, fit_mask in zip(fold.fit, fold.fit_masks):
@@ -75,7 +75,7 @@ def _fold_law(training, fold, screen, library_terms, keep_constant, k_bounds, nf
         # the source's rows are the trial's samples from ``delay`` on
         sources.append(_masked(source, np.asarray(fit_mask, dtype=bool)[delay:delay + source.k.size]))
     samples = select(sources, screen.sample_rule)
-    if samples.n < 10:
+    if samples.n < MIN_SAMPLES:
         return None, st.FAILED, 0
     fitted, _, _ = run_screen(samples, library_terms, screen.method, screen.options, keep_constant)
     cases = [(training[j].params, training[j].trial) for j in fold.fit]

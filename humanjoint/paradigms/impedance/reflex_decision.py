@@ -52,11 +52,6 @@ class ReflexDecision:
                 "reflex_rule": RULE}
 
 
-def _vaf(y: np.ndarray, model: np.ndarray) -> float:
-    spread = float(np.var(y))
-    return float(100.0 * (1.0 - np.var(y - model) / spread)) if spread > 0 else np.nan
-
-
 def _fold_moments(W, X0, y, R=None, fixed=None):
     """Per fold (rows of the 0/1 weights ``W``) the Gram matrix, ``X'y`` and ``y'y`` of ``[X0, R]``.
 
@@ -101,7 +96,7 @@ def trial_folds(n: int, dt: float, n_folds: int = 5, blocks_per_fold: int = 4, g
 
 def decide_reflex(trials: Sequence[Trial], spec: ReflexSpec | None = None, **fold_options) -> ReflexDecision:
     """The pathway on or off for these trials of one subject (module docstring)."""
-    from .constants import design, torque
+    from .constants import design, torque, vaf
 
     spec = spec or ReflexSpec()
     rows = []
@@ -119,10 +114,10 @@ def decide_reflex(trials: Sequence[Trial], spec: ReflexSpec | None = None, **fol
                 if best[f] is None or sse < best[f][0]:
                     best[f] = (sse, key, c)
         for f, (_, test) in enumerate(folds):
-            vaf_off = _vaf(y[test], X0[test] @ off[f][0])
+            vaf_off = vaf(y[test], X0[test] @ off[f][0])
             _, (delay, tau), c = best[f]
             X = np.column_stack([X0, reflex_columns(trial, delay, tau)])
-            vaf_on = _vaf(y[test], X[test] @ c)
+            vaf_on = vaf(y[test], X[test] @ c)
             edge = delay in (min(spec.delays_s), max(spec.delays_s)) or tau in (min(spec.taus_s), max(spec.taus_s))
             rows.append({"trial": trial.number, "fold": f + 1, "vaf_off": vaf_off, "vaf_on": vaf_on,
                          "gain": vaf_on - vaf_off, "delay_s": delay, "tau_s": tau, "at_edge": bool(edge)})
