@@ -130,7 +130,7 @@ position:                 # imposed-position trials, task position (docs/model.m
   limits: {min_rate_hz: 200.0, max_abs_torque_nm: 300.0, min_duration_s: 5.0}
   constant:
     inertia: subject      # one I per subject, fitted on all its position trials (or: trial)
-    reflex: false         # the reflex pathway (delay, natural frequency, damping, gains per trial); auto: decided per subject (docs/methods/position.md: why not the default)
+    reflex: auto          # the reflex pathway (delay, natural frequency, damping, gains) per trial where held-out torque says so; true, false: stated (docs/methods/position.md)
   profiles:
     methods: [interval, full]
     k_bounds: [0.0, 1000.0]   # N m/rad: the task's own (a contracting ankle reaches 150-200)
@@ -292,7 +292,7 @@ subjects:
   # Driven through ramp-and-hold movements over five operating angles with a small
   # pseudo-random perturbation; stiffness a hidden function of the angle (its shape differs
   # between the two), inertia and damping of the size the measured ankle trials give, and
-  # a delayed velocity reflex the model does not hold. No height or mass: only position trials.
+  # a delayed velocity reflex (first-order, not the pathway's form). No height or mass: only position trials.
   A1:
     joint: ankle
     synthetic:
@@ -345,5 +345,5 @@ subjects:
         stiffness: {shape: exponential, k0: 80.0, rate: 3.0}   # 44 -> 146 N m/rad over -0.2..0.2 rad
         inertia: 0.016
         damping: 0.8
-        reflex_gain: 15.0     # 2.5 x A1's, and later: the model holds no reflex by default
+        reflex_gain: 15.0     # 2.5 x A1's, and later
         reflex_delay_s: 0.06

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pandas as pd
 import pytest
 from conftest import REALDATA, position_trial
 
@@ -130,3 +131,77 @@ def test_the_linearized_pathway_is_the_measured_frequency_response_with_half_the
                              intrinsic={"K": 100.0, "B": truth.damping, "I": truth.inertia})
     assert len(fig.axes[0].lines) == 5  # data, intrinsic of each fit, reflex, total
     __import__("matplotlib.pyplot").pyplot.close(fig)
+
+
+def test_only_the_delay_and_the_low_corner_say_no_reflex():
+    spec = ReflexSpec()
+    assert spec.not_a_reflex((0.02, 3.0, 0.8)) == ["delay_s"]
+    assert spec.not_a_reflex((0.12, 3.0, 0.8)) == ["delay_s"]
+    assert spec.not_a_reflex((0.05, 1.0, 0.8)) == ["wn_hz"]
+    # the form's limits towards a first-order low-pass (zeta 2) and towards none (15 Hz): still a reflex
+    assert spec.not_a_reflex((0.05, 15.0, 2.0)) == [] and spec.on_bound((0.05, 15.0, 2.0)) == ["wn_hz", "zeta"]
+
+
+def test_a_first_order_reflex_is_on_although_its_damping_ends_on_the_bound():
+    """Known answer: the synthetic cohort's reflex form, a first-order low-pass of 50 ms after a 40 ms delay
+    (gain 6 N m s/rad). The second-order form holds it with zeta on its upper bound; the delay is identified
+    (within 10 ms of the truth: the form's fast pole takes up a few ms), so the verdict is on."""
+    truth = PositionTruth(reflex_gain=6.0, reflex_delay_s=0.04, reflex_tau_s=0.05, angles_rad=(-0.1, 0.1),
+                          hold_s=5.0, ramp_s=1.0)
+    decision = decide_reflex([position_trial(truth, n)[0] for n in (1, 2)])
+    assert decision.on and all(row["verdict"] == "on" for row in decision.trials.values())
+    assert np.median(decision.table.delay_s) == pytest.approx(0.04, abs=0.01)
+
+
+def test_the_verdict_is_per_trial_and_the_constant_fit_holds_the_pathway_where_it_is_on():
+    """Known answer: one trial with a reflex (gain 6 N m s/rad), one without: the first is on, the second off,
+    and the subject's constant fit holds the pathway on the first trial only, with both stiffnesses right."""
+    import logging
+
+    from humanjoint.workflow.stages.constant import _with_position
+
+    flat = {"shape": "polynomial", "coefficients": [100.0]}  # k = 100 N m/rad at every angle
+    with_reflex = PositionTruth(reflex_gain=6.0, angles_rad=(-0.1, 0.1), hold_s=5.0, ramp_s=1.0, stiffness=flat,
+                                **SECOND_ORDER)
+    without = PositionTruth(reflex_gain=0.0, angles_rad=(-0.1, 0.1), hold_s=5.0, ramp_s=1.0, stiffness=flat,
+                            **SECOND_ORDER)
+    one, two = position_trial(with_reflex, 1)[0], position_trial(without, 2)[0]
+    decision = decide_reflex([one, two])
+    assert decision.trials[1]["verdict"] == "on" and decision.trials[2]["verdict"] == "off"
+    rows = _with_position(pd.DataFrame(), [one, two], {"reflex": "auto"}, logging.getLogger("test"))
+    assert rows.reflex.tolist() == [True, False]
+    assert rows.reflex_decided.tolist() == ["on", "off"]
+    assert np.isfinite(rows.reflex_delay_s.iloc[0]) and np.isnan(rows.reflex_delay_s.iloc[1])
+    np.testing.assert_allclose(rows.K, 100.0, rtol=0.05)
+
+
+def _rig_trial(gain: float, seed: int = 3):
+    """A 30 s trial of the second generator (humanjoint/synth/position_rig.py) at one angle, k 50 N m/rad, with
+    a first-order reflex of ``gain`` [N m s/rad] 45 ms after the stretch (60 ms low-pass) added at its 1 kHz rate
+    through the torque sensor's pole: a reflex made otherwise than the pathway's form and the cohort's."""
+    from humanjoint.io.position import PositionSettings, to_position_grid
+    from humanjoint.io.raw import RawTrial
+    from humanjoint.io.trial import Trial
+    from humanjoint.synth.position import reflex
+    from humanjoint.synth.position_rig import RigTruth, _first_order, _servo, generate_rig_trial
+
+    truth = RigTruth(kind="constant", duration_s=30.0)
+    raw, _ = generate_rig_trial(truth, seed)
+    fs, n = truth.rate_hz, len(raw)
+    rng = np.random.default_rng(seed)  # the generator's own command, drawn again
+    clock = max(1, int(round(truth.switch_s * fs)))
+    command = truth.perturbation_rad * np.repeat(rng.choice([-1.0, 1.0], size=n // clock + 1), clock)[:n]
+    _, omega, _ = _servo(command, fs, truth.servo_hz, truth.servo_zeta)
+    torque = raw.torque_nm.to_numpy() + _first_order(reflex(omega, fs, gain, 0.045, 0.06), fs, truth.sensor_pole_hz)
+    rec = RawTrial("rig.csv", "position", raw.time_s.to_numpy(), raw.theta_rad.to_numpy(), torque, np.zeros(n), fs,
+                   has_target=False)
+    return Trial.from_frame(to_position_grid(rec, PositionSettings()), {"subject": "R9", "task": "position", "trial": 1})
+
+
+def test_on_a_rig_made_otherwise_the_verdict_finds_its_reflex_and_no_false_one():
+    """Known answer on the second generator (a servo integrated exactly, coloured torque noise, a sensor pole):
+    without a reflex the trial is off; with one (5 N m s/rad, 45 ms) it is on and the delay is found within 10 ms."""
+    assert decide_reflex([_rig_trial(0.0)]).trials[1]["verdict"] == "off"
+    decision = decide_reflex([_rig_trial(5.0)])
+    assert decision.trials[1]["verdict"] == "on"
+    assert np.median(decision.table.delay_s) == pytest.approx(0.045, abs=0.01)

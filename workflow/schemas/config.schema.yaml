@@ -381,7 +381,7 @@ properties:
         additionalProperties: false
         properties:
           inertia: {enum: [subject, trial], default: subject, description: "one I per subject (fitted on all its position trials) or per trial"}
-          reflex: {enum: [auto, true, false], default: false, description: "the reflex pathway (delay, natural frequency, damping, gains per trial): auto decides per subject by the held-out torque VAF and whether its parameters lie off their bounds (humanjoint/paradigms/impedance/reflex_decision.py), true or false states it"}
+          reflex: {enum: [auto, true, false], default: auto, description: "the reflex pathway (delay, natural frequency, damping, gains per trial): auto decides per trial by the held-out torque VAF and whether its delay is identified (humanjoint/paradigms/impedance/reflex_decision.py), true or false states it"}
       profiles:
         type: object
         default: {}

@@ -112,6 +112,15 @@ def _solve(X: np.ndarray, y: np.ndarray, groups: np.ndarray) -> tuple[np.ndarray
     return coef, np.sqrt(np.maximum(np.diag(cov), 0.0)), resid
 
 
+def _per_trial(reflex, m: int) -> list:
+    """``reflex`` of :func:`fit_constants` as one spec (or None) per trial."""
+    if reflex is None or not isinstance(reflex, (list, tuple)):
+        return [reflex] * m
+    if len(reflex) != m:
+        raise ValueError(f"fit_constants: reflex gives {len(reflex)} pathways for {m} trials")
+    return list(reflex)
+
+
 def fit_constants(trials: Sequence[Trial], *, inertia: str = "subject", reflex=None,
                   background: str = "auto") -> ImpedanceFit:
     """Constant K, B, I, T0 of a subject's position trials by least squares (docs/model.md, "Imposed-position trials").
@@ -122,9 +131,10 @@ def fit_constants(trials: Sequence[Trial], *, inertia: str = "subject", reflex=N
         The subject's position trials (``target`` = θ_op, ``D`` = torque).
     inertia : str
         ``"subject"``: one I for all trials (the default); ``"trial"``: one per trial.
-    reflex : ReflexSpec, optional
+    reflex : ReflexSpec or sequence of (ReflexSpec or None), optional
         Adds the reflex pathway (:mod:`.reflex`): its delay, natural frequency and
-        damping fitted per trial, its gains fitted with the rest.
+        damping fitted per trial, its gains fitted with the rest. A sequence gives
+        each trial its own (None: that trial without the pathway).
     background : str
         ``"auto"`` (the default): each trial's T0 becomes T0(t), a spline in time whose knots held-out
         prediction chooses as the profile's (:func:`.background.constant_fit_background`), and the fit is
@@ -144,7 +154,8 @@ def fit_constants(trials: Sequence[Trial], *, inertia: str = "subject", reflex=N
     if not trials:
         raise ValueError("fit_constants: no trials")
     if inertia == "trial" and len(trials) > 1:
-        parts = [fit_constants([t], inertia="subject", reflex=reflex, background=background) for t in trials]
+        parts = [fit_constants([t], inertia="subject", reflex=spec, background=background)
+                 for t, spec in zip(trials, _per_trial(reflex, len(trials)))]
         merged = ImpedanceFit([], [], [], [], [], [], [], [])
         for part in parts:
             for name in ("trials", "values", "stderr", "sse", "vaf", "n", "reflex", "models", "t0_knot_s"):
@@ -156,9 +167,11 @@ def fit_constants(trials: Sequence[Trial], *, inertia: str = "subject", reflex=N
 
     from .reflex import choose_reflex, pathway_columns
 
-    pathways = [choose_reflex(t, reflex) if reflex is not None else None for t in trials]
+    specs = _per_trial(reflex, len(trials))
+    pathways = [choose_reflex(t, spec) if spec is not None else None for t, spec in zip(trials, specs)]
     m = len(trials)
-    n_extra = 2 if reflex is not None else 0
+    # a trial without the pathway leaves its two gain columns zero: solved as 0, not counted in the rank
+    n_extra = 2 if any(p is not None for p in pathways) else 0
     per_trial = 3 + n_extra  # K, B, T0 (and the two reflex gains) per trial; I shared
     n_total = sum(t.n for t in trials)
     X = np.zeros((n_total, per_trial * m + 1))
@@ -178,7 +191,11 @@ def fit_constants(trials: Sequence[Trial], *, inertia: str = "subject", reflex=N
         groups[rows] = j
         row += trial.n
     fit = ImpedanceFit([t.number for t in trials], [], [], [], [], [t.n for t in trials], [], [])
-    if np.linalg.matrix_rank(X) < X.shape[1]:
+    unused = np.zeros(X.shape[1], dtype=bool)  # the gain columns of the trials without the pathway
+    for j, pathway in enumerate(pathways):
+        if n_extra and pathway is None:
+            unused[per_trial * j + 3: per_trial * j + 5] = True
+    if np.linalg.matrix_rank(X[:, ~unused]) < int(np.count_nonzero(~unused)):
         fit.status = st.FAILED
         fit.message = "the design is rank-deficient (no perturbation, or a constant angle): nothing to fit"
         return fit
@@ -263,9 +280,10 @@ def constants_table(subject: str, fit: ImpedanceFit, inertia: str, reflex: bool)
         path = fit.reflex[j] if ok and fit.reflex and fit.reflex[j] else {}
         rows.append({"subject": subject, "task": "position", "trial": number, "K": v["K"], "B": v["B"],
                      "K_stderr": e["K"], "B_stderr": e["B"], "sse": fit.sse[j] if ok else np.nan,
-                     "status": fit.status, "nfev": 1, "free": "K B I T0" + (" reflex" if reflex else ""),
+                     "status": fit.status, "nfev": 1, "free": "K B I T0" + (" reflex" if path else ""),
                      "message": fit.message, "I": v["I"], "I_stderr": e["I"], "T0": v["T0"], "T0_stderr": e["T0"],
-                     "vaf": fit.vaf[j] if ok else np.nan, "inertia": inertia, "reflex": bool(reflex),
+                     "vaf": fit.vaf[j] if ok else np.nan, "inertia": inertia,
+                     "reflex": bool(path) if fit.reflex else bool(reflex),
                      "reflex_delay_s": path.get("delay_s", np.nan), "reflex_wn_hz": path.get("wn_hz", np.nan),
                      "reflex_zeta": path.get("zeta", np.nan), "reflex_gain_pos": path.get("gain_pos", np.nan),
                      "reflex_gain_neg": path.get("gain_neg", np.nan),

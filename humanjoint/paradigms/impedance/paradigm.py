@@ -54,7 +54,8 @@ class ImpedanceParadigm(Paradigm):
         from .constants import constants_table, fit_constants
 
         fit = fit_constants(trials, inertia=inertia, reflex=reflex)
-        return constants_table(subject, fit, inertia, reflex is not None)
+        held = any(r is not None for r in reflex) if isinstance(reflex, (list, tuple)) else reflex is not None
+        return constants_table(subject, fit, inertia, held)
 
     def profile_problem(self, trial, constants: Mapping, constraints=None, *, reflex: Mapping | None = None,
                         t0_knot_s: float | str | None = "auto"):

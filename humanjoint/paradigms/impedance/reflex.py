@@ -18,7 +18,8 @@ part ``s e^{-sδ} H(s)`` looks like a stiffness only between H's poles
 ``ωn (ζ ∓ sqrt(ζ² - 1))``: near ωn for ζ <= 1, over a band only towards the
 corner of low ωn and high ζ, where a first-order low-pass of a long time
 constant copies the angle. A fit that ends on a bound is marked
-(``at_bound``): its parameters are not identified as a reflex's.
+(``at_bound``); one whose delay ends on a bound, or whose ωn ends on its lower
+one, is no reflex (``not_a_reflex``).
 """
 
 from __future__ import annotations
@@ -98,6 +99,19 @@ class ReflexSpec:
         u = self.to_unit(params)
         return [name for name, v in zip(NONLINEAR, u) if v <= self.edge or v >= 1.0 - self.edge]
 
+    def not_a_reflex(self, params) -> list[str]:
+        """The bounds that say the pathway is no reflex: δ on either bound, or ωn on its lower one.
+
+        A delay on a bound is not identified, and a delay is what tells a reflex from
+        the intrinsic damping; ωn on 1 Hz is the corner where the low-pass integrates
+        velocity and copies the angle, so the pathway stands in for a stiffness. ζ on
+        2 or ωn on 15 Hz are the form's limits towards a first-order low-pass and towards
+        none: a delayed reflex all the same, reported in ``at_bound`` but not disqualifying.
+        """
+        u = self.to_unit(params)
+        out = ["delay_s"] if (u[0] <= self.edge or u[0] >= 1.0 - self.edge) else []
+        return out + (["wn_hz"] if u[1] <= self.edge else [])
+
 
 def _lowpass(x: np.ndarray, dt: float, wn: float, zeta: float) -> np.ndarray:
     """``ωn² / (s² + 2 ζ ωn s + ωn²)`` applied to ``x`` along axis 0 (zero initial state).
@@ -160,8 +174,9 @@ def fit_pathway(trial: Trial, X0: np.ndarray, y: np.ndarray, spec: ReflexSpec, r
 
     ``X0`` holds the linear regressors fitted with the gains (the intrinsic
     model's); ``rows`` (boolean, default all) the samples fitted. Returns
-    ``{"delay_s", "wn_hz", "zeta", "sse", "at_bound", "nfev", "converged"}``;
-    ``at_bound`` lists the parameters that ended on a bound.
+    ``{"delay_s", "wn_hz", "zeta", "sse", "at_bound", "not_a_reflex", "nfev", "converged"}``;
+    ``at_bound`` lists the parameters that ended on a bound, ``not_a_reflex`` those of them
+    that say the pathway is no reflex (:meth:`ReflexSpec.not_a_reflex`).
     """
     from scipy.optimize import least_squares
 
@@ -184,7 +199,8 @@ def fit_pathway(trial: Trial, X0: np.ndarray, y: np.ndarray, spec: ReflexSpec, r
                            x_scale=1.0, diff_step=1e-3, xtol=1e-6, ftol=1e-8)
     params = spec.from_unit(result.x)
     return {**dict(zip(NONLINEAR, params)), "sse": float(2.0 * result.cost), "at_bound": spec.on_bound(params),
-            "nfev": int(result.nfev + len(starts)), "converged": bool(result.status > 0)}
+            "not_a_reflex": spec.not_a_reflex(params), "nfev": int(result.nfev + len(starts)),
+            "converged": bool(result.status > 0)}
 
 
 def choose_reflex(trial: Trial, spec: ReflexSpec) -> dict:

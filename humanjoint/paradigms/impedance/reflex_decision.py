@@ -1,4 +1,4 @@
-"""Whether a subject's position trials need the reflex pathway, decided by held-out torque (docs/methods/position.md).
+"""Whether each position trial needs the reflex pathway, decided by held-out torque (docs/methods/position.md).
 
 The reflex pathway (:mod:`.reflex`) adds two gains, a delay δ, a natural
 frequency ωn and a damping ζ per trial. Whether it is worth them is not told
@@ -13,12 +13,16 @@ projection on the kept samples, the gains fitted with the rest) score the
 held-out samples by the torque VAF [%]. Blocks of one trial are
 interpolation: the perturbation visits the same range in every block.
 
-**Rule**: the pathway is ``on`` for the subject when the mean held-out VAF
-gain over all its trials' folds exceeds one standard error of those gains
-(the fold-by-fold paired differences) *and* its fitted δ, ωn, ζ lie off
-their bounds (and the fit converged) in more than half of the folds. A
-pathway that predicts but ends on a bound in most folds is ``edge``: its
-parameters are not a reflex's and it stays off. Otherwise ``off``.
+**Rule**, per trial: the pathway is ``on`` for the trial when the mean
+held-out VAF gain over its folds exceeds one standard error of those gains
+(the fold-by-fold paired differences) *and* the fit is a reflex in more
+than half of them: converged, δ off both its bounds and ωn off its lower
+one (:meth:`.reflex.ReflexSpec.not_a_reflex`). A pathway that predicts but
+is no reflex in most folds is ``edge`` and stays off. Otherwise ``off``.
+Per trial, because a subject's conditions differ: the measured ankle
+carries a reflex under plantarflexor contraction and none in one of its
+dorsiflexor trials. The subject's verdict (``verdict``) is the same rule on
+all its folds, reported beside.
 """
 
 from __future__ import annotations
@@ -33,7 +37,7 @@ from ...io.trial import Trial
 from .reflex import NONLINEAR, ReflexSpec, fit_pathway, reflex_columns
 
 #: the rule's name as the decision table gives it
-RULE = "reflex_on_if_held_out_vaf_gain_exceeds_one_se_and_off_its_bounds"
+RULE = "per_trial_reflex_on_if_held_out_vaf_gain_exceeds_one_se_and_its_delay_is_identified"
 #: the verdicts the rule gives
 VERDICTS = ("on", "off", "edge")
 #: the table's columns, one row per trial and fold
@@ -43,7 +47,8 @@ COLUMNS = ("trial", "fold", "vaf_off", "vaf_on", "gain", *NONLINEAR, "gain_pos",
 
 @dataclass(frozen=True)
 class ReflexDecision:
-    """The subject's verdict (``on``, ``off`` or ``edge``) and the evidence: one row per trial and fold (``table``)."""
+    """The verdicts (``on``, ``off`` or ``edge``) per trial (``trials``) and of the subject, and the evidence:
+    one row per trial and fold (``table``)."""
 
     verdict: str
     gain: float
@@ -52,14 +57,41 @@ class ReflexDecision:
 
     @property
     def on(self) -> bool:
+        """Whether the subject's folds together say on (the per-trial verdicts are :attr:`trials`)."""
         return self.verdict == "on"
 
     @property
+    def trials(self) -> dict:
+        """Trial number -> ``{"verdict", "gain", "gain_se", "not_a_reflex"}``: the rule on that trial's folds."""
+        out = {}
+        for number, folds in self.table.groupby("trial", sort=True):
+            decided, mean, se = verdict(folds.gain.to_numpy(dtype=float), _identified(folds))
+            out[int(number)] = {"verdict": decided, "gain": mean, "gain_se": se,
+                                "not_a_reflex": float(1.0 - _identified(folds).mean())}
+        return out
+
+    def on_trial(self, number: int) -> bool:
+        return self.trials.get(int(number), {}).get("verdict") == "on"
+
+    def summary_of(self, number: int) -> dict:
+        """The constant table's verdict columns for trial ``number``."""
+        row = self.trials.get(int(number), {"verdict": "off", "gain": np.nan, "gain_se": np.nan,
+                                            "not_a_reflex": np.nan})
+        return {"reflex_decided": row["verdict"], "reflex_vaf_gain": row["gain"], "reflex_vaf_gain_se": row["gain_se"],
+                "reflex_at_edge": row["not_a_reflex"], "reflex_rule": RULE}
+
+    @property
     def summary(self) -> dict:
+        """The subject's verdict in the constant table's columns (all its folds together)."""
         t = self.table
         return {"reflex_decided": self.verdict, "reflex_vaf_gain": self.gain, "reflex_vaf_gain_se": self.gain_se,
-                "reflex_at_edge": float((t.at_edge | ~t.converged).mean()) if len(t) else np.nan,
+                "reflex_at_edge": float(1.0 - _identified(t).mean()) if len(t) else np.nan,
                 "reflex_rule": RULE}
+
+
+def _identified(folds: pd.DataFrame) -> np.ndarray:
+    """Per fold, whether the pathway is a reflex: converged, delay off its bounds, ωn off its lower bound."""
+    return (~folds.at_edge.astype(bool) & folds.converged.astype(bool)).to_numpy(dtype=bool)
 
 
 def verdict(gains: np.ndarray, identified: np.ndarray) -> tuple[str, float, float]:
@@ -91,7 +123,7 @@ def trial_folds(n: int, dt: float, n_folds: int = 5, blocks_per_fold: int = 4, g
 
 
 def decide_reflex(trials: Sequence[Trial], spec: ReflexSpec | None = None, **fold_options) -> ReflexDecision:
-    """The pathway on, off or at its bounds for these trials of one subject (module docstring)."""
+    """The pathway on, off or edge for each of these trials of one subject, and for the subject (module docstring)."""
     from .constants import design, torque, vaf
 
     spec = spec or ReflexSpec()
@@ -107,8 +139,7 @@ def decide_reflex(trials: Sequence[Trial], spec: ReflexSpec | None = None, **fol
             rows.append({"trial": trial.number, "fold": f + 1, "vaf_off": vaf_off, "vaf_on": vaf_on,
                          "gain": vaf_on - vaf_off, **{name: path[name] for name in NONLINEAR},
                          "gain_pos": float(c[-2]), "gain_neg": float(c[-1]), "at_bound": " ".join(path["at_bound"]),
-                         "at_edge": bool(path["at_bound"]), "converged": path["converged"]})
+                         "at_edge": bool(path["not_a_reflex"]), "converged": path["converged"]})
     table = pd.DataFrame(rows, columns=list(COLUMNS))
-    identified = (~table.at_edge & table.converged).to_numpy(dtype=bool)
-    decided, mean, se = verdict(table.gain.to_numpy(dtype=float), identified)
+    decided, mean, se = verdict(table.gain.to_numpy(dtype=float), _identified(table))
     return ReflexDecision(decided, mean, se, table)

@@ -105,17 +105,21 @@ def _with_position(table: pd.DataFrame, trials: Sequence[Trial], position: Mappi
     setting = position.get("reflex", False)
     decision = decide_reflex(trials) if setting == "auto" else None
     if decision is not None:
-        log.info("reflex pathway %s for %s: held-out torque VAF gain %.2f +- %.2f points over %d folds "
-                 "(delay, natural frequency or damping on a bound, or not converged, in %.0f %% of them)",
-                 decision.verdict, trials[0].subject, decision.gain, decision.gain_se, len(decision.table),
-                 100 * decision.summary["reflex_at_edge"])
-    on = decision.on if decision is not None else bool(setting)
-    reflex = ReflexSpec() if on else None
-    rows = paradigm_for("position").trial_constants(trials[0].subject, trials, inertia=inertia, reflex=reflex)
-    summary = decision.summary if decision is not None else {
-        "reflex_decided": "on" if on else "off", "reflex_vaf_gain": np.nan, "reflex_vaf_gain_se": np.nan,
-        "reflex_at_edge": np.nan, "reflex_rule": "stated"}
-    rows = rows.assign(**summary)
+        for number, row in decision.trials.items():
+            log.info("reflex pathway %s for %s trial %02d: held-out torque VAF gain %.2f +- %.2f points (no reflex's "
+                     "delay or natural frequency, or not converged, in %.0f %% of its folds)", row["verdict"],
+                     trials[0].subject, number, row["gain"], row["gain_se"], 100 * row["not_a_reflex"])
+        log.info("reflex pathway over all of %s's folds: %s, gain %.2f +- %.2f points", trials[0].subject,
+                 decision.verdict, decision.gain, decision.gain_se)
+        specs = [ReflexSpec() if decision.on_trial(t.number) else None for t in trials]
+    else:
+        specs = [ReflexSpec() if setting else None] * len(trials)
+    rows = paradigm_for("position").trial_constants(trials[0].subject, trials, inertia=inertia, reflex=specs)
+    stated = {"reflex_decided": "on" if setting else "off", "reflex_vaf_gain": np.nan, "reflex_vaf_gain_se": np.nan,
+              "reflex_at_edge": np.nan, "reflex_rule": "stated"}
+    verdicts = pd.DataFrame([decision.summary_of(n) if decision is not None else stated for n in rows.trial],
+                            index=rows.index)
+    rows = pd.concat([rows, verdicts], axis=1)
     unconverged = rows[rows.reflex_at_bound.fillna("").str.contains("not_converged")]
     if len(unconverged):
         log.warning("%s: the reflex pathway's fit stopped unconverged on trials %s (column reflex_at_bound)",
