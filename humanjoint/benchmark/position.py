@@ -110,6 +110,8 @@ def time_position(duration_s: float = 150.0, repeats: int = 3, workdir=None) -> 
     from ..paradigms.impedance.constants import fit_constants, window_lstsq
     from ..paradigms.impedance.cycles import _design, cycle_phase, fold, phase_model
     from ..paradigms.impedance.problem import PositionProblem
+    from ..paradigms.impedance.reflex import ReflexSpec
+    from ..paradigms.impedance.reflex_decision import decide_reflex
     from ..workflow.stages.ingest import ingest_trial
     from . import baselines
 
@@ -142,16 +144,24 @@ def time_position(duration_s: float = 150.0, repeats: int = 3, workdir=None) -> 
     grid, meta = read_trial(out)
     trial = Trial.from_frame(grid, meta)
 
-    const_s, fit = timed("constant", lambda: fit_constants([trial]))
+    def constants():  # the default constant stage: the reflex verdict by held-out torque, then the fit
+        decision = decide_reflex([trial])
+        return decision, fit_constants([trial], reflex=[ReflexSpec() if decision.on_trial(trial.number) else None])
+
+    const_s, (decision, fit) = timed("constant", constants)
     values = fit.values[0]
+    verdict = decision.trials[trial.number]
     base_s, _ = _median_time(lambda: baselines.scipy_constants(trial), repeats)
     row("constant", const_s, f"K {values['K']:.1f} N m/rad, B {values['B']:.3f}, I {values['I']:.4f}, "
-        f"VAF {fit.vaf[0]:.1f} %", "scipy.optimize.least_squares of K, B, I, T0", base_s)
+        f"VAF {fit.vaf[0]:.1f} %; reflex pathway {verdict['verdict']} (held-out VAF gain {verdict['gain']:.2f} "
+        f"+- {verdict['gain_se']:.2f} points)", "scipy.optimize.least_squares of K, B, I, T0 (no reflex verdict)",
+        base_s)
 
     paradigm = PARADIGMS.create("impedance")
     profiles = {}
     for method in ("interval", "full"):
-        seconds, profiles[method] = timed(f"profile {method}", lambda m=method: paradigm.fit_profile(values, trial, m))
+        seconds, profiles[method] = timed(f"profile {method}",
+                                          lambda m=method: paradigm.fit_profile(values, trial, m, reflex=fit.reflex[0]))
         profile = profiles[method]
         row(f"profile {method}", seconds, f"{trial.n} k values, {profile.iterations} QP solves, status "
             f"{profile.status}, lambda {profile.lam:.3g}")
@@ -161,7 +171,7 @@ def time_position(duration_s: float = 150.0, repeats: int = 3, workdir=None) -> 
         "(the field's piecewise-constant alternative to a profile)")
 
     # One window solve of the full method (unconstrained, at the λ it chose) against the same problem in lsmr.
-    problem = PositionProblem.from_trial(trial, values)
+    problem = PositionProblem.from_trial(trial, values, fit.reflex[0])
     groups = problem.groups() if problem.c.optimize_damping else None
     y = problem.y if groups is not None else problem.y - problem.B0 * problem.omega
     lam = float(profiles["full"].lam)
