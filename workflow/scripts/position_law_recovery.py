@@ -11,4 +11,5 @@ with logged(snakemake.log[0]) as log:
                               dict(zip(p.recovered, snakemake.input.fits, strict=True)),
                               {Path(d).name: d for d in snakemake.input.truth},
                               dict(zip(p.recovered, snakemake.output, strict=True)), log,
-                              trial_paths=snakemake.input.trials, position_cfg=p.position, laws_cfg=p.laws)
+                              trial_paths=snakemake.input.trials, position_cfg=p.position, laws_cfg=p.laws,
+                              constant_paths=snakemake.input.constant)

@@ -451,13 +451,16 @@ def write_position_performance(models: Mapping, law_paths: Mapping, fit_paths: M
 
 def run_position_law_recovery(models: Mapping, law_paths: Mapping, fit_paths: Mapping, truth_dirs: Mapping,
                               outputs: Mapping, log: logging.Logger | None = None, *, trial_paths: Sequence = (),
-                              position_cfg: Mapping | None = None, laws_cfg: Mapping | None = None) -> dict:
+                              position_cfg: Mapping | None = None, laws_cfg: Mapping | None = None,
+                              constant_paths: Sequence = ()) -> dict:
     """Rule ``position_law_recovery``: each position model's k(θ_op) against its synthetic subjects' hidden one.
 
-    Column ``reflex`` says whether the model held the reflex pathway. When the
-    build does not (the default), the law is also found again with it on the
-    same training trials (their constants, profiles and reflex torque
-    refitted), so that the recovery is read both ways.
+    Column ``reflex`` says whether the model held the reflex pathway on every
+    training trial (stated, or decided per trial: read from the subjects'
+    constant tables ``constant_paths``, ``{subject}.csv``). When it did not,
+    the law is also found again with the pathway on the same training trials
+    (their constants, profiles and reflex torque refitted), so that the
+    recovery is read both ways.
     """
     from ...paradigms.impedance.reflex import reflex_torque
     from ...synth.position import PositionTruth
@@ -465,13 +468,20 @@ def run_position_law_recovery(models: Mapping, law_paths: Mapping, fit_paths: Ma
     log = log or logging.getLogger(__name__)
     position_cfg = dict(position_cfg or {})
     constant_cfg = position_cfg.get("constant") or {}
-    # the recovery is also read with the pathway refitted unless the build held it (stated, or decided per subject)
-    configured = constant_cfg.get("reflex", False) is True
+    # the recovery is also read with the pathway refitted unless the model held it on every training trial
+    stated = constant_cfg.get("reflex", False)
+    held_by_trial = {}
+    for path in constant_paths:
+        frame = pd.read_csv(path)
+        for row in frame[frame.task == "position"].itertuples():
+            held_by_trial[(str(row.subject), int(row.trial))] = bool(row.reflex)
     trials = [Trial.load(p) for p in trial_paths]
     tables = {}
     for model, out_csv in outputs.items():
         law, fit = position_model(law_paths[model], fit_paths[model])
         keys = [(r["subject"], int(r["trial"])) for r in models[model]]
+        configured = stated is True or (stated == "auto" and bool(keys)
+                                        and all(held_by_trial.get(key, False) for key in keys))
         training = []
         for subject in dict.fromkeys(s for s, _ in keys) if not configured else ():
             mine = sorted((t for t in trials if t.subject == subject), key=lambda t: t.number)
