@@ -39,13 +39,16 @@ TRIAL_TABLE_COLUMNS = ("subject", "synthetic", "joint", "trial", "K", "K_stderr"
 
 
 def trial_table_rows(subject: str, synthetic: bool, joint: str, trials, constants: pd.DataFrame,
-                     profiles: dict, reflex_fit) -> list[dict]:
+                     profiles: dict, reflex_fit, plain_fit=None) -> list[dict]:
     """The trial table's rows for one subject.
 
     ``constants``: its rows of ``constant/{subject}.csv`` (task position);
     ``profiles``: trial number -> its ``full`` profile table; ``reflex_fit``:
-    the subject's constant fit with the reflex pathway
-    (:func:`humanjoint.paradigms.impedance.constants.fit_constants`).
+    the subject's constant fit with the reflex pathway on every trial and
+    ``plain_fit`` the one without it on any
+    (:func:`humanjoint.paradigms.impedance.constants.fit_constants`), so that
+    what the pathway adds is read the same way whichever the build holds
+    (without ``plain_fit``, the build's own fit stands in for it).
     """
     from .constants import ols_fit
 
@@ -61,13 +64,16 @@ def trial_table_rows(subject: str, synthetic: bool, joint: str, trials, constant
         rp = reflex_fit.reflex[j] if ok and reflex_fit.reflex[j] else {}
         rvaf = reflex_fit.vaf[j] if ok else np.nan
         K = float(row.K)
+        plain_ok = plain_fit is not None and plain_fit.status == st.OK
+        K_plain = plain_fit.values[j]["K"] if plain_ok else K
+        vaf_plain = plain_fit.vaf[j] if plain_ok else float(row.vaf)
         rows.append({"subject": subject, "synthetic": bool(synthetic), "joint": joint, "trial": trial.number, "K": K,
                      "K_stderr": float(row.K_stderr), "B": float(row.B), "I": float(row.I), "T0": float(row.T0),
                      "vaf": float(row.vaf), "k_full_median": sp["median"], "k_full_iqr": sp["iqr"],
                      "k_full_iqr_pct": sp["iqr_pct"], **bg, "K_ols": ols["K"], "K_vs_ols_pct": 100 * (K / ols["K"] - 1),
                      "k_median_vs_ols_pct": 100 * (sp["median"] / ols["K"] - 1), "vaf_ols": ols["vaf"],
-                     "K_reflex": rv["K"], "vaf_reflex": rvaf, "vaf_added_by_reflex": rvaf - float(row.vaf),
-                     "K_change_with_reflex_pct": 100 * (rv["K"] / K - 1), "reflex_delay_s": rp.get("delay_s", np.nan),
+                     "K_reflex": rv["K"], "vaf_reflex": rvaf, "vaf_added_by_reflex": rvaf - vaf_plain,
+                     "K_change_with_reflex_pct": 100 * (rv["K"] / K_plain - 1), "reflex_delay_s": rp.get("delay_s", np.nan),
                      "reflex_wn_hz": rp.get("wn_hz", np.nan),
                      "reflex_zeta": rp.get("zeta", np.nan), "reflex_gain_pos": rp.get("gain_pos", np.nan),
                      "reflex_gain_neg": rp.get("gain_neg", np.nan),

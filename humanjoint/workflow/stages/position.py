@@ -178,7 +178,8 @@ def write_position_table(subjects: Sequence[str], synthetic: Sequence[bool], joi
         reflex_fit = fit_constants(mine, inertia=inertia, reflex=ReflexSpec())
         rows += trial_table_rows(subject, is_synthetic, joint, mine, constants,
                                  {t.number: profiles[(subject, t.number)] for t in mine
-                                  if (subject, t.number) in profiles}, reflex_fit)
+                                  if (subject, t.number) in profiles}, reflex_fit,
+                                 fit_constants(mine, inertia=inertia))
         for trial in mine:
             values, reflex, _, _ = constants_of(constant_csv, trial.number)
             if values is not None:
@@ -202,7 +203,7 @@ def write_position_table(subjects: Sequence[str], synthetic: Sequence[bool], joi
                      "K_ols: ordinary least squares of torque = K p + B omega + I alpha + T0 on the whole trial; "
                      "*_vs_ols_pct: differences from it [%].",
                      "vaf_reflex, K_reflex: the constant fit with the reflex pathway (docs/methods/position.md).",
-                     "reflex_decided, reflex_vaf_gain: whether the subject's fits hold the pathway (on, off; "
+                     "reflex_decided, reflex_vaf_gain: whether the trial's fit holds the pathway (on, off, edge; "
                      "decided by its held-out torque VAF gain [% points], or stated) and that gain.",
                      "synthetic = True: generated from a written ground truth; False: measured in a person."])
     write_text(text, outputs["md"])
