@@ -163,7 +163,8 @@ def cv_folds(n: int, segments: np.ndarray | None, residual: np.ndarray, n_folds:
     The gap is the residual's decorrelation length ``n / n_eff`` rows (at most
     a tenth of the samples), left out of the training rows next to the held-out
     block so that the nearly equal neighbours of its samples do not leak into the fit.
-    Returns a list of ``(train_mask, test_mask)``.
+    Returns a list of ``(train_mask, test_mask)``. Not the reflex decision's
+    :func:`humanjoint.paradigms.impedance.reflex_decision.trial_folds`: one block per fold, a data-decided gap.
     """
     gap = int(min(n // 10, np.ceil(n / effective_sample_size(residual, segments))))
     edges = np.linspace(0, n, n_folds + 1).round().astype(int)
@@ -190,7 +191,9 @@ def interpolation_folds(n: int, segments: np.ndarray | None, residual: np.ndarra
     blocks, block j held out in fold ``j mod n_folds``, with the gap of
     :func:`cv_folds` on each side; a held-out row is scored only where every
     column of ``inputs`` (shape (n, m), the raw first-degree signals) lies
-    within the range of that column over the fold's training rows.
+    within the range of that column over the fold's training rows. Not
+    :func:`humanjoint.paradigms.impedance.reflex_decision.trial_folds`, whose blocks are the same but whose
+    gap is a fixed time (the reflex filter's memory) and whose test rows are not trimmed to the training range.
     """
     inputs = np.asarray(inputs, dtype=float).reshape(n, -1)
     n_blocks = n_folds * blocks_per_fold

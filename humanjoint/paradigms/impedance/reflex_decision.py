@@ -74,7 +74,11 @@ def verdict(gains: np.ndarray, identified: np.ndarray) -> tuple[str, float, floa
 
 
 def trial_folds(n: int, dt: float, n_folds: int = 5, blocks_per_fold: int = 4, gap_s: float = 0.1):
-    """``(fit_mask, test_mask)`` per fold of an ``n``-sample trial at step ``dt`` [s] (module docstring)."""
+    """``(fit_mask, test_mask)`` per fold of an ``n``-sample trial at step ``dt`` [s] (module docstring).
+
+    Not :func:`humanjoint.laws.base.interpolation_folds` (the same interleaved blocks): the gap here is a fixed
+    ``gap_s`` for the reflex filter's memory, there the residual's decorrelation length, which also trims test rows.
+    """
     edges = np.linspace(0, n, n_folds * blocks_per_fold + 1).round().astype(int)
     gap = int(round(gap_s / dt))
     folds = []
