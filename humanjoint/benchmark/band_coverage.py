@@ -56,31 +56,33 @@ def _items(results: Path, background: str):
 
 
 def band_coverage(results, background: str = "auto", skip_s: float = 1.0) -> pd.DataFrame:
-    """One row per trial: ``set subject trial I corr rms_sd bias f cov_{rule} half_{rule}`` (module docstring)."""
+    """One row per trial: ``set subject trial I corr rms_sd bias f cov_{rule} half_{rule}`` (module docstring).
+
+    The scores are :func:`humanjoint.profiles.report.recovery`'s on every sample after ``skip_s`` [s], as the
+    recovery targets score them: ``corr``, ``rmse_rel`` (as ``rms_sd``), ``bias``, ``coverage`` and
+    ``band_halfwidth`` (a truth with no spread gets its RMS error over a 1e-12 N m/rad floor).
+    """
     from ..paradigms.impedance.paradigm import ImpedanceParadigm
     from ..profiles.base import BAND_RULES
     from ..profiles.methods import make_method
     from ..profiles.regularization import Discrepancy
+    from ..profiles.report import recovery
 
     paradigm, full, rows = ImpedanceParadigm(), make_method("full", {}), []
     for label, trial, values, pathway, k_true in _items(Path(results), background):
         problem = paradigm.profile_problem(trial, values, reflex=pathway)
         smoothing = Discrepancy(noise="measured").choose(problem, full)
-        late = trial.t >= skip_s
-        kt = k_true[late]
+        truth = pd.DataFrame({"k": k_true})
         row = {"set": label, "subject": trial.subject, "trial": trial.number, "I": values["I"]}
         for rule in BAND_RULES:
             profile = problem.fit(full, replace(smoothing, band=rule))
-            err = profile.k[late] - kt
-            spread = float(np.std(kt))
-            row.update({"corr": float(np.corrcoef(profile.k[late], kt)[0, 1]) if spread > 0 else np.nan,
-                        "rms_sd": float(np.sqrt(np.mean(err ** 2))) / spread if spread > 0 else np.nan,
-                        "bias": float(err.mean())})
+            meta = {"subject": trial.subject, "trial": trial.number, "method": "full", "status": profile.status}
+            scores = recovery(paradigm.profile_frame(profile, trial), meta, truth, 0.0, skip_s, column="k")
+            row.update({"corr": scores["corr"], "rms_sd": scores["rmse_rel"], "bias": scores["bias"]})
             if "band_factor" in profile.noise:
                 row["f"] = profile.noise["band_factor"]
-            inside = (kt >= profile.k_lo[late]) & (kt <= profile.k_hi[late])
-            row[f"cov_{rule}"] = float(inside.mean())
-            row[f"half_{rule}"] = float(np.median(0.5 * (profile.k_hi - profile.k_lo)[late]))
+            row[f"cov_{rule}"] = scores["coverage"]
+            row[f"half_{rule}"] = scores["band_halfwidth"]
         rows.append(row)
     return pd.DataFrame(rows)
 
@@ -93,7 +95,8 @@ def main(argv=None) -> None:
         raise SystemExit("usage: python -m humanjoint.benchmark.band_coverage RESULTS_DIR [auto|constant]")
     table = band_coverage(argv[0], argv[1] if len(argv) > 1 else "auto")
     with pd.option_context("display.width", 250, "display.max_rows", 500):
-        print(table.round(3).to_string(index=False))
+        # fixed decimals: a rig-constant trial's rms_sd (over the 1e-12 floor) would turn the column to exponents
+        print(table.to_string(index=False, float_format="{:.3f}".format))
     for label, part in table.groupby("set"):
         for rule in BAND_RULES:
             c = part[f"cov_{rule}"]

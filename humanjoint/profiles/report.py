@@ -150,8 +150,8 @@ def recovery(profile: pd.DataFrame, meta: dict, truth: pd.DataFrame, min_abs_the
     if mask.sum() < 3 or meta.get("status") != st.OK:
         return {**out, **nan}
 
-    def corr(a, b):
-        return float(np.corrcoef(a, b)[0, 1]) if np.std(a) > 0 else np.nan
+    def corr(a, b):  # NaN, without numpy's warning, where either side has no spread
+        return float(np.corrcoef(a, b)[0, 1]) if np.std(a) > 0 and np.std(b) > 0 else np.nan
 
     err = k[mask] - k_true[mask]
     out.update({"corr": corr(k[mask], k_true[mask]), "rmse": float(np.sqrt(np.mean(err**2))),
