@@ -7,6 +7,8 @@ configuration as the workflow does.
 from __future__ import annotations
 
 import copy
+import functools
+import os
 
 from ...errors import ConfigError
 from ...registries import registry
@@ -54,10 +56,9 @@ def load_schema(schema_path) -> dict:
     constructor takes (:mod:`.registry_schema`), filled first, so that the
     markers inside them are filled too.
     """
-    import yaml
-
-    with open(schema_path) as fh:
-        schema = yaml.safe_load(fh)
+    stat = os.stat(schema_path)
+    # a fresh copy each call: fill() below writes into it, and the registries may have changed since
+    schema = copy.deepcopy(_parsed_schema(os.path.realpath(schema_path), stat.st_mtime_ns, stat.st_size))
 
     def fill(node):
         if isinstance(node, dict):
@@ -81,6 +82,15 @@ def load_schema(schema_path) -> dict:
 
     fill(schema)
     return schema
+
+
+@functools.lru_cache(maxsize=8)
+def _parsed_schema(path: str, mtime_ns: int, size: int) -> dict:
+    """The schema file as YAML parsed it, once per file version (parsing is most of a config check's time)."""
+    import yaml
+
+    with open(path) as fh:
+        return yaml.safe_load(fh)
 
 
 def _properties_with_defaults(validator_class):
