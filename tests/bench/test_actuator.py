@@ -57,10 +57,11 @@ def test_the_stiffness_changes_no_faster_than_the_rate_limit():
 
 def test_blend_zero_is_the_constant_term_and_one_is_the_law():
     law = StiffnessLaw.from_dict({"1": 1.7, "theta": 2.2, "D": 0.6})
-    const = run_test(MotorBench(), "rotation", SETTINGS, stiffness=1.7)
-    g0 = run_test(MotorBench(), "rotation", SETTINGS, law=law, gain=lambda t: 0.0)
-    g1 = run_test(MotorBench(), "rotation", SETTINGS, law=law, gain=lambda t: 1.0)
-    plain = run_test(MotorBench(), "rotation", SETTINGS, law=law)
+    settings = {**SETTINGS, "rotation_t_end": 4.0}  # an identity: 4 s of the band's pull show it as 10 s do
+    const = run_test(MotorBench(), "rotation", settings, stiffness=1.7)
+    g0 = run_test(MotorBench(), "rotation", settings, law=law, gain=lambda t: 0.0)
+    g1 = run_test(MotorBench(), "rotation", settings, law=law, gain=lambda t: 1.0)
+    plain = run_test(MotorBench(), "rotation", settings, law=law)
     np.testing.assert_allclose(g0.theta, const.theta, atol=1e-12)
     np.testing.assert_allclose(g1.theta, plain.theta, atol=1e-9)
 

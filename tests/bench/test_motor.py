@@ -32,15 +32,15 @@ def test_constant_law_equals_constant_stiffness():
 
 def test_rotation_test_deviation_follows_the_band():
     bench = MotorBench()
-    r = rotation_test(bench, stiffness=1.2)
-    dev = r.deviation[r.t > 5]
+    r = rotation_test(bench, stiffness=1.2, t_end=20.0)
+    dev = r.deviation[r.t > 5]  # (5 s, 20 s]: one whole 15 s period of the band's pull, as in the 30 s test
     # quasi-static: the band's 0.4 N m against the loop's g P + k stiffness (plus the rate lag)
     assert 0.4 / 7.2 * 0.8 < np.max(np.abs(dev)) < 0.4 / 7.2 * 1.3
 
 
 def test_run_bench_tables():
     law = StiffnessLaw.from_dict({"1": 1.2, "D": 0.5})
-    step, rotation, summary = run_bench(MotorBench(), law, 1.2, 20.0, 3.0, 0.2, 0.4, 10.0)
+    step, rotation, summary = run_bench(MotorBench(), law, 1.2, 20.0, 3.0, 0.2, 0.4, 6.0)
     assert {"theta_constant", "theta_law", "theta_law_nmm_dt", "theta_ref"} <= set(step.columns)
     assert set(summary.case) == {"constant", "law", "law_nmm_dt"}
     assert (summary.status == "ok").all()

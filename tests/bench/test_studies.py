@@ -10,7 +10,9 @@ from humanjoint.bench.actuator import Actuator, run_test
 from humanjoint.bench.studies import actuator_study, blend_study, light_curtain, metrics, rate_study, term_study
 from humanjoint.nmm import StiffnessLaw
 
-SETTINGS = {"step_deg": 20.0, "step_t_end": 3.0, "speed": 0.2, "amplitude": 0.4, "rotation_t_end": 4.0}
+#: Short tests (each a Python loop at the bench's 1e-4 s step): 1.5 s after the step, 3 s of rotation (the light
+#: curtain below switches at 1 and 2.5 s).
+SETTINGS = {"step_deg": 20.0, "step_t_end": 2.0, "speed": 0.2, "amplitude": 0.4, "rotation_t_end": 3.0}
 VSA = Actuator(k_min=1.0, k_max=100.0, rate=200.0)
 #: A law that asks for negative stiffness when the arm is pushed one way (D < 0).
 LAW = StiffnessLaw.from_dict({"1": 1.5, "D": 6.0, "theta": 2.0})
