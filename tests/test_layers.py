@@ -9,6 +9,7 @@ imports is declared in ``pyproject.toml``.
 from __future__ import annotations
 
 import ast
+import functools
 import sys
 import tomllib
 from pathlib import Path
@@ -38,11 +39,17 @@ def modules() -> dict[str, Path]:
     return out
 
 
+@functools.cache
+def parsed(path: Path) -> ast.Module:
+    """A module's syntax tree, parsed once for all the checks below (each module is read by three)."""
+    return ast.parse(path.read_text())
+
+
 def imports(name: str, path: Path) -> set[str]:
     """Absolute names of every module ``path`` imports (anywhere in it)."""
     package = name if path.name == "__init__.py" else name.rpartition(".")[0]
     found = set()
-    for node in ast.walk(ast.parse(path.read_text())):
+    for node in ast.walk(parsed(path)):
         if isinstance(node, ast.Import):
             found |= {alias.name for alias in node.names}
         elif isinstance(node, ast.ImportFrom):
@@ -84,7 +91,7 @@ def test_the_term_algebra_is_at_the_bottom_too():
 
 @pytest.mark.parametrize("name", sorted(SCIENCE))
 def test_science_writes_no_file(name):
-    tree = ast.parse(SCIENCE[name].read_text())
+    tree = parsed(SCIENCE[name])
     calls = {node.func.attr for node in ast.walk(tree)
              if isinstance(node, ast.Call) and isinstance(node.func, ast.Attribute)}
     opened_for_writing = [node for node in ast.walk(tree) if isinstance(node, ast.Call)
