@@ -155,8 +155,10 @@ def test_a_constant_stiffness_trial_gets_a_flat_profile():
     k = profile.k[trial.t >= 1.0]
     q1, med, q3 = np.percentile(k, [25, 50, 75])
     assert med == pytest.approx(120.0, rel=0.03) and (q3 - q1) / med < 0.05
+    # weight 100: rough (k's range ~9 N m/rad here) and a solve that converges; at weight 1 the QP fails after 2 s
     by_hand = PARADIGM.fit_profile(fit.values[0], trial, "full", regularization="fixed",
-                                   regularization_settings={"weight": 1.0})
+                                   regularization_settings={"weight": 100.0})
+    assert by_hand.status == "ok"
     assert np.ptp(by_hand.k[trial.t >= 1.0]) > 5 * np.ptp(k)  # a rough weight by hand fits the noise
 
 
