@@ -33,7 +33,8 @@ def trial_lines(
         "emg_mv": np.cos(t),
     }
     body = np.column_stack([values[c] for c in columns])
-    return [",".join(columns)] + [",".join(f"{v:.9g}" for v in row) for row in body]
+    row = ",".join(["%.9g"] * len(columns))  # one format per line: the ten-minute trial has 600,000
+    return [",".join(columns)] + [row % tuple(r) for r in body.tolist()]
 
 
 @pytest.fixture
