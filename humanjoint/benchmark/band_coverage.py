@@ -38,8 +38,10 @@ def _items(results: Path, background: str):
         if not paths:
             continue
         trials = [Trial.load(p) for p in paths]
-        held = bool(pd.read_csv(results / "constant" / f"{subject}.csv").reflex.iloc[0])
-        fit = fit_constants(trials, reflex=ReflexSpec() if held else None, background=background)
+        table = pd.read_csv(results / "constant" / f"{subject}.csv")
+        held = table[table.task == "position"].set_index("trial").reflex.astype(bool)  # the build's, per trial
+        fit = fit_constants(trials, reflex=[ReflexSpec() if held.get(t.number, False) else None for t in trials],
+                            background=background)
         for trial, values, pathway in zip(trials, fit.values, fit.reflex):
             truth = truth_trial(results / "synthetic" / subject, "position", trial.number).k.to_numpy()[: trial.n]
             yield "cohort", trial, values, pathway, truth
