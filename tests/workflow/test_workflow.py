@@ -160,3 +160,19 @@ def test_a_broken_raw_file_fails_its_subjects_ingest_job(built, tmp_path):
     log = (built / "results/logs/ingest/P9.log").read_text()
     assert "trial02.csv: line 1501, column theta_rad" in log
     assert "ERROR: RawDataError:" in log and "trial01.csv" not in log.split("ERROR: RawDataError:")[1].splitlines()[0]
+
+
+def test_the_true_constants_check_refits_a_built_subjects_profiles_with_both_constant_sets(built):
+    """humanjoint.benchmark.true_constants on the tiny build: both constant sets are the files' own, and each
+    profile is scored against the written truth."""
+    from humanjoint.benchmark.true_constants import compare
+
+    scores, constants = compare(built / "results", "T1", config_path=built / "config" / "config.yaml")
+    truth = json.loads((built / "results/synthetic/T1/truth/subject.json").read_text())["nmm"]
+    fitted = json.loads((built / "results/constant/T1_nmm.json").read_text())
+    assert constants["true"].to_dict() == {k: truth[k] for k in constants.index}
+    assert constants["fitted"].to_dict() == {k: fitted[k] for k in constants.index}
+    assert sorted(scores.constants) == ["fitted", "true"] and (scores.status == "ok").all()
+    assert scores[["corr", "rms_over_sd", "coverage"]].notna().all().all()
+    with pytest.raises(SystemExit, match="no disturbance trials"):
+        compare(built / "results", "T1", trials=[9], config_path=built / "config" / "config.yaml")
