@@ -26,8 +26,9 @@ hands on constants that predict the held-out trials worse than the step fit.
 from __future__ import annotations
 
 import logging
+import math
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 
 import numpy as np
 
@@ -43,11 +44,14 @@ log = logging.getLogger(__name__)
 #: check admits them: the proprioceptive path first (it answers the disturbance), then the PID gains, the
 #: visual path, the loop gain last (G scales Kp, Ki, Kd together, so it is admitted only when they are not).
 DISTURBANCE_CANDIDATES = ("tau_p", "w_p", "Kp", "Kd", "Ki", "tau_v", "w_v", "G")
+#: What a training trial whose profile failed in a round gets (:class:`JointSettings`).
+FAILED_PROFILE = ("retry", "drop")
 #: Controller constants a round reports (before/after), whether freed or not.
 REPORTED = ("G", "Kp", "Ki", "Kd", "tau_p", "tau_v", "w_p", "w_v")
 #: Columns of ``results/constant/{subject}/controller_joint.csv``, one row per round (round 0: step constants).
-JOINT_COLUMNS = ("subject", "round", "hold", "free", "status", "profile_sse", "train_sse", "heldout_sse", "heldout_gain", "kept",
-                 *REPORTED, "train_trials", "heldout_trials", "message")
+JOINT_COLUMNS = ("subject", "round", "hold", "free", "status", "profile_sse", "train_sse", "heldout_sse", "heldout_gain",
+                 "step_heldout_sse", "kept", *REPORTED, "train_trials", "heldout_trials", "step_heldout_trials",
+                 "retried", "left_out", "message")
 
 
 @dataclass(frozen=True)
@@ -60,6 +64,11 @@ class JointSettings:
     candidates : constants the identifiability check may admit.
     delay_rounds : alternations of the gradient fit and the delay search in a refit at most (a delay and the
         gain it trades against creep toward each other, so more than a step fit needs; each costs ~0.1 s).
+    failed_profile : what a training trial whose profile fails in a round gets: ``retry`` (fitted once more with
+        the other profile method, left out of the profile-held refit if that fails too) or ``drop`` (left out).
+    step_guard : hold every other step trial out of the refit; a refit is eligible only when it passes
+        :func:`step_guard_passes` on them.
+    step_tolerance : the fraction of round 0's held-out step SSE a refit may add to it [-].
     """
 
     max_iter: int = 3
@@ -67,19 +76,27 @@ class JointSettings:
     use_steps: bool = True
     candidates: tuple[str, ...] = DISTURBANCE_CANDIDATES
     delay_rounds: int = 20
+    failed_profile: str = "retry"
+    step_guard: bool = True
+    step_tolerance: float = 0.10
 
     @classmethod
     def from_config(cls, settings: Mapping | None) -> JointSettings:
         settings = dict(settings or {})
-        unknown = sorted(set(settings) - {"max_iter", "min_gain", "use_steps", "candidates", "delay_rounds"})
+        known = [f.name for f in fields(cls)]
+        unknown = sorted(set(settings) - set(known))
         if unknown:
-            raise ValueError(f"profiles.controller_joint: unknown settings {unknown}; "
-                             "known: max_iter, min_gain, use_steps, candidates, delay_rounds")
+            raise ValueError(f"profiles.controller_joint: unknown settings {unknown}; known: {', '.join(known)}")
         out = cls(**{**settings, **({"candidates": tuple(settings["candidates"])} if "candidates" in settings else {})})
         if out.max_iter < 1:
             raise ValueError(f"profiles.controller_joint.max_iter: {out.max_iter}; give at least 1 round")
         if not 0.0 <= out.min_gain < 1.0:
             raise ValueError(f"profiles.controller_joint.min_gain: {out.min_gain}; give a fraction in [0, 1)")
+        if out.failed_profile not in FAILED_PROFILE:
+            raise ValueError(f"profiles.controller_joint.failed_profile: {out.failed_profile!r}; "
+                             f"give one of {', '.join(FAILED_PROFILE)}")
+        if not out.step_tolerance >= 0.0:
+            raise ValueError(f"profiles.controller_joint.step_tolerance: {out.step_tolerance}; give a fraction >= 0")
         return out
 
 
@@ -125,20 +142,61 @@ def _sse_at(params: NMMParams, trial: Trial) -> float:
     return result.sse(trial.theta) if result.ok else float("inf")
 
 
-def _row(subject, r, params, free, status, train_sse, heldout, gain, kept, train, test, message,
-         profile_sse=np.nan, hold="") -> dict:
+def _row(subject, r, params, free, status, train_sse, heldout, gain, kept, *, train, test, step_test, message,
+         profile_sse=np.nan, hold="", step_sse=np.nan, retried=(), left_out=()) -> dict:
+    def numbers(trials):
+        return " ".join(str(t.number) for t in trials)
+
     return {"subject": subject, "round": r, "hold": hold, "free": " ".join(free), "status": status,
-            "profile_sse": profile_sse,
-            "train_sse": train_sse,
-            "heldout_sse": heldout, "heldout_gain": gain, "kept": kept,
-            **{k: float(getattr(params, k)) for k in REPORTED},
-            "train_trials": " ".join(str(t.number) for t in train),
-            "heldout_trials": " ".join(str(t.number) for t in test), "message": message}
+            "profile_sse": profile_sse, "train_sse": train_sse, "heldout_sse": heldout, "heldout_gain": gain,
+            "step_heldout_sse": step_sse, "kept": kept, **{k: float(getattr(params, k)) for k in REPORTED},
+            "train_trials": numbers(train), "heldout_trials": numbers(test), "step_heldout_trials": numbers(step_test),
+            "retried": " ".join(map(str, retried)), "left_out": " ".join(map(str, left_out)), "message": message}
+
+
+def step_sses(params: NMMParams, trials: Sequence[Trial]) -> list[float]:
+    """Each step trial's SSE [rad^2] simulated with ``params`` as they are (K0 the subject's, as the step fit
+    holds it; thesis Section 2.6.1); ``inf`` for a trial whose simulation diverges."""
+    return [_sse_at(params, trial) for trial in trials]
+
+
+def step_guard_passes(before: Sequence[float], after: Sequence[float], tolerance: float) -> bool:
+    """The step guard: the held-out step trials' summed SSE ``after`` a refit may exceed round 0's (``before``)
+    by at most ``tolerance`` of it. No held-out step trial, or round 0 itself not finite: nothing to guard by."""
+    base, new = float(np.sum(before)), float(np.sum(after))
+    if not before or not np.isfinite(base):
+        return True
+    return bool(np.isfinite(new) and new <= (1.0 + tolerance) * base)
+
+
+def _failed(profile) -> bool:
+    return profile is None or profile.status == st.FAILED or not np.isfinite(profile.sse)
+
+
+def _round_profiles(current, train, fit_profile, retry_profile, settings, logger, subject, r):
+    """The round's profiles of the training trials: a failed one retried with ``retry_profile`` (``failed_profile:
+    retry``) and, failing again, left out (``None``). Returns the profiles and the numbers retried / left out."""
+    profiles, retried, left_out = [], [], []
+    for trial in train:
+        profile = fit_profile(current, trial)
+        if _failed(profile) and settings.failed_profile == "retry" and retry_profile is not None:
+            logger.warning("%s round %d: the profile of trial %d %s; retried with the other method", subject, r,
+                           trial.number, getattr(profile, "status", "failed"))
+            retried.append(trial.number)
+            profile = retry_profile(current, trial)
+        if _failed(profile):
+            logger.warning("%s round %d: the profile of trial %d %s; left out of the profile-held refit", subject, r,
+                           trial.number, getattr(profile, "status", "failed"))
+            left_out.append(trial.number)
+            profile = None
+        profiles.append(profile)
+    return profiles, retried, left_out
 
 
 def identify_controller(params: NMMParams, disturbance: Sequence[Trial], steps: Sequence[Trial],
                         fit_profile: Callable[[NMMParams, Trial], object], *, settings: JointSettings | None = None,
-                        bounds: Mapping | None = None, logger: logging.Logger | None = None) -> JointResult:
+                        bounds: Mapping | None = None, logger: logging.Logger | None = None,
+                        retry_profile: Callable[[NMMParams, Trial], object] | None = None) -> JointResult:
     """The alternating identification of the module docstring.
 
     Parameters
@@ -146,13 +204,17 @@ def identify_controller(params: NMMParams, disturbance: Sequence[Trial], steps: 
     params : NMMParams
         The step-fitted constants (round 0).
     disturbance, steps : sequences of Trial
-        The subject's disturbance trials (split by :func:`split_trials`) and step trials.
+        The subject's disturbance trials (split by :func:`split_trials`) and step trials (with ``step_guard``
+        split the same way: the first, third, ... refitted, the others held out for the guard).
     fit_profile : callable
         ``fit_profile(params, trial)`` -> a :class:`humanjoint.profiles.base.ProfileResult` (the profile stage's
         method and regularization); its ``k`` and ``B_steps`` are held in the refit.
     settings : JointSettings
     bounds : mapping, optional
         Search ranges of the constants (:data:`.constants.DEFAULT_BOUNDS` otherwise).
+    retry_profile : callable, optional
+        Like ``fit_profile`` with the other profile method: a training trial whose profile failed is fitted
+        once more with it (``failed_profile: retry``).
 
     Returns
     -------
@@ -163,53 +225,82 @@ def identify_controller(params: NMMParams, disturbance: Sequence[Trial], steps: 
     logger = logger or log
     subject = disturbance[0].subject if disturbance else ""
     train, test = split_trials(disturbance)
+    if settings.step_guard and len(steps) >= 2:
+        step_train, step_test = split_trials(steps)
+    else:
+        step_train, step_test = list(steps), []
+    rowargs = {"train": train, "test": test, "step_test": step_test}
     if not test:
         msg = "fewer than two disturbance trials: no held-out trial to judge a refit by; step constants kept"
-        return JointResult(params, [_row(subject, 0, params, (), st.OK, np.nan, np.nan, 0.0, True, train, test, msg)],
-                           0, msg)
+        return JointResult(params, [_row(subject, 0, params, (), st.OK, np.nan, np.nan, 0.0, True, message=msg,
+                                         **rowargs)], 0, msg)
     best, best_sse = params, held_out_sse(params, test, bounds)
-    rounds = [_row(subject, 0, params, (), st.OK, np.nan, best_sse, 0.0, True, train, test, "step-fitted constants")]
+    step0 = step_sses(params, step_test)
+    note = "step-fitted constants"
+    if settings.step_guard and not step_test:
+        note += "; fewer than two step trials: no step guard"
+        logger.warning("%s: fewer than two step trials, the refits are judged without the step guard", subject)
+    rounds = [_row(subject, 0, params, (), st.OK, np.nan, best_sse, 0.0, True, step_sse=float(np.sum(step0)),
+                   message=note, **rowargs)]
     best_round, current, message = 0, params, ""
     for r in range(1, settings.max_iter + 1):
-        profiles = [fit_profile(current, trial) for trial in train]
-        bad = [t.number for t, p in zip(train, profiles) if p.status == st.FAILED or not np.isfinite(p.sse)]
-        if bad:
-            message = f"round {r}: the profiles of trials {bad} failed; stopped"
-            rounds.append(_row(subject, r, current, (), st.FAILED, np.nan, np.nan, np.nan, False, train, test, message))
+        profiles, retried, left_out = _round_profiles(current, train, fit_profile, retry_profile, settings, logger,
+                                                      subject, r)
+        have = [(t, p) for t, p in zip(train, profiles) if p is not None]
+        trials_note = {"retried": retried, "left_out": left_out}
+        if len(have) < max(1, math.ceil(len(train) / 2)):
+            message = (f"round {r}: the profiles of trials {left_out} failed (retried: {retried or 'none'}), "
+                       f"fewer than half of the {len(train)} training trials left; stopped")
+            rounds.append(_row(subject, r, current, (), st.FAILED, np.nan, np.nan, np.nan, False, message=message,
+                               **rowargs, **trials_note))
             break
-        held = [{"stiffness": p.k, "damping": p.B_steps} for p in profiles]
         # the same refit with each trial's constant stiffness held instead: the held-out score's own model,
-        # which a profile bent by a wrong controller cannot mislead; the candidate that predicts better is taken
+        # which a profile bent by a wrong controller cannot mislead; the candidate that predicts better is taken.
+        # It needs no profile, so a trial left out above still counts there.
         constant = [fit_constant(current, trial, free=("K0",), bounds=bounds) for trial in train]
-        candidates = {"profile": held,
-                      "constant": [{"stiffness": c.params.K0, "damping": current.B0} for c in constant]}
+        candidates = {"profile": ([t for t, _ in have], [{"stiffness": p.k, "damping": p.B_steps} for _, p in have]),
+                      "constant": (list(train), [{"stiffness": c.params.K0, "damping": current.B0} for c in constant])}
         tried = {}
-        for hold, held_k in candidates.items():
-            fit_set, fit_held = list(train), list(held_k)
+        for hold, (fit_set, fit_held) in candidates.items():
+            fit_set, fit_held = list(fit_set), list(fit_held)
             if settings.use_steps:
-                fit_set += list(steps)
-                fit_held += [None] * len(steps)
+                fit_set += list(step_train)
+                fit_held += [None] * len(step_train)
             free = auto_free(current, fit_set, settings.candidates, bounds=bounds, held=fit_held)
             fit = fit_trials(current, fit_set, free=free, bounds=bounds, held=fit_held,
                              delay_rounds=settings.delay_rounds)
-            sse = held_out_sse(fit.params, test, bounds) if fit.status in (st.OK, st.AT_BOUND) else float("inf")
-            logger.info("%s round %d, %s held: freed %s, %s, held-out SSE %.4g", subject, r, hold, ",".join(free),
-                        fit.status, sse)
-            tried[hold] = (sse, free, fit)
-        hold = min(tried, key=lambda h: tried[h][0])
-        sse, free, fit = tried[hold]
+            ok = fit.status in (st.OK, st.AT_BOUND)
+            sse = held_out_sse(fit.params, test, bounds) if ok else float("inf")
+            step = step_sses(fit.params, step_test) if ok else [float("inf")] * len(step_test)
+            guard = not settings.step_guard or step_guard_passes(step0, step, settings.step_tolerance)
+            logger.info("%s round %d, %s held: freed %s, %s, held-out SSE %.4g, held-out step SSE %.4g (round 0: "
+                        "%.4g)%s", subject, r, hold, ",".join(free), fit.status, sse, float(np.sum(step)),
+                        float(np.sum(step0)), "" if guard else ", fails the step guard")
+            tried[hold] = (sse, free, fit, float(np.sum(step)), guard)
+        hold = min(tried, key=lambda h: (not tried[h][4], tried[h][0]))  # the guard first, then the held-out SSE
+        sse, free, fit, step_sse, guard = tried[hold]
+        extra = {"step_sse": step_sse, **trials_note, **rowargs}
         if not np.isfinite(sse):
             message = (f"round {r}: no refit predicts the held-out trials "
-                       f"({'; '.join(f'{h}: {f.status} {f.message}' for h, (_, _, f) in tried.items())}); stopped")
-            rounds.append(_row(subject, r, fit.params, free, fit.status, np.nan, np.nan, np.nan, False, train, test,
-                               message, hold=hold))
+                       f"({'; '.join(f'{h}: {f.status} {f.message}' for h, (_, _, f, _, _) in tried.items())}); stopped")
+            rounds.append(_row(subject, r, fit.params, free, fit.status, np.nan, np.nan, np.nan, False,
+                               message=message, hold=hold, **extra))
             break
-        gain = 1.0 - sse / best_sse if np.isfinite(best_sse) and best_sse > 0 else (0.0 if not np.isfinite(sse) else 1.0)
-        kept = bool(np.isfinite(sse) and gain > settings.min_gain)
-        logger.info("%s round %d (%s held): freed %s, train SSE %.4g, held-out SSE %.4g (gain %.3g over round %d): %s",
-                    subject, r, hold, ",".join(free), fit.sse, sse, gain, best_round, "kept" if kept else "not kept")
-        rounds.append(_row(subject, r, fit.params, free, fit.status, fit.sse, sse, gain, kept, train, test,
-                           fit.message, profile_sse=sum(float(p.sse) for p in profiles), hold=hold))
+        gain = 1.0 - sse / best_sse if np.isfinite(best_sse) and best_sse > 0 else 1.0
+        kept = bool(guard and gain > settings.min_gain)
+        logger.info("%s round %d (%s held): freed %s, train SSE %.4g, held-out SSE %.4g (gain %.3g over round %d), "
+                    "held-out step SSE %.4g: %s", subject, r, hold, ",".join(free), fit.sse, sse, gain, best_round,
+                    step_sse, "kept" if kept else "not kept")
+        profile_sse = sum(float(p.sse) for _, p in have)
+        why = "; ".join(filter(None, [
+            f"profiles of trials {retried} retried" if retried else "",
+            f"trials {left_out} left out of the profile-held refit" if left_out else "", fit.message]))
+        rounds.append(_row(subject, r, fit.params, free, fit.status, fit.sse, sse, gain, kept, message=why,
+                           profile_sse=profile_sse, hold=hold, **extra))
+        if not guard:
+            message = (f"round {r}: every refit raises the held-out step SSE by more than step_tolerance = "
+                       f"{settings.step_tolerance:g} of round 0's; stopped")
+            break
         if not kept:
             message = f"round {r} did not lower the held-out SSE by more than {settings.min_gain:g}; stopped"
             break

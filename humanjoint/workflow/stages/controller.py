@@ -25,6 +25,9 @@ from .profiles import constant_start
 
 #: keys of ``profiles.controller_joint`` this stage reads itself (the rest are :class:`JointSettings`)
 STAGE_KEYS = ("method",)
+#: The profile method a training trial whose profile failed is retried with: the free k(t) of ``full`` has no
+#: interval steps to diverge on, ``interval`` fewer unknowns (docs/methods/controller.md, "A failed profile").
+RETRY_METHOD = {"interval": "full", "full": "interval"}
 
 
 def _load(path, analysis_steps: int | None) -> tuple[Trial, FilterRecord | None]:
@@ -66,18 +69,19 @@ def write_joint_controller(trial_paths: Sequence, nmm_json, constant_csv, profil
     constraints = ProfileConstraints(**profile["constraints"])
     paradigm = paradigm_for("disturbance")
 
-    def fit_profile(p: NMMParams, trial: Trial):
+    def fit_profile(p: NMMParams, trial: Trial, how: str = method):
         K, _, _ = constant_start(constant_csv, trial.number)
-        result = paradigm.fit_profile(p, trial, method, constraints, profile["solver"], k_start=K,
+        result = paradigm.fit_profile(p, trial, how, constraints, profile["solver"], k_start=K,
                                       regularization=profile["regularization"],
                                       regularization_settings=profile["regularization_settings"],
                                       filter_record=records[trial.number])
-        log.info("trial %02d profile: %s, SSE %.4g, %d iterations", trial.number, result.status, result.sse,
+        log.info("trial %02d %s profile: %s, SSE %.4g, %d iterations", trial.number, how, result.status, result.sse,
                  result.iterations)
         return result
 
+    retry = RETRY_METHOD.get(method, "full")
     result = identify_controller(params, disturbance, steps, fit_profile, settings=settings, bounds=bounds,
-                                 logger=log)
+                                 logger=log, retry_profile=lambda p, trial: fit_profile(p, trial, retry))
     table = pd.DataFrame(result.rounds, columns=list(JOINT_COLUMNS))
     log.info("kept round %d of %d: %s", result.best_round, len(table) - 1, result.message)
     for name in ("G", "Kp", "Ki", "Kd", "tau_p", "tau_v", "w_p", "w_v"):
