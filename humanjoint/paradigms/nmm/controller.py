@@ -6,20 +6,23 @@ step response does not show keeps wrong ones, and the disturbance trials'
 profiles then absorb the error (thesis Section 4.3: k(t) is fitted with the
 controller held). :func:`identify_controller` alternates:
 
-1. the profile of every training disturbance trial with the current constants;
+1. the profile of every training disturbance trial with the current constants; one that fails is fitted
+   once more with the other profile method (``failed_profile: retry``) and, failing again (or with
+   ``failed_profile: drop``), left out of this round's profile-held refit; the row says which;
 2. the constants the identifiability check admits (:func:`.free.auto_free`,
    candidates :data:`DISTURBANCE_CANDIDATES`), fitted with each training
    trial's k(t) and B held at its profile (``fit_trials(..., held=...)``),
-   on those trials and, with ``use_steps``, the step trials (K0 held); and
+   on those trials and, with ``use_steps``, the training step trials (K0 held); and
    the same refit with each training trial's constant stiffness (K0 fitted
    per trial with the current constants) held instead;
 3. the held-out score of each refit on the disturbance trials not used in
-   1-2 (:func:`held_out_sse`); the better of the two goes on.
+   1-2 (:func:`held_out_sse`), and with ``step_guard`` the step guard on the step trials not used
+   (:func:`step_guard_passes`): of the refits that pass the guard, the one that predicts better goes on.
 
 Round ``r`` is kept while its held-out SSE is lower than the best so far by
-more than ``min_gain`` of it; the first round that does not improve, a failed
-refit, or ``max_iter`` rounds stop the scheme, and the constants of the best
-round (round 0: the step-fitted ones) are the result, so the scheme never
+more than ``min_gain`` of it and it passes the step guard; the first round that does not, a failed
+refit, fewer than half the training trials with a profile, or ``max_iter`` rounds stop the scheme, and the
+constants of the best round (round 0: the step-fitted ones) are the result, so the scheme never
 hands on constants that predict the held-out trials worse than the step fit.
 """
 
@@ -78,7 +81,7 @@ class JointSettings:
     delay_rounds: int = 20
     failed_profile: str = "retry"
     step_guard: bool = True
-    step_tolerance: float = 0.10
+    step_tolerance: float = 0.0
 
     @classmethod
     def from_config(cls, settings: Mapping | None) -> JointSettings:
