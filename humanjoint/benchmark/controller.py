@@ -6,7 +6,8 @@ with its step constants and per-trial constant fits (``RESULTS_DIR/constant``), 
 config/config.yaml (plus each ``--config`` file, merged as Snakemake merges them) and
 ``profiles.controller_joint`` with each ``KEY=VALUE`` (YAML values) over it, and prints one line: the held-out
 disturbance SSE of the step constants and of the constants kept [rad^2], the round kept, the held-out step SSE of
-both, the time taken, then each controller constant step -> joint (truth) for a synthetic subject
+both, the time taken, then each controller constant step -> joint (truth, for a synthetic subject) and
+the products G*Kp, G*Ki, G*Kd the loop sees
 (docs/methods/controller.md). The rounds' table and constants go to a temporary directory.
 """
 
@@ -61,12 +62,16 @@ def run(results: Path, subject: str, overrides: dict, configs: list[Path]) -> st
     truth = NMMParams(**entry["synthetic"]["nmm"]) if "synthetic" in entry else None
     constants = " ".join(f"{k} {first[k]:.3g}->{best[k]:.3g}" + (f" ({getattr(truth, k):.3g})" if truth else "")
                          for k in REPORTED)
+    # G scales Kp, Ki, Kd together: the loop sees the products
+    constants += "".join(f" G*{k} {first['G'] * first[k]:.3g}->{best['G'] * best[k]:.3g}"
+                         + (f" ({truth.G * getattr(truth, k):.3g})" if truth else "") for k in ("Kp", "Ki", "Kd"))
     notes = " ".join(f"r{int(r['round'])}:{r['hold'] or '-'}{'[retried ' + r['retried'] + ']' if r['retried'] else ''}"
                      f"{'[left out ' + r['left_out'] + ']' if r['left_out'] else ''}" for _, r in table.iterrows()
                      if r["round"] > 0)
     return (f"{subject} {' '.join(f'{k}={v}' for k, v in overrides.items()) or 'config'}: held-out SSE "
             f"{first['heldout_sse']:.3g} -> {best['heldout_sse']:.3g} (round {int(best['round'])} of "
-            f"{len(table) - 1}), held-out step SSE {first['step_heldout_sse']:.3g} -> {best['step_heldout_sse']:.3g}, "
+            f"{len(table) - 1}), held-out step SSE "
+            f"{(format(first['step_heldout_sse'], '.3g') + ' -> ' + format(best['step_heldout_sse'], '.3g')) if first['step_heldout_trials'] else 'none (no guard)'}, "
             f"{seconds:.0f} s; {notes}\n  {constants}")
 
 
