@@ -73,6 +73,7 @@ profiles:                 # optimized k(t) and B per disturbance trial (thesis C
     delay_rounds: 20      # delay search / gradient fit alternations per refit at most
     failed_profile: retry # a training trial whose profile fails: retried with the other method, else left out
     step_guard: true      # every other step trial held out; a round may not worsen their SSE ...
+    step_split: true      # the guard's step trials held out of the refit (false: all refitted and judged)
     step_tolerance: 0.0   # ... by more than this fraction of round 0's (any in [0, 0.066) decides alike: docs/methods/controller.md)
   # the targets every synthetic trial of both paradigms is judged by, on every sample after the first
   # second (results/tables/recovery_targets.csv; docs/methods/recovery.md)

@@ -111,3 +111,6 @@ def test_step_trials_veto_a_refit_they_contradict():
     assert row["heldout_gain"] > 0.5 and row["step_heldout_sse"] > 1.1 * guarded.rounds[0]["step_heldout_sse"]
     assert "step_tolerance" in guarded.message and guarded.rounds[0]["step_heldout_trials"] == "2 4"
 
+    in_sample = identify_controller(STEPS, trials, steps, _profiles(ks), settings=JointSettings(**settings,
+                                                                                               step_split=False))
+    assert in_sample.best_round == 0 and in_sample.rounds[0]["step_heldout_trials"] == "1 2 3 4"

@@ -71,6 +71,8 @@ class JointSettings:
         the other profile method, left out of the profile-held refit if that fails too) or ``drop`` (left out).
     step_guard : hold every other step trial out of the refit; a refit is eligible only when it passes
         :func:`step_guard_passes` on them.
+    step_split : with the guard, hold every other step trial out of the refit (true) or keep every step trial in
+        the refit and judge the guard on all of them (false: the refit may not fit the steps worse than the step fit).
     step_tolerance : the fraction of round 0's held-out step SSE a refit may add to it [-].
     """
 
@@ -81,6 +83,7 @@ class JointSettings:
     delay_rounds: int = 20
     failed_profile: str = "retry"
     step_guard: bool = True
+    step_split: bool = True
     step_tolerance: float = 0.0
 
     @classmethod
@@ -228,8 +231,10 @@ def identify_controller(params: NMMParams, disturbance: Sequence[Trial], steps: 
     logger = logger or log
     subject = disturbance[0].subject if disturbance else ""
     train, test = split_trials(disturbance)
-    if settings.step_guard and len(steps) >= 2:
+    if settings.step_guard and settings.step_split and len(steps) >= 2:
         step_train, step_test = split_trials(steps)
+    elif settings.step_guard:
+        step_train, step_test = list(steps), list(steps)  # judged on the steps the refit saw
     else:
         step_train, step_test = list(steps), []
     rowargs = {"train": train, "test": test, "step_test": step_test}
@@ -241,8 +246,8 @@ def identify_controller(params: NMMParams, disturbance: Sequence[Trial], steps: 
     step0 = step_sses(params, step_test)
     note = "step-fitted constants"
     if settings.step_guard and not step_test:
-        note += "; fewer than two step trials: no step guard"
-        logger.warning("%s: fewer than two step trials, the refits are judged without the step guard", subject)
+        note += "; too few step trials: no step guard"
+        logger.warning("%s: too few step trials to hold out, the refits are judged without the step guard", subject)
     rounds = [_row(subject, 0, params, (), st.OK, np.nan, best_sse, 0.0, True, step_sse=float(np.sum(step0)),
                    message=note, **rowargs)]
     best_round, current, message = 0, params, ""
