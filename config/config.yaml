@@ -72,9 +72,9 @@ profiles:                 # optimized k(t) and B per disturbance trial (thesis C
     use_steps: true       # the step trials are refitted too (K0 held)
     delay_rounds: 20      # delay search / gradient fit alternations per refit at most
     failed_profile: retry # a training trial whose profile fails: retried with the other method, else left out
-    step_guard: true      # every other step trial held out; a round may not worsen their SSE ...
-    step_split: true      # the guard's step trials held out of the refit (false: all refitted and judged)
-    step_tolerance: 0.0   # ... by more than this fraction of round 0's (any in [0, 0.066) decides alike: docs/methods/controller.md)
+    step_guard: true      # a round may not fit the step trials worse than the step constants ...
+    step_split: false     # every step trial refitted and judged (true: every other one held out of the refit)
+    step_tolerance: 0.0   # ... by more than this fraction of round 0's (any in [0, 0.042) decides alike: docs/methods/controller.md)
   # the targets every synthetic trial of both paradigms is judged by, on every sample after the first
   # second (results/tables/recovery_targets.csv; docs/methods/recovery.md)
   recovery_targets: {method: full, corr_min: 0.95, rms_over_sd_max: 0.25, coverage: [0.90, 0.98]}

@@ -99,7 +99,8 @@ def test_failed_profile_left_out(same_controller):
 
 def test_step_trials_veto_a_refit_they_contradict():
     """The disturbance trials' Kp (7.5) is not the step trials' (6.0): the refit lowers the held-out disturbance
-    SSE but predicts the held-out step trials worse, so with the guard round 0 is kept; without it the round is."""
+    SSE but predicts the step trials worse (all of them, or with ``step_split`` the held-out half), so with the
+    guard round 0 is kept; without it the round is."""
     trials, ks, steps = _trials(TRUTH)
     settings = {**FAST, "use_steps": False}
     free = identify_controller(STEPS, trials, steps, _profiles(ks), settings=JointSettings(**settings,
@@ -109,8 +110,7 @@ def test_step_trials_veto_a_refit_they_contradict():
     row = guarded.rounds[1]
     assert guarded.best_round == 0 and guarded.params == STEPS
     assert row["heldout_gain"] > 0.5 and row["step_heldout_sse"] > 1.1 * guarded.rounds[0]["step_heldout_sse"]
-    assert "step_tolerance" in guarded.message and guarded.rounds[0]["step_heldout_trials"] == "2 4"
-
-    in_sample = identify_controller(STEPS, trials, steps, _profiles(ks), settings=JointSettings(**settings,
-                                                                                               step_split=False))
-    assert in_sample.best_round == 0 and in_sample.rounds[0]["step_heldout_trials"] == "1 2 3 4"
+    assert "step_tolerance" in guarded.message and guarded.rounds[0]["step_heldout_trials"] == "1 2 3 4"
+    split = identify_controller(STEPS, trials, steps, _profiles(ks), settings=JointSettings(**settings,
+                                                                                           step_split=True))
+    assert split.best_round == 0 and split.rounds[0]["step_heldout_trials"] == "2 4"

@@ -333,8 +333,8 @@ properties:
             description: "constants the identifiability check may free, in order (default tau_p w_p Kp Kd Ki tau_v w_v G)"
           delay_rounds: {type: integer, minimum: 1, default: 20, description: "delay search / gradient fit alternations per refit at most"}
           failed_profile: {enum: [retry, drop], default: retry, description: "a training trial whose profile fails in a round: retried with the other profile method (left out if that fails too), or left out of that round's profile-held refit"}
-          step_guard: {type: boolean, default: true, description: "hold every other step trial out of the refit; a round is kept only if it raises their SSE by at most step_tolerance"}
-          step_split: {type: boolean, default: true, description: "with step_guard: every other step trial held out of the refit (true), or all in the refit and all judged (false)"}
+          step_guard: {type: boolean, default: true, description: "a round is kept only if it raises the step trials' SSE (those of step_split) by at most step_tolerance of round 0's"}
+          step_split: {type: boolean, default: false, description: "with step_guard: every other step trial held out of the refit (true), or all in the refit and all judged (false)"}
           step_tolerance: {type: number, minimum: 0, default: 0.0, description: "the fraction of round 0's held-out step SSE a round may add"}
       recovery_targets:
         description: >

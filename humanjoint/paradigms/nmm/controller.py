@@ -16,7 +16,7 @@ controller held). :func:`identify_controller` alternates:
    the same refit with each training trial's constant stiffness (K0 fitted
    per trial with the current constants) held instead;
 3. the held-out score of each refit on the disturbance trials not used in
-   1-2 (:func:`held_out_sse`), and with ``step_guard`` the step guard on the step trials not used
+   1-2 (:func:`held_out_sse`), and with ``step_guard`` the step guard on the step trials
    (:func:`step_guard_passes`): of the refits that pass the guard, the one that predicts better goes on.
 
 Round ``r`` is kept while its held-out SSE is lower than the best so far by
@@ -69,8 +69,7 @@ class JointSettings:
         gain it trades against creep toward each other, so more than a step fit needs; each costs ~0.1 s).
     failed_profile : what a training trial whose profile fails in a round gets: ``retry`` (fitted once more with
         the other profile method, left out of the profile-held refit if that fails too) or ``drop`` (left out).
-    step_guard : hold every other step trial out of the refit; a refit is eligible only when it passes
-        :func:`step_guard_passes` on them.
+    step_guard : a refit is eligible only when it passes :func:`step_guard_passes` on the step trials.
     step_split : with the guard, hold every other step trial out of the refit (true) or keep every step trial in
         the refit and judge the guard on all of them (false: the refit may not fit the steps worse than the step fit).
     step_tolerance : the fraction of round 0's held-out step SSE a refit may add to it [-].
@@ -83,7 +82,7 @@ class JointSettings:
     delay_rounds: int = 20
     failed_profile: str = "retry"
     step_guard: bool = True
-    step_split: bool = True
+    step_split: bool = False
     step_tolerance: float = 0.0
 
     @classmethod
@@ -211,7 +210,8 @@ def identify_controller(params: NMMParams, disturbance: Sequence[Trial], steps: 
         The step-fitted constants (round 0).
     disturbance, steps : sequences of Trial
         The subject's disturbance trials (split by :func:`split_trials`) and step trials (with ``step_guard``
-        split the same way: the first, third, ... refitted, the others held out for the guard).
+        all refitted and judged by the guard, or with ``step_split`` split the same way: the first, third, ...
+        refitted, the others judged).
     fit_profile : callable
         ``fit_profile(params, trial)`` -> a :class:`humanjoint.profiles.base.ProfileResult` (the profile stage's
         method and regularization); its ``k`` and ``B_steps`` are held in the refit.
