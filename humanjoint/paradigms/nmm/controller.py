@@ -285,7 +285,8 @@ def identify_controller(params: NMMParams, disturbance: Sequence[Trial], steps: 
                         "%.4g)%s", subject, r, hold, ",".join(free), fit.status, sse, float(np.sum(step)),
                         float(np.sum(step0)), "" if guard else ", fails the step guard")
             tried[hold] = (sse, free, fit, float(np.sum(step)), guard)
-        hold = min(tried, key=lambda h: (not tried[h][4], tried[h][0]))  # the guard first, then the held-out SSE
+        # a refit that passes the guard and predicts the held-out trials first, then the lower held-out SSE
+        hold = min(tried, key=lambda h: (not (tried[h][4] and np.isfinite(tried[h][0])), tried[h][0]))
         sse, free, fit, step_sse, guard = tried[hold]
         extra = {"step_sse": step_sse, **trials_note, **rowargs}
         if not np.isfinite(sse):
