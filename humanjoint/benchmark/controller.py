@@ -5,7 +5,7 @@ runs :func:`humanjoint.workflow.stages.controller.write_joint_controller` on ``R
 with its step constants and per-trial constant fits (``RESULTS_DIR/constant``), the profile settings of
 config/config.yaml (plus each ``--config`` file, merged as Snakemake merges them) and
 ``profiles.controller_joint`` with each ``KEY=VALUE`` (YAML values) over it, and prints one line: the held-out
-disturbance SSE of the step constants and of the constants kept [rad^2], the round kept, the held-out step SSE of
+disturbance SSE of the step constants and of the constants kept [rad^2], the round kept, the step SSE (the guard's step trials) of
 both, the time taken, then each controller constant step -> joint (truth, for a synthetic subject) and
 the products G*Kp, G*Ki, G*Kd the loop sees
 (docs/methods/controller.md). The rounds' table and constants go to a temporary directory.
@@ -70,8 +70,8 @@ def run(results: Path, subject: str, overrides: dict, configs: list[Path]) -> st
                      if r["round"] > 0)
     return (f"{subject} {' '.join(f'{k}={v}' for k, v in overrides.items()) or 'config'}: held-out SSE "
             f"{first['heldout_sse']:.3g} -> {best['heldout_sse']:.3g} (round {int(best['round'])} of "
-            f"{len(table) - 1}), held-out step SSE "
-            f"{(format(first['step_heldout_sse'], '.3g') + ' -> ' + format(best['step_heldout_sse'], '.3g')) if first['step_heldout_trials'] else 'none (no guard)'}, "
+            f"{len(table) - 1}), step SSE "
+            f"{(format(first['step_sse'], '.3g') + ' -> ' + format(best['step_sse'], '.3g')) if first['step_trials'] else 'none (no guard)'}, "
             f"{seconds:.0f} s; {notes}\n  {constants}")
 
 

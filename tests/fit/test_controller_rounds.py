@@ -109,8 +109,8 @@ def test_step_trials_veto_a_refit_they_contradict():
     guarded = identify_controller(STEPS, trials, steps, _profiles(ks), settings=JointSettings(**settings))
     row = guarded.rounds[1]
     assert guarded.best_round == 0 and guarded.params == STEPS
-    assert row["heldout_gain"] > 0.5 and row["step_heldout_sse"] > 1.1 * guarded.rounds[0]["step_heldout_sse"]
-    assert "step_tolerance" in guarded.message and guarded.rounds[0]["step_heldout_trials"] == "1 2 3 4"
+    assert row["heldout_gain"] > 0.5 and row["step_sse"] > 1.1 * guarded.rounds[0]["step_sse"]
+    assert "step_tolerance" in guarded.message and guarded.rounds[0]["step_trials"] == "1 2 3 4"
     split = identify_controller(STEPS, trials, steps, _profiles(ks), settings=JointSettings(**settings,
                                                                                            step_split=True))
-    assert split.best_round == 0 and split.rounds[0]["step_heldout_trials"] == "2 4"
+    assert split.best_round == 0 and split.rounds[0]["step_trials"] == "2 4"

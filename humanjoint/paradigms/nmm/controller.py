@@ -53,7 +53,7 @@ FAILED_PROFILE = ("retry", "drop")
 REPORTED = ("G", "Kp", "Ki", "Kd", "tau_p", "tau_v", "w_p", "w_v")
 #: Columns of ``results/constant/{subject}/controller_joint.csv``, one row per round (round 0: step constants).
 JOINT_COLUMNS = ("subject", "round", "hold", "free", "status", "profile_sse", "train_sse", "heldout_sse", "heldout_gain",
-                 "step_heldout_sse", "kept", *REPORTED, "train_trials", "heldout_trials", "step_heldout_trials",
+                 "step_sse", "kept", *REPORTED, "train_trials", "heldout_trials", "step_trials",
                  "retried", "left_out", "message")
 
 
@@ -72,7 +72,7 @@ class JointSettings:
     step_guard : a refit is eligible only when it passes :func:`step_guard_passes` on the step trials.
     step_split : with the guard, hold every other step trial out of the refit (true) or keep every step trial in
         the refit and judge the guard on all of them (false: the refit may not fit the steps worse than the step fit).
-    step_tolerance : the fraction of round 0's held-out step SSE a refit may add to it [-].
+    step_tolerance : the fraction of round 0's step SSE (the guard's step trials) a refit may add to it [-].
     """
 
     max_iter: int = 3
@@ -154,8 +154,8 @@ def _row(subject, r, params, free, status, train_sse, heldout, gain, kept, *, tr
 
     return {"subject": subject, "round": r, "hold": hold, "free": " ".join(free), "status": status,
             "profile_sse": profile_sse, "train_sse": train_sse, "heldout_sse": heldout, "heldout_gain": gain,
-            "step_heldout_sse": step_sse, "kept": kept, **{k: float(getattr(params, k)) for k in REPORTED},
-            "train_trials": numbers(train), "heldout_trials": numbers(test), "step_heldout_trials": numbers(step_test),
+            "step_sse": step_sse, "kept": kept, **{k: float(getattr(params, k)) for k in REPORTED},
+            "train_trials": numbers(train), "heldout_trials": numbers(test), "step_trials": numbers(step_test),
             "retried": " ".join(map(str, retried)), "left_out": " ".join(map(str, left_out)), "message": message}
 
 
@@ -166,8 +166,8 @@ def step_sses(params: NMMParams, trials: Sequence[Trial]) -> list[float]:
 
 
 def step_guard_passes(before: Sequence[float], after: Sequence[float], tolerance: float) -> bool:
-    """The step guard: the held-out step trials' summed SSE ``after`` a refit may exceed round 0's (``before``)
-    by at most ``tolerance`` of it. No held-out step trial, or round 0 itself not finite: nothing to guard by."""
+    """The step guard: the guard's step trials' summed SSE ``after`` a refit may exceed round 0's (``before``)
+    by at most ``tolerance`` of it. No step trial to judge by, or round 0 itself not finite: nothing to guard by."""
     base, new = float(np.sum(before)), float(np.sum(after))
     if not before or not np.isfinite(base):
         return True
@@ -281,7 +281,7 @@ def identify_controller(params: NMMParams, disturbance: Sequence[Trial], steps: 
             sse = held_out_sse(fit.params, test, bounds) if ok else float("inf")
             step = step_sses(fit.params, step_test) if ok else [float("inf")] * len(step_test)
             guard = not settings.step_guard or step_guard_passes(step0, step, settings.step_tolerance)
-            logger.info("%s round %d, %s held: freed %s, %s, held-out SSE %.4g, held-out step SSE %.4g (round 0: "
+            logger.info("%s round %d, %s held: freed %s, %s, held-out SSE %.4g, step SSE %.4g (round 0: "
                         "%.4g)%s", subject, r, hold, ",".join(free), fit.status, sse, float(np.sum(step)),
                         float(np.sum(step0)), "" if guard else ", fails the step guard")
             tried[hold] = (sse, free, fit, float(np.sum(step)), guard)
@@ -298,7 +298,7 @@ def identify_controller(params: NMMParams, disturbance: Sequence[Trial], steps: 
         gain = 1.0 - sse / best_sse if np.isfinite(best_sse) and best_sse > 0 else 1.0
         kept = bool(guard and gain > settings.min_gain)
         logger.info("%s round %d (%s held): freed %s, train SSE %.4g, held-out SSE %.4g (gain %.3g over round %d), "
-                    "held-out step SSE %.4g: %s", subject, r, hold, ",".join(free), fit.sse, sse, gain, best_round,
+                    "step SSE %.4g: %s", subject, r, hold, ",".join(free), fit.sse, sse, gain, best_round,
                     step_sse, "kept" if kept else "not kept")
         profile_sse = sum(float(p.sse) for _, p in have)
         why = "; ".join(filter(None, [
@@ -307,7 +307,7 @@ def identify_controller(params: NMMParams, disturbance: Sequence[Trial], steps: 
         rounds.append(_row(subject, r, fit.params, free, fit.status, fit.sse, sse, gain, kept, message=why,
                            profile_sse=profile_sse, hold=hold, **extra))
         if not guard:
-            message = (f"round {r}: every refit raises the held-out step SSE by more than step_tolerance = "
+            message = (f"round {r}: every refit raises the step trials' SSE by more than step_tolerance = "
                        f"{settings.step_tolerance:g} of round 0's; stopped")
             break
         if not kept:
