@@ -313,8 +313,8 @@ properties:
         description: "... and after this many seconds [s]"
       controller:
         enum: [step, joint]
-        default: joint
-        description: "step: the NMM constants fitted on the step trials; joint: refitted with the profiles, kept while held-out disturbance trials are predicted better (docs/methods/controller.md)"
+        default: step
+        description: "step: the NMM constants fitted on the step trials; joint: refitted with the profiles, a round kept while held-out disturbance trials are predicted better and the step trials no worse (docs/methods/controller.md)"
       controller_joint:
         type: object
         default: {}
