@@ -201,19 +201,23 @@ def window_stencils(c: ProfileConstraints, c0: int, c1: int) -> list[Stencil]:
 
 def difference_rows(stencils: list[Stencil], c0: int, width: int) -> tuple[sparse.csr_matrix, np.ndarray]:
     """The stencils' rows on the window's own variables (columns ``0..width``; step ``c0`` is column 0),
-    the held steps before ``c0`` left out, and each row's limit."""
-    rows, cols, vals, bound = [], [], [], []
+    the held steps before ``c0`` left out, and each row's limit.
+
+    Built with whole-array operations, row after row in the stencils' order (a window of the ``full`` method
+    owns ~60 000 rows, too many for a loop in Python)."""
+    rows, cols, vals, bound = [np.zeros(0, dtype=np.int64)], [np.zeros(0, dtype=np.int64)], [np.zeros(0)], [np.zeros(0)]
     r = 0
     for stencil in stencils:
-        for i in stencil.centres:
-            for o, w in zip(stencil.offsets, stencil.weights):
-                if i + o >= c0:
-                    rows.append(r)
-                    cols.append(i + o - c0)
-                    vals.append(w)
-            bound.append(stencil.limit)
-            r += 1
-    return sparse.csr_matrix((vals, (rows, cols)), shape=(r, width)), np.array(bound)
+        m = stencil.centres.size
+        steps = np.asarray(stencil.centres, dtype=np.int64)[:, None] + np.asarray(stencil.offsets, dtype=np.int64)
+        inside = steps >= c0
+        rows.append(np.broadcast_to(r + np.arange(m, dtype=np.int64)[:, None], steps.shape)[inside])
+        cols.append(steps[inside] - c0)
+        vals.append(np.broadcast_to(np.asarray(stencil.weights, dtype=float), steps.shape)[inside])
+        bound.append(np.full(m, float(stencil.limit)))
+        r += m
+    rows, cols, vals = np.concatenate(rows), np.concatenate(cols), np.concatenate(vals)
+    return sparse.csr_matrix((vals, (rows, cols)), shape=(r, width)), np.concatenate(bound)
 
 
 class WindowRows:

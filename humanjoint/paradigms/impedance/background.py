@@ -153,11 +153,10 @@ class BackgroundChoice:
         return out
 
 
-def _design(p, omega, n, dt, k_knot_s, knot_s):
+def _design(Pk, omega, T):
+    """The choice's design ``[p N_k, ω, T]`` from the k columns ``Pk`` and the candidate's basis ``T``."""
     from scipy import sparse
 
-    Pk = sparse.diags(p) @ spline_basis(n, dt, k_knot_s)
-    T = spline_basis(n, dt, knot_s)
     return sparse.hstack([Pk, sparse.csr_matrix(omega[:, None]), T], format="csr"), T
 
 
@@ -209,21 +208,31 @@ def choose_knots(p: np.ndarray, omega: np.ndarray, y: np.ndarray, dt: float, k_k
         raise ValueError(f"the T0 choice needs at least {2 * folds} stretches of {stretch_s:g} s; the trial holds "
                          f"{n_stretch}")
     fold = stretch % folds
+    bases = {}  # each spacing's basis built once: the share, the held-out fits and the final fit all ask
+
+    def basis(h):
+        if h not in bases:
+            bases[h] = spline_basis(n, dt, h)
+        return bases[h]
+
     seen, tried, excluded = set(), [], []
     for h in sorted(candidates, reverse=True):
         m = knot_intervals(n, dt, h)
         if m in seen:
             continue
         seen.add(m)
-        if m and perturbation_share(p, spline_basis(n, dt, h)) > share_max:
+        if m and perturbation_share(p, basis(h)) > share_max:
             excluded.append(float(h))
         else:
             tried.append(float(h))
     if not tried:
         tried = [math.inf]
+    from scipy import sparse
+
+    Pk = sparse.diags(p) @ spline_basis(n, dt, k_knot_s)  # k's columns, the same in every candidate's design
     per_stretch = []
     for h in tried:
-        X, _ = _design(p, omega, n, dt, k_knot_s, h)
+        X, _ = _design(Pk, omega, basis(h))
         G = (X.T @ X).toarray()
         b = X.T @ y
         sse = np.zeros(n_stretch)
@@ -249,7 +258,7 @@ def choose_knots(p: np.ndarray, omega: np.ndarray, y: np.ndarray, dt: float, k_k
     if math.isinf(tried[chosen]):
         offset = np.zeros(n)  # one constant: the constant fit's T0, already out of y
     else:
-        X, T = _design(p, omega, n, dt, k_knot_s, tried[chosen])
+        X, T = _design(Pk, omega, basis(tried[chosen]))
         G = (X.T @ X).toarray()
         coef = np.linalg.solve(G + ridge(G), X.T @ y)
         offset = T @ coef[-T.shape[1]:]

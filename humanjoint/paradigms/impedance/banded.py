@@ -60,21 +60,21 @@ class BandedInverse(HInverse):
     """``H^-1`` of a window from A's banded Cholesky factor ``cb`` and, with damping, ``Z = A^-1 C`` and ``G``."""
 
     def __init__(self, cb: np.ndarray, Z: np.ndarray | None = None, G: np.ndarray | None = None):
-        from scipy.linalg import cho_factor
-
         self.cb, self.Z, self.G = cb, Z, G
         self.nk = cb.shape[1]
         self.m = 0 if Z is None else Z.shape[1]
         self.n = self.nk + self.m
-        self._G = cho_factor(G, lower=True, check_finite=False) if self.m else None
+        self._G = None  # G's Cholesky factor, made at the first solve: the λ search's windows never ask
 
     def solve(self, rhs: np.ndarray) -> np.ndarray:
-        from scipy.linalg import cho_solve, cho_solve_banded
+        from scipy.linalg import cho_factor, cho_solve, cho_solve_banded
 
         u = rhs[: self.nk]
         Au = cho_solve_banded((self.cb, False), u, check_finite=False)
         if not self.m:
             return Au
+        if self._G is None:
+            self._G = cho_factor(self.G, lower=True, check_finite=False)
         t = cho_solve(self._G, self.Z.T @ u - rhs[self.nk:], check_finite=False)
         return np.concatenate([Au + self.Z @ t, -t], axis=0)
 
@@ -137,14 +137,11 @@ def solve_window(p: np.ndarray, omega: np.ndarray, y: np.ndarray, lam: float, gr
                            lambda: band_variance(cb, None, None))
     # the eliminated unknowns e = (B_0..B_{M-1}, c_0..c_{q-1}): H = [A C; C' S]
     m = 0 if groups is None else int(groups.max()) + 1
-    F = csr_matrix((n, 0)) if basis is None else csr_matrix(basis)
-    q = F.shape[1]
+    F = None if basis is None else csr_matrix(basis)
+    q = 0 if F is None else F.shape[1]
     pw = p * omega
-    C = np.zeros((n, m + q))
-    if m:
-        C[np.arange(n), groups] = pw
-    pF = csr_matrix(diags(p) @ F)
-    C[:, m:] = pF.toarray()
+    pF = None if F is None else csr_matrix(diags(p) @ F)
+    starts = np.flatnonzero(np.r_[True, groups[1:] != groups[:-1]]) if m else None
     S = np.zeros((m + q, m + q))
     b_e = np.zeros(m + q)
     if m:
@@ -158,21 +155,30 @@ def solve_window(p: np.ndarray, omega: np.ndarray, y: np.ndarray, lam: float, gr
         b_e[m:] = F.T @ y
         if m:
             wF = (diags(omega) @ F).toarray()
-            starts = np.flatnonzero(np.r_[True, groups[1:] != groups[:-1]])
             S[:m, m:] = np.add.reduceat(wF, starts, axis=0)
             S[m:, :m] = S[:m, m:].T
-    sol = _solve_many(ab, cb, np.asfortranarray(np.column_stack([rhs_k, C])))
-    z, Z = sol[:, 0], sol[:, 1:]
-    # C'Z: the B columns have one entry per row over contiguous intervals (a sum per interval), F's are sparse
-    CtZ = np.zeros((m + q, m + q))
+    # the right-hand sides [rhs_k, C] written straight into one Fortran array, which the solve overwrites:
+    # C's B columns hold one entry p ω per step (in its interval's column), its spline columns p F
+    R = np.zeros((n, 1 + m + q), order="F")
+    R[:, 0] = rhs_k
     if m:
-        starts = np.flatnonzero(np.r_[True, groups[1:] != groups[:-1]])
+        R[np.arange(n), 1 + groups] = pw
+    if q:
+        R[:, 1 + m:] = pF.toarray()
+    sol = _solve_many(ab, cb, R)
+    z, Z = sol[:, 0], sol[:, 1:]
+    # C'Z and C'z: the B columns have one entry per row over contiguous intervals (a sum per interval), F's are sparse
+    CtZ = np.zeros((m + q, m + q))
+    Ctz = np.zeros(m + q)
+    if m:
         CtZ[:m] = np.add.reduceat(pw[:, None] * Z, starts, axis=0)
+        Ctz[:m] = np.bincount(groups, weights=pw * z, minlength=m)
     if q:
         CtZ[m:] = pF.T @ Z
+        Ctz[m:] = pF.T @ z
     G = S - CtZ
     G = 0.5 * (G + G.T)
-    r_e = b_e - C.T @ z
+    r_e = b_e - Ctz
     e = solve(G, r_e, assume_a="pos") if m + q else np.zeros(0)
     k = z - Z @ e
 

@@ -182,11 +182,12 @@ def fit_pathway(trial: Trial, X0: np.ndarray, y: np.ndarray, spec: ReflexSpec, r
 
     rows = np.ones(trial.n, dtype=bool) if rows is None else np.asarray(rows, dtype=bool)
     t, omega, dt = np.asarray(trial.t, dtype=float), np.asarray(trial.omega, dtype=float), trial.dt  # read once
+    fitted = np.flatnonzero(rows)  # the same rows as the mask; taking them by index costs a tenth of masking
     Q, _ = np.linalg.qr(X0[rows])
     y_perp = y[rows] - Q @ (Q.T @ y[rows])  # the intrinsic model projected out once
 
     def residual(params) -> np.ndarray:
-        R = _columns(t, omega, dt, *params)[rows]
+        R = _columns(t, omega, dt, *params).take(fitted, axis=0)
         R = R - Q @ (Q.T @ R)
         G = R.T @ R  # the gains from their 2x2 normal equations (R has full rank unless ω never changes sign)
         c = np.linalg.solve(G + 1e-12 * np.trace(G) * np.eye(2), R.T @ y_perp)
