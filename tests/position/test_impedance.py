@@ -90,6 +90,26 @@ def _window(n=300, seed=2, k=None):
     return p, w, y
 
 
+def test_the_row_by_row_tridiagonal_solve_gives_lapacks_pttrs_to_the_bit():
+    from scipy.linalg.lapack import dpttrf, dpttrs
+
+    from humanjoint.paradigms.impedance.tridiagonal import pttrs_rows
+
+    p, w, _ = _window(n=3000)
+    rng = np.random.default_rng(3)
+    for lam in (1e-6, 0.5, 1e4):  # from a diagonal-dominated A to a penalty-dominated one
+        d0, d1, _ = difference_band(p.size)
+        d, e, info = dpttrf(p * p + lam * d0, lam * d1)
+        assert info == 0
+        R = np.asfortranarray(rng.normal(size=(p.size, 40)) * (rng.random((p.size, 40)) < 0.3))
+        want, info = dpttrs(d, e, R.copy(order="F"))
+        assert info == 0
+        got = R.copy(order="F")
+        pttrs_rows(d, e, got)
+        assert np.array_equal(got, want)
+        assert not np.array_equal(got, R)  # it solved in place
+
+
 def test_the_eliminated_solve_is_the_dense_normal_equations_and_its_band_the_dense_curvature():
     p, w, y = _window()
     groups = np.arange(p.size) // 100

@@ -201,9 +201,12 @@ def _solve_many(ab: np.ndarray, cb: np.ndarray, R: np.ndarray) -> np.ndarray:
     """``A^-1 R`` for the many right-hand sides of :func:`solve_window`.
 
     A is tridiagonal (the first difference's L'L has no third diagonal), so
-    LAPACK's tridiagonal ``pttrf``/``pttrs`` solve it, about three times faster
-    than the bandwidth-2 ``pbtrs`` with 150 right-hand sides (the same result
-    to ~1e-14 relative); ``pbtrs`` on the Cholesky factor otherwise.
+    LAPACK's tridiagonal ``pttrf`` factors it and ``pttrs``'s recurrences solve
+    it, about three times faster than the bandwidth-2 ``pbtrs`` with 150
+    right-hand sides (the same result to ~1e-14 relative); ``pbtrs`` on the
+    Cholesky factor otherwise. ``R`` (Fortran order) is overwritten: the
+    recurrences run in :func:`.tridiagonal.pttrs_rows`, which gives
+    ``pttrs``'s bits in a third of its time.
     """
     if ab[0].any():
         from scipy.linalg import cho_solve_banded
@@ -216,6 +219,11 @@ def _solve_many(ab: np.ndarray, cb: np.ndarray, R: np.ndarray) -> np.ndarray:
         from scipy.linalg import cho_solve_banded
 
         return cho_solve_banded((cb, False), R, check_finite=False)
+    if R.shape[0] >= 2 and R.flags.f_contiguous and R.dtype == np.float64:
+        from .tridiagonal import pttrs_rows
+
+        pttrs_rows(d, e, R)  # pttrs's arithmetic, to the bit, a row of all columns at a time (.tridiagonal)
+        return R
     sol, info = dpttrs(d, e, R, overwrite_b=True)
     if info != 0:
         raise np.linalg.LinAlgError(f"pttrs: illegal argument {-info}")

@@ -31,6 +31,7 @@ KERNEL_MODULES = {
     "simulator": "humanjoint.nmm.kernel",
     "jacobian": "humanjoint.nmm.jacobian",
     "screen": "humanjoint.laws.screen",
+    "tridiagonal": "humanjoint.paradigms.impedance.tridiagonal",
 }
 _STEPS = 60  # analysis steps of the made-up trial (1.2 s at 50 Hz): enough for two damping intervals
 
@@ -85,7 +86,16 @@ def _warm_screen() -> None:
     _lasso_cd(gram, np.array([0.5, 0.1]), 0.1, np.zeros(2))
 
 
-_WARM = {"simulator": _warm_simulator, "jacobian": _warm_jacobian, "screen": _warm_screen}
+def _warm_tridiagonal() -> None:
+    from ...paradigms.impedance.banded import solve_window
+
+    t = np.arange(_STEPS) * 0.005  # a position window: k per step, two damping intervals
+    p, omega = 0.01 * np.sin(2 * np.pi * 3.0 * t), 0.2 * np.cos(2 * np.pi * 3.0 * t)
+    solve_window(p, omega, 50.0 * p + 0.8 * omega, 1e-4, np.arange(_STEPS) // (_STEPS // 2))
+
+
+_WARM = {"simulator": _warm_simulator, "jacobian": _warm_jacobian, "screen": _warm_screen,
+         "tridiagonal": _warm_tridiagonal}
 
 
 def compile_kernels(group: str, out_json, log: logging.Logger | None = None) -> dict:
