@@ -109,7 +109,7 @@ def solve_window(p: np.ndarray, omega: np.ndarray, y: np.ndarray, lam: float, gr
         but for :func:`.background.ridge`, join the eliminated unknowns beside B; ``y - F c`` is then fitted
         and the solve's ``free`` holds c (``offset_of(c) = F c`` [N m]).
     """
-    from scipy.linalg import cho_solve_banded, cholesky_banded, solve
+    from scipy.linalg import cho_solve_banded, cholesky_banded
     from scipy.sparse import bmat, csc_matrix, csr_matrix, diags
 
     n = p.size
@@ -141,7 +141,7 @@ def solve_window(p: np.ndarray, omega: np.ndarray, y: np.ndarray, lam: float, gr
     q = 0 if F is None else F.shape[1]
     pw = p * omega
     pF = None if F is None else csr_matrix(diags(p) @ F)
-    starts = np.flatnonzero(np.r_[True, groups[1:] != groups[:-1]]) if m else None
+    starts = np.flatnonzero(np.concatenate(([True], groups[1:] != groups[:-1]))) if m else None
     S = np.zeros((m + q, m + q))
     b_e = np.zeros(m + q)
     if m:
@@ -179,7 +179,7 @@ def solve_window(p: np.ndarray, omega: np.ndarray, y: np.ndarray, lam: float, gr
     G = S - CtZ
     G = 0.5 * (G + G.T)
     r_e = b_e - Ctz
-    e = solve(G, r_e, assume_a="pos") if m + q else np.zeros(0)
+    e = _solve_pos(G, r_e) if m + q else np.zeros(0)
     k = z - Z @ e
 
     def hessian():
@@ -195,6 +195,21 @@ def solve_window(p: np.ndarray, omega: np.ndarray, y: np.ndarray, lam: float, gr
 
     return WindowSolve(k, e[:m], BandedInverse(cb, Z, G), hessian, lambda: band_variance(cb, Z, G),
                        free=e[m:], offset_of=(lambda c: F @ c) if q else None)
+
+
+def _solve_pos(G: np.ndarray, r: np.ndarray) -> np.ndarray:
+    """``scipy.linalg.solve(G, r, assume_a="pos")``, to the bit; a small G (an interval window's two or three
+    dampings, 2550 of them in an interval profile's λ search) by LAPACK's ``posv`` directly, which that calls
+    (its checks cost ten times the solve), without its warning of an ill-conditioned G."""
+    from scipy.linalg import solve
+
+    if 2 <= G.shape[0] <= 8:
+        from scipy.linalg.lapack import dposv
+
+        _, x, info = dposv(G, r, lower=0)
+        if info == 0:
+            return x
+    return solve(G, r, assume_a="pos")  # a 1 x 1 G, a large one, or the error G's factorization raises
 
 
 def _solve_many(ab: np.ndarray, cb: np.ndarray, R: np.ndarray) -> np.ndarray:

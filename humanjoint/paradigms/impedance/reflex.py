@@ -169,11 +169,14 @@ def reflex_response(pathway: dict, f_hz: np.ndarray) -> np.ndarray:
     return 0.5 * (pathway["gain_pos"] - pathway["gain_neg"]) * s * np.exp(-s * pathway["delay_s"]) * H
 
 
-def fit_pathway(trial: Trial, X0: np.ndarray, y: np.ndarray, spec: ReflexSpec, rows: np.ndarray | None = None) -> dict:
+def fit_pathway(trial: Trial, X0: np.ndarray, y: np.ndarray, spec: ReflexSpec, rows: np.ndarray | None = None,
+                grid_columns: dict | None = None) -> dict:
     """δ, ωn, ζ of the trial by variable projection: bounded least squares of the torque SSE on ``rows``.
 
     ``X0`` holds the linear regressors fitted with the gains (the intrinsic
-    model's); ``rows`` (boolean, default all) the samples fitted. Returns
+    model's); ``rows`` (boolean, default all) the samples fitted. ``grid_columns``, a dict the caller keeps
+    for one trial and spec, holds the start grid's :func:`reflex_columns` over the whole trial, which do not
+    depend on ``rows``: the folds of :func:`.reflex_decision.decide_reflex` compute them once. Returns
     ``{"delay_s", "wn_hz", "zeta", "sse", "at_bound", "not_a_reflex", "nfev", "converged"}``;
     ``at_bound`` lists the parameters that ended on a bound, ``not_a_reflex`` those of them
     that say the pathway is no reflex (:meth:`ReflexSpec.not_a_reflex`).
@@ -186,15 +189,19 @@ def fit_pathway(trial: Trial, X0: np.ndarray, y: np.ndarray, spec: ReflexSpec, r
     Q, _ = np.linalg.qr(X0[rows])
     y_perp = y[rows] - Q @ (Q.T @ y[rows])  # the intrinsic model projected out once
 
-    def residual(params) -> np.ndarray:
-        R = _columns(t, omega, dt, *params).take(fitted, axis=0)
+    def residual(params, columns=None) -> np.ndarray:
+        R = (_columns(t, omega, dt, *params) if columns is None else columns).take(fitted, axis=0)
         R = R - Q @ (Q.T @ R)
         G = R.T @ R  # the gains from their 2x2 normal equations (R has full rank unless ω never changes sign)
         c = np.linalg.solve(G + 1e-12 * np.trace(G) * np.eye(2), R.T @ y_perp)
         return y_perp - R @ c
 
     starts = spec.start_grid()
-    sse = [float(np.sum(residual(p) ** 2)) for p in starts]
+    grid_columns = {} if grid_columns is None else grid_columns
+    for p in starts:
+        if p not in grid_columns:
+            grid_columns[p] = _columns(t, omega, dt, *p)
+    sse = [float(np.sum(residual(p, grid_columns[p]) ** 2)) for p in starts]
     start = starts[int(np.argmin(sse))]
     result = least_squares(lambda u: residual(spec.from_unit(u)), spec.to_unit(start), bounds=(0.0, 1.0),
                            x_scale=1.0, diff_step=1e-3, xtol=1e-6, ftol=1e-8)

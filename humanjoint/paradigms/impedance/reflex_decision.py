@@ -134,9 +134,10 @@ def decide_reflex(trials: Sequence[Trial], spec: ReflexSpec | None = None, **fol
     rows = []
     for trial in trials:
         X0, y = design(trial), torque(trial)
+        grid = {}  # the start grid's regressors over the whole trial: the same in every fold
         for f, (fit, test) in enumerate(trial_folds(trial.n, trial.dt, **fold_options)):
             off = np.linalg.lstsq(X0[fit], y[fit], rcond=None)[0]
-            path = fit_pathway(trial, X0, y, spec, rows=fit)
+            path = fit_pathway(trial, X0, y, spec, rows=fit, grid_columns=grid)
             X = np.column_stack([X0, reflex_columns(trial, *(path[name] for name in NONLINEAR))])
             c = np.linalg.lstsq(X[fit], y[fit], rcond=None)[0]
             vaf_off, vaf_on = vaf(y[test], X0[test] @ off), vaf(y[test], X[test] @ c)
