@@ -234,10 +234,12 @@ def _solve_many(ab: np.ndarray, cb: np.ndarray, R: np.ndarray) -> np.ndarray:
         from scipy.linalg import cho_solve_banded
 
         return cho_solve_banded((cb, False), R, check_finite=False)
-    if R.shape[0] >= 2 and R.flags.f_contiguous and R.dtype == np.float64:
+    if R.shape[0] >= 2 and R.shape[1] >= 16 and R.flags.f_contiguous and R.dtype == np.float64:
         from .tridiagonal import pttrs_rows
 
-        pttrs_rows(d, e, R)  # pttrs's arithmetic, to the bit, a row of all columns at a time (.tridiagonal)
+        # pttrs's arithmetic, to the bit, a row of a block of columns at a time (.tridiagonal); a window of a few
+        # columns (the interval method's) is left to pttrs, whose call costs less than the kernel's
+        pttrs_rows(d, e, R)
         return R
     sol, info = dpttrs(d, e, R, overwrite_b=True)
     if info != 0:

@@ -89,9 +89,9 @@ def _warm_screen() -> None:
 def _warm_tridiagonal() -> None:
     from ...paradigms.impedance.banded import solve_window
 
-    t = np.arange(_STEPS) * 0.005  # a position window: k per step, two damping intervals
+    t = np.arange(_STEPS) * 0.005  # a position window: k per step, 20 damping intervals (the kernel's many columns)
     p, omega = 0.01 * np.sin(2 * np.pi * 3.0 * t), 0.2 * np.cos(2 * np.pi * 3.0 * t)
-    solve_window(p, omega, 50.0 * p + 0.8 * omega, 1e-4, np.arange(_STEPS) // (_STEPS // 2))
+    solve_window(p, omega, 50.0 * p + 0.8 * omega, 1e-4, np.arange(_STEPS) // 3)
 
 
 _WARM = {"simulator": _warm_simulator, "jacobian": _warm_jacobian, "screen": _warm_screen,
