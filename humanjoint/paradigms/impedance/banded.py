@@ -198,18 +198,23 @@ def solve_window(p: np.ndarray, omega: np.ndarray, y: np.ndarray, lam: float, gr
 
 
 def _solve_pos(G: np.ndarray, r: np.ndarray) -> np.ndarray:
-    """``scipy.linalg.solve(G, r, assume_a="pos")``, to the bit; a small G (an interval window's two or three
-    dampings, 2550 of them in an interval profile's λ search) by LAPACK's ``posv`` directly, which that calls
-    (its checks cost ten times the solve), without its warning of an ill-conditioned G."""
+    """``scipy.linalg.solve(G, r, assume_a="pos")``, to the bit; a small G (an interval window's one to three
+    dampings, 2550 of them in an interval profile's λ search) directly as that solves it -- one damping by a
+    division, a few by LAPACK's ``posv`` -- since its checks cost ten times the solve; without its warning of an
+    ill-conditioned G of two or more."""
     from scipy.linalg import solve
 
-    if 2 <= G.shape[0] <= 8:
+    if G.shape[0] == 1 and G.shape[1] == 1 and r.shape == (1,):
+        g = G[0, 0]
+        if g != 0.0 and np.isfinite(g) and np.isfinite(r[0]):
+            return r / g
+    elif 2 <= G.shape[0] <= 8 and np.isfinite(G).all() and np.isfinite(r).all():
         from scipy.linalg.lapack import dposv
 
         _, x, info = dposv(G, r, lower=0)
         if info == 0:
             return x
-    return solve(G, r, assume_a="pos")  # a 1 x 1 G, a large one, or the error G's factorization raises
+    return solve(G, r, assume_a="pos")  # a large G, or the error a zero, non-finite or indefinite G raises
 
 
 def _solve_many(ab: np.ndarray, cb: np.ndarray, R: np.ndarray) -> np.ndarray:
