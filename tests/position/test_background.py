@@ -225,3 +225,24 @@ def test_the_position_stage_writes_T0_and_its_knot_spacing(kind, tmp_path):
                             refit([trial], reflex=ReflexSpec()))
     assert rows[0]["T0_knot_s"] == meta["T0_knot_s"]
     assert (rows[0]["T0_full_range"] > 5.0) == (kind == "ramp")
+
+
+def test_the_knot_choices_held_out_sums_are_scipy_sparses_to_the_bit():
+    from humanjoint.paradigms.impedance.compiled import fold_grams, fold_residuals
+
+    rng = np.random.default_rng(11)
+    n, dt = 4000, 0.005
+    p, omega, y = rng.normal(0, 0.02, n), rng.normal(0, 0.3, n), rng.normal(0, 1.0, n)
+    X = sparse.hstack([sparse.diags(p) @ spline_basis(n, dt, 0.5), sparse.csr_matrix(omega[:, None]),
+                       spline_basis(n, dt, 4.0)], format="csr")  # the choice's design: p N_k, ω, the T0 spline
+    fold = (np.arange(n) // 50) % 4
+    grams, moments = fold_grams(X.indptr, X.indices, X.data, X.shape[1], y, fold, 4)
+    assert np.array_equal(grams[0], (X.T @ X).toarray()) and np.array_equal(moments[0], X.T @ y)
+    coef = rng.normal(size=X.shape[1])
+    for f in range(4):
+        out = fold == f
+        Xo = X[out]
+        assert np.array_equal(grams[f + 1], (Xo.T @ Xo).toarray())
+        assert np.array_equal(moments[f + 1], Xo.T @ y[out])
+        assert np.array_equal(fold_residuals(X.indptr, X.indices, X.data, np.flatnonzero(out), y, coef),
+                              y[out] - Xo @ coef)

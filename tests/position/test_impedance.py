@@ -93,7 +93,7 @@ def _window(n=300, seed=2, k=None):
 def test_the_row_by_row_tridiagonal_solve_gives_lapacks_pttrs_to_the_bit():
     from scipy.linalg.lapack import dpttrf, dpttrs
 
-    from humanjoint.paradigms.impedance.tridiagonal import pttrs_rows
+    from humanjoint.paradigms.impedance.compiled import pttrs_rows
 
     p, w, _ = _window(n=3000)
     rng = np.random.default_rng(3)

@@ -1,4 +1,4 @@
-# The numba kernels (simulator, Jacobian, screen, tridiagonal) compiled into numba's cache once, before the
+# The numba kernels (simulator, Jacobian, screen, impedance) compiled into numba's cache once, before the
 # jobs that run them: every rule's input `kernels` (common.smk) waits for the groups its code uses.
 
 

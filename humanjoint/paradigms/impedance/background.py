@@ -230,19 +230,22 @@ def choose_knots(p: np.ndarray, omega: np.ndarray, y: np.ndarray, dt: float, k_k
     from scipy import sparse
 
     Pk = sparse.diags(p) @ spline_basis(n, dt, k_knot_s)  # k's columns, the same in every candidate's design
+    from .compiled import fold_grams, fold_residuals
+
+    fold_rows = [np.flatnonzero(fold == f) for f in range(folds)]
     per_stretch = []
     for h in tried:
         X, _ = _design(Pk, omega, basis(h))
-        G = (X.T @ X).toarray()
-        b = X.T @ y
+        # X'X and X'y over all rows and over each fold's in one pass, and each fold's residual: the sums of
+        # scipy.sparse's products, in the same order (.compiled), without copying each fold's rows
+        grams, moments = fold_grams(X.indptr, X.indices, X.data, X.shape[1], y, fold, folds)
+        G, b = grams[0], moments[0]
         sse = np.zeros(n_stretch)
         for f in range(folds):
-            out = fold == f
-            Xo = X[out]
-            Gt = G - (Xo.T @ Xo).toarray()
-            coef = np.linalg.solve(Gt + ridge(Gt), b - Xo.T @ y[out])
-            r = y[out] - Xo @ coef
-            sse += np.bincount(stretch[out], weights=r * r, minlength=n_stretch)
+            Gt = G - grams[f + 1]
+            coef = np.linalg.solve(Gt + ridge(Gt), b - moments[f + 1])
+            r = fold_residuals(X.indptr, X.indices, X.data, fold_rows[f], y, coef)
+            sse += np.bincount(stretch[fold_rows[f]], weights=r * r, minlength=n_stretch)
         per_stretch.append(sse)
     totals = np.array([s.sum() for s in per_stretch])
     best = int(np.argmin(totals))

@@ -68,14 +68,24 @@ class BandedInverse(HInverse):
 
     def solve(self, rhs: np.ndarray) -> np.ndarray:
         from scipy.linalg import cho_factor, cho_solve, cho_solve_banded
+        from scipy.linalg.lapack import dpbtrs, dpotrs
 
+        # the LAPACK calls cho_solve_banded and cho_solve make (check_finite=False), made directly: the QP asks
+        # ~1500 times per interval profile, and their wrappers cost more than these small solves; the wrappers
+        # where a call is not of that kind (empty, not float64) or fails, to give their answer or error
         u = rhs[: self.nk]
-        Au = cho_solve_banded((self.cb, False), u, check_finite=False)
+        Au, info = (dpbtrs(self.cb, u, lower=0) if u.size and u.dtype == np.float64 and self.cb.dtype == np.float64
+                    else (None, -1))
+        if info != 0:
+            Au = cho_solve_banded((self.cb, False), u, check_finite=False)
         if not self.m:
             return Au
         if self._G is None:
             self._G = cho_factor(self.G, lower=True, check_finite=False)
-        t = cho_solve(self._G, self.Z.T @ u - rhs[self.nk:], check_finite=False)
+        b = self.Z.T @ u - rhs[self.nk:]
+        t, info = dpotrs(self._G[0], b, lower=1) if b.size and b.dtype == np.float64 else (None, -1)
+        if info != 0:
+            t = cho_solve(self._G, b, check_finite=False)
         return np.concatenate([Au + self.Z @ t, -t], axis=0)
 
 
@@ -225,7 +235,7 @@ def _solve_many(ab: np.ndarray, cb: np.ndarray, R: np.ndarray) -> np.ndarray:
     it, about three times faster than the bandwidth-2 ``pbtrs`` with 150
     right-hand sides (the same result to ~1e-14 relative); ``pbtrs`` on the
     Cholesky factor otherwise. ``R`` (Fortran order) is overwritten: the
-    recurrences run in :func:`.tridiagonal.pttrs_rows`, which gives
+    recurrences run in :func:`.compiled.pttrs_rows`, which gives
     ``pttrs``'s bits in a third of its time.
     """
     if ab[0].any():
@@ -240,9 +250,9 @@ def _solve_many(ab: np.ndarray, cb: np.ndarray, R: np.ndarray) -> np.ndarray:
 
         return cho_solve_banded((cb, False), R, check_finite=False)
     if R.shape[0] >= 2 and R.shape[1] >= 16 and R.flags.f_contiguous and R.dtype == np.float64:
-        from .tridiagonal import pttrs_rows
+        from .compiled import pttrs_rows
 
-        # pttrs's arithmetic, to the bit, a row of a block of columns at a time (.tridiagonal); a window of a few
+        # pttrs's arithmetic, to the bit, a row of a block of columns at a time (.compiled); a window of a few
         # columns (the interval method's) is left to pttrs, whose call costs less than the kernel's
         pttrs_rows(d, e, R)
         return R

@@ -31,7 +31,7 @@ KERNEL_MODULES = {
     "simulator": "humanjoint.nmm.kernel",
     "jacobian": "humanjoint.nmm.jacobian",
     "screen": "humanjoint.laws.screen",
-    "tridiagonal": "humanjoint.paradigms.impedance.tridiagonal",
+    "impedance": "humanjoint.paradigms.impedance.compiled",
 }
 _STEPS = 60  # analysis steps of the made-up trial (1.2 s at 50 Hz): enough for two damping intervals
 
@@ -86,16 +86,20 @@ def _warm_screen() -> None:
     _lasso_cd(gram, np.array([0.5, 0.1]), 0.1, np.zeros(2))
 
 
-def _warm_tridiagonal() -> None:
+def _warm_impedance() -> None:
+    from ...paradigms.impedance.background import choose_knots
     from ...paradigms.impedance.banded import solve_window
 
-    t = np.arange(_STEPS) * 0.005  # a position window: k per step, 20 damping intervals (the kernel's many columns)
+    n = 400  # a 2 s position window at 200 Hz: k per step, 20 damping intervals (the tridiagonal kernel's columns)
+    t = np.arange(n) * 0.005
     p, omega = 0.01 * np.sin(2 * np.pi * 3.0 * t), 0.2 * np.cos(2 * np.pi * 3.0 * t)
-    solve_window(p, omega, 50.0 * p + 0.8 * omega, 1e-4, np.arange(_STEPS) // 3)
+    y = 50.0 * p + 0.8 * omega + 0.1 * np.sin(2 * np.pi * 0.3 * t)
+    solve_window(p, omega, y, 1e-4, np.arange(n) // 20)
+    choose_knots(p, omega, y, 0.005, 0.5, candidates=(float("inf"), 1.0))  # the knot choice's held-out fits
 
 
 _WARM = {"simulator": _warm_simulator, "jacobian": _warm_jacobian, "screen": _warm_screen,
-         "tridiagonal": _warm_tridiagonal}
+         "impedance": _warm_impedance}
 
 
 def compile_kernels(group: str, out_json, log: logging.Logger | None = None) -> dict:
