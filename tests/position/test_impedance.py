@@ -110,6 +110,23 @@ def test_the_row_by_row_tridiagonal_solve_gives_lapacks_pttrs_to_the_bit():
         assert not np.array_equal(got, R)  # it solved in place
 
 
+def test_the_compiled_banded_inverse_diagonal_is_takahashis_recursion_in_python_to_the_bit():
+    from scipy.linalg import cholesky_banded
+
+    p, _, _ = _window(n=2000)
+    for lam in (1e-6, 0.5, 1e4):
+        d0, d1, d2 = difference_band(p.size)
+        cb = cholesky_banded(np.array([lam * np.r_[0.0, 0.0, d2], lam * np.r_[0.0, d1], p * p + lam * d0]))
+        u0, u1, u2 = cb[2].tolist(), cb[1, 1:].tolist() + [0.0], cb[0, 2:].tolist() + [0.0, 0.0]
+        s0, s1, s2 = ([0.0] * (p.size + 2) for _ in range(3))
+        for i in range(p.size - 1, -1, -1):  # the recursion as the band computed it in Python
+            a, b, c = u0[i], u1[i], u2[i]
+            s2[i] = -(b * s1[i + 1] + c * s0[i + 2]) / a
+            s1[i] = -(b * s0[i + 1] + c * s1[i + 1]) / a
+            s0[i] = 1.0 / (a * a) - (b * s1[i] + c * s2[i]) / a
+        assert np.array_equal(banded_inverse_diagonal(cb), np.array(s0[: p.size]))
+
+
 def test_the_eliminated_solve_is_the_dense_normal_equations_and_its_band_the_dense_curvature():
     p, w, y = _window()
     groups = np.arange(p.size) // 100

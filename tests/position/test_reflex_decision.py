@@ -205,3 +205,21 @@ def test_on_a_rig_made_otherwise_the_verdict_finds_its_reflex_and_no_false_one()
     decision = decide_reflex([_rig_trial(5.0)])
     assert decision.trials[1]["verdict"] == "on"
     assert np.median(decision.table.delay_s) == pytest.approx(0.045, abs=0.01)
+
+
+def test_the_pathways_compiled_low_pass_is_lfilters_to_the_bit():
+    from scipy.signal import lfilter
+
+    from humanjoint.paradigms.impedance.reflex import _lowpass
+
+    rng = np.random.default_rng(4)
+    v = rng.normal(0, 0.3, 6000)
+    x = np.column_stack([np.maximum(v, 0.0), np.maximum(-v, 0.0)])  # the rectified velocity the pathway filters
+    dt = 0.005
+    for wn_hz, zeta in ((1.0, 0.3), (4.0, 0.8), (15.0, 2.0)):
+        wn = 2.0 * np.pi * wn_hz
+        c = 2.0 / dt
+        w = c * np.tan(wn * dt / 2.0)
+        a = np.array([c * c + 2.0 * zeta * w * c + w * w, 2.0 * (w * w - c * c), c * c - 2.0 * zeta * w * c + w * w])
+        b = w * w * np.array([1.0, 2.0, 1.0])
+        assert np.array_equal(_lowpass(x, dt, wn, zeta), lfilter(b / a[0], a / a[0], x, axis=0))

@@ -41,19 +41,12 @@ def difference_band(n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 def banded_inverse_diagonal(cb: np.ndarray) -> np.ndarray:
     """``diag(A^-1)`` from the upper banded Cholesky factor of A (bandwidth 2), Takahashi's recursion."""
-    n = cb.shape[1]
-    u0 = cb[2].tolist()
-    u1 = np.concatenate([cb[1, 1:], [0.0]]).tolist()   # U[i, i+1]
-    u2 = np.concatenate([cb[0, 2:], [0.0, 0.0]]).tolist()  # U[i, i+2]
-    s0 = [0.0] * (n + 2)
-    s1 = [0.0] * (n + 2)
-    s2 = [0.0] * (n + 2)
-    for i in range(n - 1, -1, -1):
-        a, b, c = u0[i], u1[i], u2[i]
-        s2[i] = -(b * s1[i + 1] + c * s0[i + 2]) / a
-        s1[i] = -(b * s0[i + 1] + c * s1[i + 1]) / a
-        s0[i] = 1.0 / (a * a) - (b * s1[i] + c * s2[i]) / a
-    return np.array(s0[:n])
+    from .compiled import takahashi_diagonal
+
+    u0 = np.ascontiguousarray(cb[2], dtype=float)
+    u1 = np.concatenate([cb[1, 1:], [0.0]]).astype(float)   # U[i, i+1]
+    u2 = np.concatenate([cb[0, 2:], [0.0, 0.0]]).astype(float)  # U[i, i+2]
+    return takahashi_diagonal(u0, u1[: u0.size], u2[: u0.size])  # the recursion compiled (.compiled)
 
 
 class BandedInverse(HInverse):

@@ -21,6 +21,12 @@ rows in their order, as these loops do, so the sums are scipy.sparse's to the
 bit, without its conversions, its count of the product's entries and the
 copies of each fold's rows.
 
+:func:`biquad_columns` -- the reflex pathway's second-order low-pass
+(:mod:`humanjoint.paradigms.impedance.reflex`), run at every step of the pathway's fit.
+
+:func:`takahashi_diagonal` -- the band's ``diag(A^-1)`` from the banded Cholesky factor, a recursion over the
+window's steps that ran as a Python loop.
+
 ``tests/position/test_impedance.py`` and ``tests/position/test_background.py`` check the bits.
 """
 
@@ -92,3 +98,37 @@ def fold_residuals(indptr: np.ndarray, indices: np.ndarray, data: np.ndarray, ro
             s += data[t] * coef[indices[t]]
         out[i] = y[k] - s
     return out
+
+
+@njit(cache=True)
+def takahashi_diagonal(u0: np.ndarray, u1: np.ndarray, u2: np.ndarray) -> np.ndarray:
+    """``diag(A^-1)`` from the diagonals ``U[i, i]``, ``U[i, i+1]``, ``U[i, i+2]`` (each of length n, zero past
+    the end) of A's upper banded Cholesky factor: Takahashi's recursion of
+    :func:`humanjoint.paradigms.impedance.banded.banded_inverse_diagonal`, each step's arithmetic in its order."""
+    n = u0.size
+    s0 = np.zeros(n + 2)
+    s1 = np.zeros(n + 2)
+    s2 = np.zeros(n + 2)
+    for i in range(n - 1, -1, -1):
+        a, b, c = u0[i], u1[i], u2[i]
+        s2[i] = -(b * s1[i + 1] + c * s0[i + 2]) / a
+        s1[i] = -(b * s0[i + 1] + c * s1[i + 1]) / a
+        s0[i] = 1.0 / (a * a) - (b * s1[i] + c * s2[i]) / a
+    return s0[:n].copy()
+
+
+@njit(cache=True)
+def biquad_columns(b: np.ndarray, a: np.ndarray, X: np.ndarray) -> np.ndarray:
+    """Each column of ``X`` (n, m) through the second-order filter ``b``/``a`` (``a[0] = 1``) from zero state:
+    ``scipy.signal.lfilter(b, a, X, axis=0)``, its transposed direct form II in its operation order."""
+    n, m = X.shape
+    Y = np.empty((n, m))
+    for j in range(m):
+        z0, z1 = 0.0, 0.0
+        for k in range(n):
+            x = X[k, j]
+            y = z0 + b[0] * x
+            z0 = z1 + x * b[1] - y * a[1]
+            z1 = x * b[2] - y * a[2]
+            Y[k, j] = y
+    return Y

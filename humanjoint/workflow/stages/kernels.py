@@ -89,13 +89,15 @@ def _warm_screen() -> None:
 def _warm_impedance() -> None:
     from ...paradigms.impedance.background import choose_knots
     from ...paradigms.impedance.banded import solve_window
+    from ...paradigms.impedance.reflex import _columns
 
     n = 400  # a 2 s position window at 200 Hz: k per step, 20 damping intervals (the tridiagonal kernel's columns)
     t = np.arange(n) * 0.005
     p, omega = 0.01 * np.sin(2 * np.pi * 3.0 * t), 0.2 * np.cos(2 * np.pi * 3.0 * t)
     y = 50.0 * p + 0.8 * omega + 0.1 * np.sin(2 * np.pi * 0.3 * t)
-    solve_window(p, omega, y, 1e-4, np.arange(n) // 20)
+    solve_window(p, omega, y, 1e-4, np.arange(n) // 20).k_variance()  # the solve and its band
     choose_knots(p, omega, y, 0.005, 0.5, candidates=(float("inf"), 1.0))  # the knot choice's held-out fits
+    _columns(t, omega, 0.005, 0.04, 5.0, 0.7)  # the reflex pathway's low-pass
 
 
 _WARM = {"simulator": _warm_simulator, "jacobian": _warm_jacobian, "screen": _warm_screen,
