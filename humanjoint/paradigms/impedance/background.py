@@ -153,11 +153,10 @@ class BackgroundChoice:
         return out
 
 
-def _design(p, omega, n, dt, k_knot_s, knot_s):
+def _design(Pk, omega, T):
+    """The choice's design ``[p N_k, ω, T]`` from the k columns ``Pk`` and the candidate's basis ``T``."""
     from scipy import sparse
 
-    Pk = sparse.diags(p) @ spline_basis(n, dt, k_knot_s)
-    T = spline_basis(n, dt, knot_s)
     return sparse.hstack([Pk, sparse.csr_matrix(omega[:, None]), T], format="csr"), T
 
 
@@ -209,31 +208,44 @@ def choose_knots(p: np.ndarray, omega: np.ndarray, y: np.ndarray, dt: float, k_k
         raise ValueError(f"the T0 choice needs at least {2 * folds} stretches of {stretch_s:g} s; the trial holds "
                          f"{n_stretch}")
     fold = stretch % folds
+    bases = {}  # each spacing's basis built once: the share, the held-out fits and the final fit all ask
+
+    def basis(h):
+        if h not in bases:
+            bases[h] = spline_basis(n, dt, h)
+        return bases[h]
+
     seen, tried, excluded = set(), [], []
     for h in sorted(candidates, reverse=True):
         m = knot_intervals(n, dt, h)
         if m in seen:
             continue
         seen.add(m)
-        if m and perturbation_share(p, spline_basis(n, dt, h)) > share_max:
+        if m and perturbation_share(p, basis(h)) > share_max:
             excluded.append(float(h))
         else:
             tried.append(float(h))
     if not tried:
         tried = [math.inf]
+    from scipy import sparse
+
+    Pk = sparse.diags(p) @ spline_basis(n, dt, k_knot_s)  # k's columns, the same in every candidate's design
+    from .compiled import fold_grams, fold_residuals
+
+    fold_rows = [np.flatnonzero(fold == f) for f in range(folds)]
     per_stretch = []
     for h in tried:
-        X, _ = _design(p, omega, n, dt, k_knot_s, h)
-        G = (X.T @ X).toarray()
-        b = X.T @ y
+        X, _ = _design(Pk, omega, basis(h))
+        # X'X and X'y over all rows and over each fold's in one pass, and each fold's residual: the sums of
+        # scipy.sparse's products, in the same order (.compiled), without copying each fold's rows
+        grams, moments = fold_grams(X.indptr, X.indices, X.data, X.shape[1], y, fold, folds)
+        G, b = grams[0], moments[0]
         sse = np.zeros(n_stretch)
         for f in range(folds):
-            out = fold == f
-            Xo = X[out]
-            Gt = G - (Xo.T @ Xo).toarray()
-            coef = np.linalg.solve(Gt + ridge(Gt), b - Xo.T @ y[out])
-            r = y[out] - Xo @ coef
-            sse += np.bincount(stretch[out], weights=r * r, minlength=n_stretch)
+            Gt = G - grams[f + 1]
+            coef = np.linalg.solve(Gt + ridge(Gt), b - moments[f + 1])
+            r = fold_residuals(X.indptr, X.indices, X.data, fold_rows[f], y, coef)
+            sse += np.bincount(stretch[fold_rows[f]], weights=r * r, minlength=n_stretch)
         per_stretch.append(sse)
     totals = np.array([s.sum() for s in per_stretch])
     best = int(np.argmin(totals))
@@ -249,7 +261,7 @@ def choose_knots(p: np.ndarray, omega: np.ndarray, y: np.ndarray, dt: float, k_k
     if math.isinf(tried[chosen]):
         offset = np.zeros(n)  # one constant: the constant fit's T0, already out of y
     else:
-        X, T = _design(p, omega, n, dt, k_knot_s, tried[chosen])
+        X, T = _design(Pk, omega, basis(tried[chosen]))
         G = (X.T @ X).toarray()
         coef = np.linalg.solve(G + ridge(G), X.T @ y)
         offset = T @ coef[-T.shape[1]:]

@@ -41,41 +41,44 @@ def difference_band(n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 def banded_inverse_diagonal(cb: np.ndarray) -> np.ndarray:
     """``diag(A^-1)`` from the upper banded Cholesky factor of A (bandwidth 2), Takahashi's recursion."""
-    n = cb.shape[1]
-    u0 = cb[2].tolist()
-    u1 = np.concatenate([cb[1, 1:], [0.0]]).tolist()   # U[i, i+1]
-    u2 = np.concatenate([cb[0, 2:], [0.0, 0.0]]).tolist()  # U[i, i+2]
-    s0 = [0.0] * (n + 2)
-    s1 = [0.0] * (n + 2)
-    s2 = [0.0] * (n + 2)
-    for i in range(n - 1, -1, -1):
-        a, b, c = u0[i], u1[i], u2[i]
-        s2[i] = -(b * s1[i + 1] + c * s0[i + 2]) / a
-        s1[i] = -(b * s0[i + 1] + c * s1[i + 1]) / a
-        s0[i] = 1.0 / (a * a) - (b * s1[i] + c * s2[i]) / a
-    return np.array(s0[:n])
+    from .compiled import takahashi_diagonal
+
+    u0 = np.ascontiguousarray(cb[2], dtype=float)
+    u1 = np.concatenate([cb[1, 1:], [0.0]]).astype(float)   # U[i, i+1]
+    u2 = np.concatenate([cb[0, 2:], [0.0, 0.0]]).astype(float)  # U[i, i+2]
+    return takahashi_diagonal(u0, u1[: u0.size], u2[: u0.size])  # the recursion compiled (.compiled)
 
 
 class BandedInverse(HInverse):
     """``H^-1`` of a window from A's banded Cholesky factor ``cb`` and, with damping, ``Z = A^-1 C`` and ``G``."""
 
     def __init__(self, cb: np.ndarray, Z: np.ndarray | None = None, G: np.ndarray | None = None):
-        from scipy.linalg import cho_factor
-
         self.cb, self.Z, self.G = cb, Z, G
         self.nk = cb.shape[1]
         self.m = 0 if Z is None else Z.shape[1]
         self.n = self.nk + self.m
-        self._G = cho_factor(G, lower=True, check_finite=False) if self.m else None
+        self._G = None  # G's Cholesky factor, made at the first solve: the λ search's windows never ask
 
     def solve(self, rhs: np.ndarray) -> np.ndarray:
-        from scipy.linalg import cho_solve, cho_solve_banded
+        from scipy.linalg import cho_factor, cho_solve, cho_solve_banded
+        from scipy.linalg.lapack import dpbtrs, dpotrs
 
+        # the LAPACK calls cho_solve_banded and cho_solve make (check_finite=False), made directly: the QP asks
+        # ~1500 times per interval profile, and their wrappers cost more than these small solves; the wrappers
+        # where a call is not of that kind (empty, not float64) or fails, to give their answer or error
         u = rhs[: self.nk]
-        Au = cho_solve_banded((self.cb, False), u, check_finite=False)
+        Au, info = (dpbtrs(self.cb, u, lower=0) if u.size and u.dtype == np.float64 and self.cb.dtype == np.float64
+                    else (None, -1))
+        if info != 0:
+            Au = cho_solve_banded((self.cb, False), u, check_finite=False)
         if not self.m:
             return Au
-        t = cho_solve(self._G, self.Z.T @ u - rhs[self.nk:], check_finite=False)
+        if self._G is None:
+            self._G = cho_factor(self.G, lower=True, check_finite=False)
+        b = self.Z.T @ u - rhs[self.nk:]
+        t, info = dpotrs(self._G[0], b, lower=1) if b.size and b.dtype == np.float64 else (None, -1)
+        if info != 0:
+            t = cho_solve(self._G, b, check_finite=False)
         return np.concatenate([Au + self.Z @ t, -t], axis=0)
 
 
@@ -109,7 +112,7 @@ def solve_window(p: np.ndarray, omega: np.ndarray, y: np.ndarray, lam: float, gr
         but for :func:`.background.ridge`, join the eliminated unknowns beside B; ``y - F c`` is then fitted
         and the solve's ``free`` holds c (``offset_of(c) = F c`` [N m]).
     """
-    from scipy.linalg import cho_solve_banded, cholesky_banded, solve
+    from scipy.linalg import cho_solve_banded, cholesky_banded
     from scipy.sparse import bmat, csc_matrix, csr_matrix, diags
 
     n = p.size
@@ -137,14 +140,11 @@ def solve_window(p: np.ndarray, omega: np.ndarray, y: np.ndarray, lam: float, gr
                            lambda: band_variance(cb, None, None))
     # the eliminated unknowns e = (B_0..B_{M-1}, c_0..c_{q-1}): H = [A C; C' S]
     m = 0 if groups is None else int(groups.max()) + 1
-    F = csr_matrix((n, 0)) if basis is None else csr_matrix(basis)
-    q = F.shape[1]
+    F = None if basis is None else csr_matrix(basis)
+    q = 0 if F is None else F.shape[1]
     pw = p * omega
-    C = np.zeros((n, m + q))
-    if m:
-        C[np.arange(n), groups] = pw
-    pF = csr_matrix(diags(p) @ F)
-    C[:, m:] = pF.toarray()
+    pF = None if F is None else csr_matrix(diags(p) @ F)
+    starts = np.flatnonzero(np.concatenate(([True], groups[1:] != groups[:-1]))) if m else None
     S = np.zeros((m + q, m + q))
     b_e = np.zeros(m + q)
     if m:
@@ -158,22 +158,31 @@ def solve_window(p: np.ndarray, omega: np.ndarray, y: np.ndarray, lam: float, gr
         b_e[m:] = F.T @ y
         if m:
             wF = (diags(omega) @ F).toarray()
-            starts = np.flatnonzero(np.r_[True, groups[1:] != groups[:-1]])
             S[:m, m:] = np.add.reduceat(wF, starts, axis=0)
             S[m:, :m] = S[:m, m:].T
-    sol = _solve_many(ab, cb, np.asfortranarray(np.column_stack([rhs_k, C])))
-    z, Z = sol[:, 0], sol[:, 1:]
-    # C'Z: the B columns have one entry per row over contiguous intervals (a sum per interval), F's are sparse
-    CtZ = np.zeros((m + q, m + q))
+    # the right-hand sides [rhs_k, C] written straight into one Fortran array, which the solve overwrites:
+    # C's B columns hold one entry p ω per step (in its interval's column), its spline columns p F
+    R = np.zeros((n, 1 + m + q), order="F")
+    R[:, 0] = rhs_k
     if m:
-        starts = np.flatnonzero(np.r_[True, groups[1:] != groups[:-1]])
+        R[np.arange(n), 1 + groups] = pw
+    if q:
+        R[:, 1 + m:] = pF.toarray()
+    sol = _solve_many(ab, cb, R)
+    z, Z = sol[:, 0], sol[:, 1:]
+    # C'Z and C'z: the B columns have one entry per row over contiguous intervals (a sum per interval), F's are sparse
+    CtZ = np.zeros((m + q, m + q))
+    Ctz = np.zeros(m + q)
+    if m:
         CtZ[:m] = np.add.reduceat(pw[:, None] * Z, starts, axis=0)
+        Ctz[:m] = np.bincount(groups, weights=pw * z, minlength=m)
     if q:
         CtZ[m:] = pF.T @ Z
+        Ctz[m:] = pF.T @ z
     G = S - CtZ
     G = 0.5 * (G + G.T)
-    r_e = b_e - C.T @ z
-    e = solve(G, r_e, assume_a="pos") if m + q else np.zeros(0)
+    r_e = b_e - Ctz
+    e = _solve_pos(G, r_e) if m + q else np.zeros(0)
     k = z - Z @ e
 
     def hessian():
@@ -191,13 +200,36 @@ def solve_window(p: np.ndarray, omega: np.ndarray, y: np.ndarray, lam: float, gr
                        free=e[m:], offset_of=(lambda c: F @ c) if q else None)
 
 
+def _solve_pos(G: np.ndarray, r: np.ndarray) -> np.ndarray:
+    """``scipy.linalg.solve(G, r, assume_a="pos")``, to the bit; a small G (an interval window's one to three
+    dampings, 2550 of them in an interval profile's λ search) directly as that solves it -- one damping by a
+    division, a few by LAPACK's ``posv`` -- since its checks cost ten times the solve; without its warning of an
+    ill-conditioned G of two or more."""
+    from scipy.linalg import solve
+
+    if G.shape[0] == 1 and G.shape[1] == 1 and r.shape == (1,):
+        g = G[0, 0]
+        if g != 0.0 and np.isfinite(g) and np.isfinite(r[0]):
+            return r / g
+    elif 2 <= G.shape[0] <= 8 and np.isfinite(G).all() and np.isfinite(r).all():
+        from scipy.linalg.lapack import dposv
+
+        _, x, info = dposv(G, r, lower=0)
+        if info == 0:
+            return x
+    return solve(G, r, assume_a="pos")  # a large G, or the error a zero, non-finite or indefinite G raises
+
+
 def _solve_many(ab: np.ndarray, cb: np.ndarray, R: np.ndarray) -> np.ndarray:
     """``A^-1 R`` for the many right-hand sides of :func:`solve_window`.
 
     A is tridiagonal (the first difference's L'L has no third diagonal), so
-    LAPACK's tridiagonal ``pttrf``/``pttrs`` solve it, about three times faster
-    than the bandwidth-2 ``pbtrs`` with 150 right-hand sides (the same result
-    to ~1e-14 relative); ``pbtrs`` on the Cholesky factor otherwise.
+    LAPACK's tridiagonal ``pttrf`` factors it and ``pttrs``'s recurrences solve
+    it, about three times faster than the bandwidth-2 ``pbtrs`` with 150
+    right-hand sides (the same result to ~1e-14 relative); ``pbtrs`` on the
+    Cholesky factor otherwise. ``R`` (Fortran order) is overwritten: the
+    recurrences run in :func:`.compiled.pttrs_rows`, which gives
+    ``pttrs``'s bits in a third of its time.
     """
     if ab[0].any():
         from scipy.linalg import cho_solve_banded
@@ -210,6 +242,13 @@ def _solve_many(ab: np.ndarray, cb: np.ndarray, R: np.ndarray) -> np.ndarray:
         from scipy.linalg import cho_solve_banded
 
         return cho_solve_banded((cb, False), R, check_finite=False)
+    if R.shape[0] >= 2 and R.shape[1] >= 16 and R.flags.f_contiguous and R.dtype == np.float64:
+        from .compiled import pttrs_rows
+
+        # pttrs's arithmetic, to the bit, a row of a block of columns at a time (.compiled); a window of a few
+        # columns (the interval method's) is left to pttrs, whose call costs less than the kernel's
+        pttrs_rows(d, e, R)
+        return R
     sol, info = dpttrs(d, e, R, overwrite_b=True)
     if info != 0:
         raise np.linalg.LinAlgError(f"pttrs: illegal argument {-info}")
