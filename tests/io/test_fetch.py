@@ -6,6 +6,8 @@ from __future__ import annotations
 
 import functools
 import http.server
+import json
+import os
 import subprocess
 import sys
 import threading
@@ -20,6 +22,12 @@ REPO = Path(__file__).resolve().parents[2]
 ORIGINAL = (REPO / "../shared/realdata/reklab_ankle_stationary/original").resolve()
 EXAMPLE = REPO / "config" / "examples" / "reklab_ankle.yaml"
 UNREACHABLE = "http://127.0.0.1:9/experimental_data.mat"  # the discard port: nothing listens
+RECORD = "results/raw/RK1_position.fetched.json"  # rule fetch_raw's output for the example's recording
+
+
+def snakemake(workdir: Path, *targets: str) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "snakemake", "-s", str(REPO / "Snakefile"), "-d", str(workdir),
+                           "--cores", "1", *targets], capture_output=True, text=True, cwd=workdir)
 
 
 def example_recording() -> dict:
@@ -118,11 +126,36 @@ def test_the_workflow_stops_with_that_line_when_the_file_cannot_be_fetched(tmp_p
     (tmp_path / "config").mkdir()
     (tmp_path / "config" / "config.yaml").write_text(yaml.safe_dump(config))
     target = "resources/reklab_ankle_stationary/experimental_data.mat"
-    result = subprocess.run([sys.executable, "-m", "snakemake", "-s", str(REPO / "Snakefile"), "-d", str(tmp_path),
-                             "--cores", "1", target], capture_output=True, text=True, cwd=tmp_path)
+    result = snakemake(tmp_path, RECORD)
     assert result.returncode != 0
     lines = [line for line in result.stderr.splitlines() if line.startswith("ERROR: FetchError: ")]
     assert lines == [f"ERROR: FetchError: cannot download {UNREACHABLE} (Connection refused): put the file "
                      f"{UNREACHABLE} (sha256 {config['subjects']['RK1']['recordings']['position']['sha256']}) at "
                      f"{target} and run again"], result.stderr[-3000:]
-    assert not (tmp_path / target).exists()
+    assert not (tmp_path / target).exists() and not (tmp_path / RECORD).exists()
+
+
+@pytest.mark.workflow
+def test_a_file_put_there_by_hand_is_never_deleted_by_the_workflow(tmp_path):
+    """The offline message asks for the file in raw_dir; one copied there with its original date (older than the
+    workflow's scripts, which makes Snakemake re-run a script job whose output it is) must be checked and kept,
+    also when the record is older than the script, without network."""
+    if not (ORIGINAL / "experimental_data.mat").is_file():
+        pytest.skip("the shared real recordings are not beside the repository")
+    config = yaml.safe_load(EXAMPLE.read_text())
+    spec = config["subjects"]["RK1"]["recordings"]["position"]
+    spec["url"] = UNREACHABLE
+    (tmp_path / "config").mkdir()
+    (tmp_path / "config" / "config.yaml").write_text(yaml.safe_dump(config))
+    raw = tmp_path / config["subjects"]["RK1"]["raw_dir"] / spec["file"]
+    raw.parent.mkdir(parents=True)
+    raw.write_bytes((ORIGINAL / spec["file"]).read_bytes())
+    old = (REPO / "workflow" / "scripts" / "fetch_raw.py").stat().st_mtime - 86400 * 365
+    os.utime(raw, (old, old))
+    for run in ("first", "record older than the script"):
+        result = snakemake(tmp_path, RECORD)
+        assert result.returncode == 0, (run, result.stderr[-3000:])
+        assert raw.is_file() and sha256_of(raw) == spec["sha256"], run
+        record = json.loads((tmp_path / RECORD).read_text())
+        assert record == {"path": str(raw.resolve()), "url": UNREACHABLE, "sha256": spec["sha256"]}, run
+        os.utime(tmp_path / RECORD, (old, old))

@@ -29,8 +29,10 @@ for subject in PLAN.ingest_subjects():
             "../scripts/ingest_subject.py"
 
 
-# A recording published on the web (subjects.NAME.recordings.TASK.url): fetched once, pinned by its
-# SHA-256 (humanjoint/workflow/fetch.py); its subject's ingest job takes it as its input like any raw file.
+# A recording published on the web (subjects.NAME.recordings.TASK.url): fetched once into raw_dir, pinned by
+# its SHA-256 (humanjoint/workflow/fetch.py). The output is a record in results/, never the raw file, which
+# Snakemake would delete before re-running the job (PLAN.downloads says when); the subject's ingest job takes
+# the record as its input and reads the file.
 for _download in PLAN.downloads():
 
     rule:
@@ -40,9 +42,10 @@ for _download in PLAN.downloads():
         input:
             kernels=kernels("fetch_raw.py"),
         output:
-            _download["path"],
+            _download["record"],
         params:
             code=code("fetch_raw.py"),
+            path=_download["path"],
             url=_download["url"],
             sha256=_download["sha256"],
         resources:

@@ -4,6 +4,7 @@
 #: Result path templates (relative to the working directory).
 PATHS = {
     "trial": "results/trials/{subject}/{task}/trial{nn}.parquet",
+    "fetched": "results/raw/{subject}_{task}.fetched.json",
     "constants": "results/constant/{subject}.csv",
     "subject_nmm": "results/constant/{subject}_nmm.json",
     "controller_nmm": "results/constant/{subject}/controller_joint.json",

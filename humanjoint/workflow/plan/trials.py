@@ -41,13 +41,21 @@ class TrialsPlan:
 
     def downloads(self) -> list[dict]:
         """The published files rule ``fetch_raw`` downloads: per recording with a ``url``, its subject, task,
-        target path (``{raw_dir}/{file}``), URL and SHA-256 (humanjoint/workflow/fetch.py)."""
+        target path (``{raw_dir}/{file}``), URL, SHA-256 (humanjoint/workflow/fetch.py) and the record the rule
+        writes (``results/raw/{subject}_{task}.fetched.json``).
+
+        The record, not the raw file, is the rule's output: Snakemake deletes a job's outputs before it
+        runs the job, and it re-runs a ``script:`` job whose output is older than its script, so a file
+        the user put in ``raw_dir`` by hand (as the offline message asks) or fetched before a ``git pull``
+        would be deleted, and without network not fetched again. Only the downloader ever writes the raw file.
+        """
         out = []
         for name, entry in self.subjects.items():
             for task, spec in (entry.get("recordings") or {}).items():
                 if spec.get("url"):
                     out.append({"subject": name, "task": task, "path": str(hj.raw_dir(name, entry) / spec["file"]),
-                                "url": spec["url"], "sha256": spec["sha256"]})
+                                "url": spec["url"], "sha256": spec["sha256"],
+                                "record": PATHS["fetched"].format(subject=name, task=task)})
         return out
 
     # ---- one job per subject (ingest.smk): its trials, each as ingest_trial reads and writes it ----
@@ -67,10 +75,15 @@ class TrialsPlan:
         return jobs
 
     def ingest_subject_input(self, subject: str) -> list[str]:
-        """A real subject's raw files (once each: several trials may share one .mat file), or its synthetic folder."""
+        """A real subject's raw files (once each: several trials may share one .mat file), or its synthetic folder.
+
+        A published file (a recording with a ``url``) is named by rule ``fetch_raw``'s record instead, which
+        exists once the file is there with its pinned checksum (:meth:`downloads`).
+        """
         if subject in self.synthetic:
             return [f"{hj.SYNTHETIC_ROOT}/{subject}"]
-        return list(dict.fromkeys(job["raw"] for job in self.ingest_jobs(subject)))
+        fetched = {d["path"]: d["record"] for d in self.downloads() if d["subject"] == subject}
+        return list(dict.fromkeys(fetched.get(job["raw"], job["raw"]) for job in self.ingest_jobs(subject)))
 
     def ingest_runtime(self, subject: str) -> int:
         """Minutes for one subject's ingest job: ~0.1-2 s per trial measured (a long 1 kHz trial the most), 2 + 1 per 20."""
