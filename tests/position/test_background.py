@@ -20,7 +20,7 @@ from humanjoint.paradigms.impedance.banded import solve_window
 from humanjoint.paradigms.impedance.constants import fit_constants, vaf
 from humanjoint.paradigms.impedance.noise import measured_variance
 from humanjoint.paradigms.impedance.paradigm import ImpedanceParadigm
-from humanjoint.paradigms.impedance.report import background_summary
+from humanjoint.paradigms.impedance.report import background_summary, share_in_band
 from humanjoint.synth.position_rig import RigTruth, generate_rig_trial, truth_on_grid
 
 PARADIGM = ImpedanceParadigm()
@@ -177,6 +177,19 @@ def test_the_trial_tables_background_columns():
     assert got["T0_knot_s"] == 8.0 and got["vaf_full"] == pytest.approx(100.0)
     assert got["T0_full_range"] == pytest.approx(4.0 * (frame.t.iloc[-1] - 1.0) / frame.t.iloc[-1], rel=1e-2)
     assert all(np.isnan(v) for v in background_summary(None).values())
+
+
+def test_the_share_of_a_profile_whose_band_holds_the_constant_K():
+    t = np.arange(1000) * 0.005  # 5 s at 200 Hz; the first second is left out
+    k = np.where(t < 3.0, 50.0, 70.0)  # a step of 20 N m/rad at 3 s
+    frame = pd.DataFrame({"t": t, "k": k, "k_lo": k - 5.0, "k_hi": k + 5.0})
+    late = t >= 1.0
+    assert share_in_band(frame, 52.0) == pytest.approx(np.mean(t[late] < 3.0))  # inside before the step only
+    assert share_in_band(frame, 60.0) == 0.0  # between the two levels: in neither band
+    frame.loc[:, ["k_lo", "k_hi"]] = np.column_stack([np.full_like(t, 40.0), np.full_like(t, 80.0)])
+    assert share_in_band(frame, 60.0) == 1.0  # a band wider than the step holds the constant throughout
+    assert np.isnan(share_in_band(None, 60.0)) and np.isnan(share_in_band(frame.drop(columns="k_lo"), 60.0))
+    assert np.isnan(share_in_band(frame, float("nan")))
 
 
 @pytest.mark.skipif(not (REALDATA / "position" / "trial01.csv").exists(), reason="the real recordings are not here")

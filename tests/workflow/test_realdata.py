@@ -87,6 +87,9 @@ def test_the_targets_against_an_independent_least_squares_fit(built):
     # with the pathway the k of trial 1 is half the size and its IQR 26 % of it, over the 25 % target: the measured
     # shortfall docs/methods/position.md states; this guards it from growing
     assert np.all(table.k_full_iqr_pct < 30)
+    # measured: every trial's k(t) is flat within its own band (the trial's K inside it on 89-99 % of the samples),
+    # trial 1's spread too; a k(t) that moved by more than its band would hold K on far fewer
+    assert np.all(table.K_in_band > 0.85)
     assert np.all((table.vaf > 50) & (table.vaf < 100))  # intrinsic impedance only: not all of the torque
     assert np.all(table.vaf_added_by_reflex > 0)  # the reflex pathway explains part of the rest
     relation = pd.read_csv(built / "results/tables/position_background.csv")

@@ -2,7 +2,7 @@
 
 The trial table (``results/tables/position_trials.csv``) puts per trial the
 constant fit (K, B, I, T0, torque VAF), the ``full`` profile's median and
-spread after the first second, its background torque T0(t) (the knot spacing
+spread after the first second and the share of it whose band holds K, its background torque T0(t) (the knot spacing
 held-out prediction chose, ``T0_knot_s`` [s], inf for one constant; the
 range of T0(t) after the first second, ``T0_full_range`` [N m]; its torque
 VAF ``vaf_full`` [%]), an ordinary least-squares K-B-I-T0 fit of the
@@ -29,9 +29,23 @@ def spread(k: np.ndarray, t: np.ndarray, settle_s: float = SETTLE_S) -> dict:
     return {"median": float(med), "iqr": float(q3 - q1), "iqr_pct": float(100 * (q3 - q1) / med) if med else np.nan}
 
 
+def share_in_band(profile: pd.DataFrame | None, K: float, settle_s: float = SETTLE_S) -> float:
+    """Share of a ``full`` profile's samples after ``settle_s`` whose 95 % band (``k_lo``, ``k_hi`` [N m/rad])
+    holds the constant ``K`` [N m/rad]: how far a k(t) that varies is flat within its own uncertainty (near the
+    band's level on a trial whose stiffness does not change, low where k(t) moves by more than its band).
+    NaN without a profile, a band or a finite K."""
+    if profile is None or not {"k_lo", "k_hi"} <= set(profile.columns) or not np.isfinite(K):
+        return float("nan")
+    late = profile.t.to_numpy() >= settle_s
+    lo, hi = profile.k_lo.to_numpy(dtype=float)[late], profile.k_hi.to_numpy(dtype=float)[late]
+    if lo.size == 0:
+        return float("nan")
+    return float(np.mean((lo <= K) & (K <= hi)))
+
+
 #: Columns of ``results/tables/position_trials.csv``.
 TRIAL_TABLE_COLUMNS = ("subject", "synthetic", "joint", "trial", "K", "K_stderr", "B", "I", "T0", "vaf",
-                       "k_full_median", "k_full_iqr", "k_full_iqr_pct", "T0_knot_s", "T0_full_range",
+                       "k_full_median", "k_full_iqr", "k_full_iqr_pct", "K_in_band", "T0_knot_s", "T0_full_range",
                        "vaf_full", "K_ols", "K_vs_ols_pct",
                        "k_median_vs_ols_pct", "vaf_ols", "K_reflex", "vaf_reflex", "vaf_added_by_reflex",
                        "K_change_with_reflex_pct", "reflex_delay_s", "reflex_wn_hz", "reflex_zeta",
@@ -70,7 +84,7 @@ def trial_table_rows(subject: str, synthetic: bool, joint: str, trials, constant
         rows.append({"subject": subject, "synthetic": bool(synthetic), "joint": joint, "trial": trial.number, "K": K,
                      "K_stderr": float(row.K_stderr), "B": float(row.B), "I": float(row.I), "T0": float(row.T0),
                      "vaf": float(row.vaf), "k_full_median": sp["median"], "k_full_iqr": sp["iqr"],
-                     "k_full_iqr_pct": sp["iqr_pct"], **bg, "K_ols": ols["K"], "K_vs_ols_pct": 100 * (K / ols["K"] - 1),
+                     "k_full_iqr_pct": sp["iqr_pct"], "K_in_band": share_in_band(prof, K), **bg, "K_ols": ols["K"], "K_vs_ols_pct": 100 * (K / ols["K"] - 1),
                      "k_median_vs_ols_pct": 100 * (sp["median"] / ols["K"] - 1), "vaf_ols": ols["vaf"],
                      "K_reflex": rv["K"], "vaf_reflex": rvaf, "vaf_added_by_reflex": rvaf - vaf_plain,
                      "K_change_with_reflex_pct": 100 * (rv["K"] / K_plain - 1), "reflex_delay_s": rp.get("delay_s", np.nan),

@@ -191,12 +191,15 @@ def write_position_table(subjects: Sequence[str], synthetic: Sequence[bool], joi
     write_csv(relation, outputs["background"])
     write_csv(pd.DataFrame(scaling), outputs["noise_scaling"])
     shown = table[["subject", "synthetic", "trial", "K", "B", "I", "T0", "vaf", "k_full_median", "k_full_iqr_pct",
+                   "K_in_band",
                    "T0_knot_s", "T0_full_range", "K_ols", "K_vs_ols_pct", "k_median_vs_ols_pct", "vaf_reflex", "K_reflex",
                    "reflex_decided", "reflex_vaf_gain"]]
     text = markdown(shown, "Imposed-position trials: constant fits, the full k(t), least squares, the reflex pathway",
                     ["K, B, I, T0: the constant fit [N m/rad, N m s/rad, kg m^2, N m]; vaf: its torque VAF [%].",
                      "k_full_median, k_full_iqr_pct: the full profile's median and interquartile range (% of the "
                      "median) after the first second.",
+                     "K_in_band: the share of those samples whose 95 % band holds K (a k(t) flat within its own "
+                     "uncertainty is near 0.95).",
                      "T0_knot_s, T0_full_range: the full profile's background spline, its knot spacing chosen by "
                      "held-out prediction [s] (inf: one constant), and the range of T0(t) after the first second "
                      "[N m].",
