@@ -27,6 +27,7 @@ all its folds, reported beside.
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -60,7 +61,7 @@ class ReflexDecision:
         """Whether the subject's folds together say on (the per-trial verdicts are :attr:`trials`)."""
         return self.verdict == "on"
 
-    @property
+    @functools.cached_property  # read per trial by on_trial and summary_of: the groupby once, not per call
     def trials(self) -> dict:
         """Trial number -> ``{"verdict", "gain", "gain_se", "not_a_reflex"}``: the rule on that trial's folds."""
         out = {}
