@@ -11,7 +11,6 @@ network the job stops with one line: which file to put where.
 from __future__ import annotations
 
 import hashlib
-import json
 import os
 import urllib.error
 import urllib.request
@@ -90,10 +89,8 @@ def fetch(url: str, sha256: str, dest, *, timeout_s: float = 60.0) -> Path:
 
 def write_record(record, path, url: str, sha256: str) -> Path:
     """Write rule ``fetch_raw``'s output: a JSON record of the file that is now at ``path`` (its absolute path,
-    URL and SHA-256), through a temporary file so that a cut-off job leaves no record behind."""
-    record = Path(record)
-    record.parent.mkdir(parents=True, exist_ok=True)
-    partial = record.with_name(f".{record.name}.{os.getpid()}.part")
-    partial.write_text(json.dumps({"path": str(Path(path).resolve()), "url": url, "sha256": sha256}, indent=1) + "\n")
-    os.replace(partial, record)
-    return record
+    URL and SHA-256), atomically (:func:`humanjoint.workflow.atomic.write_json`: a cut-off job leaves no record)."""
+    from .atomic import write_json
+
+    write_json({"path": str(Path(path).resolve()), "url": url, "sha256": sha256}, record)
+    return Path(record)
