@@ -36,15 +36,13 @@ def _merge(base: dict, extra: dict) -> dict:
 def run(results: Path, subject: str, overrides: dict, configs: list[Path]) -> str:
     from ..nmm import NMMParams
     from ..paradigms.nmm.controller import REPORTED
-    from ..workflow import config as hj
-    from ..workflow.plan import Plan
+    from ..workflow import plan as hj_plan
     from ..workflow.stages.controller import write_joint_controller
 
     cfg = yaml.safe_load((REPO / "config" / "config.yaml").read_text())
     for extra in configs:
         _merge(cfg, yaml.safe_load(Path(extra).read_text()))
-    hj.validate_schema(cfg, REPO / "workflow" / "schemas" / "config.schema.yaml")
-    plan = Plan(cfg)
+    plan = hj_plan.load(cfg, REPO / "workflow" / "schemas" / "config.schema.yaml")  # checked as the build plans it
     joint = {**plan.controller_params(), **overrides}
     trials = sorted((results / "trials" / subject / "disturbance").glob("trial*.parquet"))
     trials += sorted((results / "trials" / subject / "step").glob("trial*.parquet"))
