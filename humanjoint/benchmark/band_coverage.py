@@ -6,7 +6,10 @@ the band's coverage of the true k on every sample after the first second and its
 (docs/methods/position.md, "The band"). The trials: the default cohort's synthetic position subjects as
 ``RESULTS_DIR`` holds them (``trials/``, ``constant/`` for whether the build held the reflex pathway,
 ``synthetic/`` for the truth), and rig-generator trials (:mod:`humanjoint.synth.position_rig`) of every kind
-on :data:`RIG_SEEDS`. One λ per trial (the discrepancy principle's), both bands from it.
+on :data:`RIG_SEEDS`. One λ per trial and inertia setting (the discrepancy principle's), both bands from it;
+each trial twice, its I held at the constant fit and refitted by the whole-trial window (:data:`REFIT_HELD`;
+``I_refit``, and ``I`` the value the profile used), and the default band's coverage split where the
+operating angle moves between holds and where it holds (``cov_moving``, ``cov_still``).
 """
 
 from __future__ import annotations
@@ -20,6 +23,10 @@ import pandas as pd
 
 #: The rig trials' seeds (each kind), and their length [s].
 RIG_SEEDS, RIG_DURATION_S = tuple(range(3, 9)), 20.0
+#: The whole-trial window's inertia: held at the constant fit, refitted with k(t) (the default).
+REFIT_HELD = (False, True)
+#: The operating angle's speed [rad/s] above which a sample counts as between holds (``cov_moving``).
+MOVING_RAD_S = 1e-3
 #: The synthetic position subjects of the default cohort.
 COHORT = ("A1", "A2", "A3", "A4", "A5")
 
@@ -57,6 +64,16 @@ def _items(results: Path, background: str):
                    truth_on_grid(ground, trial.dt, trial.n).k.to_numpy())
 
 
+def _split_coverage(trial, profile, k_true: np.ndarray, skip_s: float) -> dict:
+    """The band's coverage of the truth where the operating angle moves (``cov_moving``, |dθ_op/dt| above
+    :data:`MOVING_RAD_S`) and where it holds (``cov_still``), after ``skip_s`` [s]; NaN where there is none."""
+    late = np.asarray(trial.t) >= skip_s
+    moving = np.abs(np.gradient(np.asarray(trial.target, dtype=float), trial.dt)) > MOVING_RAD_S
+    inside = (np.asarray(profile.k_lo) <= k_true) & (k_true <= np.asarray(profile.k_hi))
+    return {f"cov_{name}": float(inside[late & part].mean()) if (late & part).any() else float("nan")
+            for name, part in (("moving", moving), ("still", ~moving))}
+
+
 def band_coverage(results, background: str = "auto", skip_s: float = 1.0) -> pd.DataFrame:
     """One row per trial: ``set subject trial I corr rms_sd bias f cov_{rule} half_{rule}`` (module docstring).
 
@@ -72,20 +89,25 @@ def band_coverage(results, background: str = "auto", skip_s: float = 1.0) -> pd.
 
     paradigm, full, rows = ImpedanceParadigm(), make_method("full", {}), []
     for label, trial, values, pathway, k_true in _items(Path(results), background):
-        problem = paradigm.profile_problem(trial, values, reflex=pathway)
-        smoothing = Discrepancy(noise="measured").choose(problem, full)
         truth = pd.DataFrame({"k": k_true})
-        row = {"set": label, "subject": trial.subject, "trial": trial.number, "I": values["I"]}
-        for rule in BAND_RULES:
-            profile = problem.fit(full, replace(smoothing, band=rule))
-            meta = {"subject": trial.subject, "trial": trial.number, "method": "full", "status": profile.status}
-            scores = recovery(paradigm.profile_frame(profile, trial), meta, truth, 0.0, skip_s, column="k")
-            row.update({"corr": scores["corr"], "rms_sd": scores["rmse_rel"], "bias": scores["bias"]})
-            if "band_factor" in profile.noise:
-                row["f"] = profile.noise["band_factor"]
-            row[f"cov_{rule}"] = scores["coverage"]
-            row[f"half_{rule}"] = scores["band_halfwidth"]
-        rows.append(row)
+        for refit in REFIT_HELD:
+            problem = paradigm.profile_problem(trial, values, reflex=pathway, refit_held=refit)
+            smoothing = Discrepancy(noise="measured").choose(problem, full)
+            row = {"set": label, "subject": trial.subject, "trial": trial.number, "I_refit": refit, "I": values["I"]}
+            for rule in BAND_RULES:
+                profile = problem.fit(full, replace(smoothing, band=rule))
+                meta = {"subject": trial.subject, "trial": trial.number, "method": "full", "status": profile.status}
+                scores = recovery(paradigm.profile_frame(profile, trial), meta, truth, 0.0, skip_s, column="k")
+                row.update({"corr": scores["corr"], "rms_sd": scores["rmse_rel"], "bias": scores["bias"]})
+                if "band_factor" in profile.noise:
+                    row["f"] = profile.noise["band_factor"]
+                row[f"cov_{rule}"] = scores["coverage"]
+                row[f"half_{rule}"] = scores["band_halfwidth"]
+                if rule == "long_run":
+                    row.update(_split_coverage(trial, profile, k_true, skip_s))
+            if refit:
+                row["I"] = profile.extras["held"]["I"]
+            rows.append(row)
     return pd.DataFrame(rows)
 
 
@@ -99,11 +121,12 @@ def main(argv=None) -> None:
     with pd.option_context("display.width", 250, "display.max_rows", 500):
         # fixed decimals: a rig-constant trial's rms_sd (over the 1e-12 floor) would turn the column to exponents
         print(table.to_string(index=False, float_format="{:.3f}".format))
-    for label, part in table.groupby("set"):
+    for (label, refit), part in table.groupby(["set", "I_refit"]):
         for rule in BAND_RULES:
             c = part[f"cov_{rule}"]
-            print(f"{label} {rule}: {int(((c >= 0.90) & (c <= 0.98)).sum())} of {len(c)} in [0.90, 0.98]; median "
-                  f"{c.median():.3f} (range {c.min():.3f}-{c.max():.3f})")
+            print(f"{label} I {'refitted' if refit else 'held'} {rule}: {int(((c >= 0.90) & (c <= 0.98)).sum())} of "
+                  f"{len(c)} in [0.90, 0.98]; median {c.median():.3f} (range {c.min():.3f}-{c.max():.3f}); "
+                  f"median rms_sd {part.rms_sd.median():.3f}")
 
 
 if __name__ == "__main__":

@@ -164,12 +164,13 @@ class LinearProfileProblem(ProfileProblem):
     def run(self, method, lam: float, *, enforce: bool = False, keep: bool = False) -> dict:
         """The profile at weight ``lam`` by ``method``'s schedule; constraints enforced with ``enforce``, the
         band's variance kept with ``keep``. Returns ``k B B_steps offset model sse status message solves
-        [var]``, ``offset`` what the windows' free coefficients add to the prediction (zero without any)."""
+        free [var]``, ``offset`` what the windows' free coefficients add to the prediction (zero without any),
+        ``free`` those coefficients, a vector per window."""
         c, n = self.c, self.N
         windows = method.schedule.windows(n, c.interval_steps, self.lag)
         k, B_steps, offset = np.empty(n), np.empty(n), np.zeros(n)
         var = np.empty(n) if keep else None
-        Bs, statuses, messages = [], [], []
+        Bs, statuses, messages, frees = [], [], [], []
         for w in windows:
             held = tuple(float(v) for v in k[max(w.c0 - 2, 0):w.c0])
             solved = self.solve_window(w, lam, held)
@@ -178,6 +179,7 @@ class LinearProfileProblem(ProfileProblem):
                 kw, Bw, fw, status, message = self._enforce(solved, w, k, held, method.qp_backend)
             k[w.steps] = kw
             offset[w.steps] = solved.offset(fw)
+            frees.append(np.asarray(fw, dtype=float))
             B_steps[w.steps] = Bw[self.groups()[w.steps] - w.groups[0]] if Bw.size else self.B0
             Bs += list(Bw) if Bw.size else [self.B0]
             statuses.append(status)
@@ -192,7 +194,8 @@ class LinearProfileProblem(ProfileProblem):
         else:
             message = f"{len(messages)} window(s) constrained: {messages[0]}" if messages else ""
         out = {"k": k, "B": np.array(Bs), "B_steps": B_steps, "offset": offset, "model": self.model(resid), "resid": resid,
-               "sse": float(resid @ resid), "status": worst, "message": message, "solves": len(windows)}
+               "sse": float(resid @ resid), "status": worst, "message": message, "solves": len(windows),
+               "free": frees}
         if keep:
             out["var"] = var
         return out

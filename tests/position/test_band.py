@@ -100,8 +100,44 @@ def test_the_coverage_measurement_scores_both_rules_on_rig_trials(tmp_path, monk
     monkeypatch.setattr(bc, "RIG_SEEDS", (3,))
     monkeypatch.setattr(bc, "RIG_DURATION_S", 6.0)
     table = bc.band_coverage(tmp_path)  # no built cohort there: the rig trials alone
-    assert sorted(table.subject) == ["rig-constant", "rig-cycle", "rig-ramp"] and (table.set == "rig").all()
+    assert sorted(table.subject) == ["rig-constant"] * 2 + ["rig-cycle"] * 2 + ["rig-ramp"] * 2
+    assert (table.set == "rig").all() and sorted(table.I_refit) == [False] * 3 + [True] * 3
     assert (table.f > 1).all()  # the rig's torque noise is coloured
     # the same profile, one λ: the long-run band is the white one widened by sqrt(f)
     assert np.allclose(table.half_long_run, table.half_white * np.sqrt(table.f), rtol=0.05)
     assert (table.cov_long_run >= table.cov_white).all()
+
+
+def test_the_whole_trial_window_refits_a_wrong_inertia_and_the_background_keeps_its_own():
+    """Known answer: a rig trial (k constant) whose held I is 40 % larger than its constant fit's. Held, the
+    error α ΔI lands on k(t); refitted by the whole-trial window, I comes back to what the data give (the
+    constant fit's; the rig's sensor pole puts it 9 % above the generator's 0.017 kg m^2) and k(t) to its
+    level, and T0 reports the background alone (the I correction is not T0)."""
+    from humanjoint.profiles.methods import make_method
+    from humanjoint.profiles.regularization import Discrepancy
+
+    truth = RigTruth(kind="constant", duration_s=DURATION_S)
+    raw, _ = generate_rig_trial(truth, 4)
+    rec = RawTrial("rig.csv", "position", raw.time_s.to_numpy(), raw.theta_rad.to_numpy(), raw.torque_nm.to_numpy(),
+                   np.zeros(len(raw)), truth.rate_hz, has_target=False)
+    trial = Trial.from_frame(to_position_grid(rec, PositionSettings()), {"subject": "R9", "task": "position",
+                                                                         "trial": 1})
+    values = dict(fit_constants([trial]).values[0])
+    fitted_I, values["I"] = values["I"], 1.4 * values["I"]
+    late = trial.t >= 1.0
+    full = make_method("full", {})
+    error, T0 = {}, {}
+    for refit in (False, True):
+        problem = PARADIGM.profile_problem(trial, values, refit_held=refit)
+        profile = problem.fit(full, Discrepancy(noise="measured").choose(problem, full))
+        assert profile.status == st.OK
+        error[refit] = abs(np.median(profile.k[late]) / values["K"] - 1)  # the constant fit's K, its right I
+        T0[refit] = np.asarray(profile.extras["T0"])
+        if refit:
+            assert profile.extras["held"]["I"] == pytest.approx(fitted_I, rel=0.01)
+            assert "refitted with k(t): I" in profile.message
+        else:
+            assert profile.extras["held"] == {}
+    assert error[True] < 0.01 and error[False] > 0.5  # held, α ΔI moves the level of k(t) far from K
+    # T0 is the held constant plus the background spline in both: the inertia's correction is not in it
+    assert np.ptp(T0[True] - T0[False]) < 0.05 * np.ptp(raw.torque_nm)

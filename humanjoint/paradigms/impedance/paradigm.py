@@ -58,14 +58,15 @@ class ImpedanceParadigm(Paradigm):
         return constants_table(subject, fit, inertia, held)
 
     def profile_problem(self, trial, constants: Mapping, constraints=None, *, reflex: Mapping | None = None,
-                        t0_knot_s: float | str | None = "auto"):
+                        t0_knot_s: float | str | None = "auto", refit_held: bool = True):
         """The trial's :class:`~humanjoint.paradigms.impedance.problem.PositionProblem`, I and T0 (and the reflex
         pathway ``reflex``) held at the trial's constant fit ``constants`` (``K B I T0``), the background's slow
-        part per ``t0_knot_s`` (:mod:`.background`: ``"auto"`` chosen by held-out prediction)."""
+        part per ``t0_knot_s`` (:mod:`.background`: ``"auto"`` chosen by held-out prediction), I refitted by the
+        whole-trial window with ``refit_held``."""
         from .problem import PositionProblem
 
         return PositionProblem.from_trial(trial, constants, reflex, self.limits if constraints is None else constraints,
-                                          t0_knot_s)
+                                          t0_knot_s, refit_held)
 
     profile_extras = ("theta_op", "T0")
 

@@ -12,7 +12,12 @@ the background torque's slow departure from that constant: a cubic spline in
 time whose knot spacing held-out prediction chooses (:mod:`.background`; one
 constant when the background does not move). A whole-trial window (``full``)
 fits its coefficients with k and B; shorter windows (``interval``) hold it at
-the choice's own fit, which sees the whole trial. λ, the
+the choice's own fit, which sees the whole trial. The whole-trial window also
+refits the inertia (``refit_held``): a correction ΔI, its column α,
+unpenalized like the spline, so that k(t) does not absorb the error of the
+subject's I in this trial and the band holds its uncertainty
+(docs/methods/position.md, "The band"; the reflex gains, which the same
+columns could refit, stay held: their rectified channels trade with k). λ, the
 smoothness weight, is chosen by the regularization
 (:mod:`humanjoint.profiles.regularization`: the discrepancy principle by
 default, with the noise variance of :meth:`PositionProblem.noise_variance`: from the operating-point model or
@@ -61,6 +66,9 @@ class PositionProblem(LinearProfileProblem):
         The background spline's knot spacing [s]: ``"auto"`` chosen by held-out prediction
         (:func:`.background.choose_knots`), a number fixed (inf: one constant, the constant fit's), None: T0 held
         at the constant fit (the background does not move).
+    held_columns : ndarray (N, h), optional
+        The regressors of the held parts the whole-trial window refits (module docstring: α for I), named by
+        ``held_names`` with their held values ``held_values``; None: every held part stays at the constant fit.
     """
 
     lag = 0
@@ -70,7 +78,8 @@ class PositionProblem(LinearProfileProblem):
 
     def __init__(self, p, omega, y, data, dt: float, B0: float, K0: float, theta_op=None,
                  constraints: Constraints | ProfileConstraints | None = None, T0: float = 0.0,
-                 t0_knot_s: float | str | None = "auto"):
+                 t0_knot_s: float | str | None = "auto", held_columns=None, held_names: tuple = (),
+                 held_values: tuple = ()):
         from .paradigm import LIMITS
 
         if not (t0_knot_s is None or t0_knot_s == "auto" or (isinstance(t0_knot_s, (int, float)) and t0_knot_s > 0)):
@@ -85,21 +94,31 @@ class PositionProblem(LinearProfileProblem):
         self.theta_op = None if theta_op is None else np.asarray(theta_op, dtype=float)
         self.N = int(self.p.size)
         self.c = on_grid(LIMITS if constraints is None else constraints, self.dt)
+        self.held_columns = None if held_columns is None else np.asarray(held_columns, dtype=float).reshape(self.N, -1)
+        self.held_names, self.held_values = tuple(held_names), tuple(float(v) for v in held_values)
+        if self.held_columns is not None and not (self.held_columns.shape[1] == len(self.held_names)
+                                                  == len(self.held_values)):
+            raise ValueError(f"held_columns has {self.held_columns.shape[1]} column(s) for {len(self.held_names)} "
+                             f"name(s) and {len(self.held_values)} value(s)")
 
     @classmethod
     def from_trial(cls, trial: Trial, constants: dict, reflex: dict | None = None,
                    constraints: Constraints | ProfileConstraints | None = None,
-                   t0_knot_s: float | str | None = "auto") -> PositionProblem:
+                   t0_knot_s: float | str | None = "auto", refit_held: bool = True) -> PositionProblem:
         """The problem of ``trial`` with I, T0 (and the reflex pathway) held at ``constants`` (``K B I T0``), the
-        background's slow part per ``t0_knot_s``."""
+        background's slow part per ``t0_knot_s``; with ``refit_held`` the whole-trial window refits I (module
+        docstring)."""
         from .constants import perturbation, torque
         from .reflex import reflex_torque
 
         data = torque(trial)
-        y = data - constants["I"] * np.asarray(trial.alpha) - constants["T0"] - reflex_torque(trial, reflex)
+        alpha = np.asarray(trial.alpha, dtype=float)
+        y = data - constants["I"] * alpha - constants["T0"] - reflex_torque(trial, reflex)
+        held = dict(held_columns=alpha[:, None], held_names=("I",), held_values=(float(constants["I"]),))
+        held = held if refit_held else {}
         return cls(perturbation(trial), np.asarray(trial.omega, dtype=float), y, data, trial.dt,
                    float(constants["B"]), float(constants["K"]), trial.target, constraints,
-                   float(constants["T0"]), t0_knot_s)
+                   float(constants["T0"]), t0_knot_s, **held)
 
     @property
     def n(self) -> int:
@@ -140,14 +159,21 @@ class PositionProblem(LinearProfileProblem):
     # ---- the window solve and the prediction (LinearProfileProblem)
     def solve_window(self, window: Window, lam: float, held: tuple[float, ...]) -> WindowSolve:
         rows = window.steps
+        whole = window.c0 == 0 and window.c1 == self.N
         p, w, y = self.p[rows], self.omega[rows], self.y[rows]
         choice, basis, held_offset = self.background(), None, None
         if choice is not None:
-            if window.c0 == 0 and window.c1 == self.N and self.background_basis() is not None:
+            if whole and self.background_basis() is not None:
                 basis = self.background_basis()  # the whole trial: the spline fitted with k and B
             else:
                 held_offset = choice.offset[rows]  # a shorter window sees too little of a slow spline: held
                 y = y - held_offset
+        refit = whole and self.held_columns is not None
+        if refit:  # the held linear parts' corrections join the spline's columns (module docstring)
+            from scipy.sparse import csr_matrix, hstack
+
+            extra = csr_matrix(self.held_columns)
+            basis = extra if basis is None else hstack([basis, extra], format="csr")
         if self.c.optimize_damping:
             groups = self.groups()[rows] - window.groups[0]
         else:
@@ -155,20 +181,40 @@ class PositionProblem(LinearProfileProblem):
             groups = None
         solved = solve_window(p, w, y, lam, groups, held[-1] if held else None, basis)
         if held_offset is not None:
-            solved.offset_of = lambda _free: held_offset
+            solved.offset_of = (lambda _free: held_offset) if not refit else (lambda c: held_offset + basis @ c)
         return solved
 
+    def _held_part(self, out: dict) -> tuple[np.ndarray, np.ndarray]:
+        """What the refitted held parts add to the prediction [N m] per step and their corrections (empty when
+        nothing was refitted), from a whole-trial run's free coefficients (the spline's first)."""
+        free = out.get("free") or []
+        if self.held_columns is None or len(free) != 1:
+            return np.zeros(self.N), np.zeros(0)
+        h = self.held_columns.shape[1]
+        correction = np.asarray(free[0][-h:], dtype=float)
+        return self.held_columns @ correction, correction
+
     def extras(self, out: dict) -> dict:
-        """``T0`` [N m] per step (the held constant plus the spline) and ``T0_knot_s`` [s] (NaN: T0 held)."""
+        """``T0`` [N m] per step (the held constant plus the spline), ``T0_knot_s`` [s] (NaN: T0 held) and the
+        refitted held parts ``held`` (name -> value: ``I`` [kg m^2])."""
         choice = self.background()
-        return {"T0": self.T0 + out["offset"], "T0_knot_s": float("nan") if choice is None else choice.knot_s}
+        part, correction = self._held_part(out)
+        held = {name: value + d for name, value, d in zip(self.held_names, self.held_values, correction)}
+        return {"T0": self.T0 + out["offset"] - part, "T0_knot_s": float("nan") if choice is None else choice.knot_s,
+                "held": held}
 
     def fit(self, method, smoothing=None):
-        """:meth:`LinearProfileProblem.fit`, its message naming the background's choice."""
+        """:meth:`LinearProfileProblem.fit`, its message naming the background's choice and the refitted held
+        parts."""
         result = super().fit(method, smoothing)
         choice = self.background()
-        if choice is not None:
-            result.message = "; ".join(m for m in (result.message, choice.describe()) if m)
+        held = result.extras.get("held") or {}
+        notes = [result.message, choice.describe() if choice is not None else ""]
+        if held:
+            notes.append("refitted with k(t): " + ", ".join(
+                f"{name} {value:.4g} (held {before:.4g})"
+                for (name, value), before in zip(held.items(), self.held_values)))
+        result.message = "; ".join(m for m in notes if m)
         return result
 
     def residual(self, k: np.ndarray, B_steps: np.ndarray) -> np.ndarray:

@@ -44,7 +44,7 @@ def share_in_band(profile: pd.DataFrame | None, K: float, settle_s: float = SETT
 
 
 #: Columns of ``results/tables/position_trials.csv``.
-TRIAL_TABLE_COLUMNS = ("subject", "synthetic", "joint", "trial", "K", "K_stderr", "B", "I", "T0", "vaf",
+TRIAL_TABLE_COLUMNS = ("subject", "synthetic", "joint", "trial", "K", "K_stderr", "B", "I", "I_full", "T0", "vaf",
                        "k_full_median", "k_full_iqr", "k_full_iqr_pct", "K_in_band", "T0_knot_s", "T0_full_range",
                        "vaf_full", "K_ols", "K_vs_ols_pct",
                        "k_median_vs_ols_pct", "vaf_ols", "K_reflex", "vaf_reflex", "vaf_added_by_reflex",
@@ -82,7 +82,9 @@ def trial_table_rows(subject: str, synthetic: bool, joint: str, trials, constant
         K_plain = plain_fit.values[j]["K"] if plain_ok else K
         vaf_plain = plain_fit.vaf[j] if plain_ok else float(row.vaf)
         rows.append({"subject": subject, "synthetic": bool(synthetic), "joint": joint, "trial": trial.number, "K": K,
-                     "K_stderr": float(row.K_stderr), "B": float(row.B), "I": float(row.I), "T0": float(row.T0),
+                     "K_stderr": float(row.K_stderr), "B": float(row.B), "I": float(row.I),
+                     "I_full": float(prof.attrs.get("I_full", np.nan)) if prof is not None else np.nan,
+                     "T0": float(row.T0),
                      "vaf": float(row.vaf), "k_full_median": sp["median"], "k_full_iqr": sp["iqr"],
                      "k_full_iqr_pct": sp["iqr_pct"], "K_in_band": share_in_band(prof, K), **bg, "K_ols": ols["K"], "K_vs_ols_pct": 100 * (K / ols["K"] - 1),
                      "k_median_vs_ols_pct": 100 * (sp["median"] / ols["K"] - 1), "vaf_ols": ols["vaf"],

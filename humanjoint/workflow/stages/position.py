@@ -79,7 +79,8 @@ def run_position_profile(trial_path, constant_csv, method: str, constraints: Map
             "lambda": result.lam, "noise_var": result.noise_var, "constraints": dict(constraints),
             "regularization": regularization, "reflex": reflex,
             "T0_knot_s": result.extras.get("T0_knot_s", float("nan")),
-            "band_factor": float(result.noise.get("band_factor", 1.0))}  # the band's long-run variance factor
+            "band_factor": float(result.noise.get("band_factor", 1.0)),  # the band's long-run variance factor
+            "held_refit": dict(result.extras.get("held") or {})}  # I as the full window refits it
     write_table(paradigm.profile_frame(result, trial), out_parquet, meta, required=paradigm.profile_columns())
     write_json(row, out_row)
     return row
@@ -170,6 +171,7 @@ def write_position_table(subjects: Sequence[str], synthetic: Sequence[bool], joi
     for path in profile_paths:
         frame, meta = read_table(path, required=("t", "k"))
         frame.attrs["T0_knot_s"] = meta.get("T0_knot_s", float("nan"))  # the background's chosen flexibility
+        frame.attrs["I_full"] = (meta.get("held_refit") or {}).get("I", float("nan"))  # I as the full window refits it
         profiles[(meta["subject"], int(meta["trial"]))] = frame
     rows, scaling = [], []
     for subject, is_synthetic, joint, constant_csv in zip(subjects, synthetic, joints, constant_paths, strict=True):
@@ -190,12 +192,13 @@ def write_position_table(subjects: Sequence[str], synthetic: Sequence[bool], joi
     write_csv(table, outputs["csv"])
     write_csv(relation, outputs["background"])
     write_csv(pd.DataFrame(scaling), outputs["noise_scaling"])
-    shown = table[["subject", "synthetic", "trial", "K", "B", "I", "T0", "vaf", "k_full_median", "k_full_iqr_pct",
+    shown = table[["subject", "synthetic", "trial", "K", "B", "I", "I_full", "T0", "vaf", "k_full_median", "k_full_iqr_pct",
                    "K_in_band",
                    "T0_knot_s", "T0_full_range", "K_ols", "K_vs_ols_pct", "k_median_vs_ols_pct", "vaf_reflex", "K_reflex",
                    "reflex_decided", "reflex_vaf_gain"]]
     text = markdown(shown, "Imposed-position trials: constant fits, the full k(t), least squares, the reflex pathway",
                     ["K, B, I, T0: the constant fit [N m/rad, N m s/rad, kg m^2, N m]; vaf: its torque VAF [%].",
+                     "I_full: the inertia as the full profile refits it with k(t) [kg m^2].",
                      "k_full_median, k_full_iqr_pct: the full profile's median and interquartile range (% of the "
                      "median) after the first second.",
                      "K_in_band: the share of those samples whose 95 % band holds K (a k(t) flat within its own "

@@ -160,11 +160,13 @@ def position_part(position: Mapping) -> tuple[list[str], list[str]]:
         mine = table[table.synthetic == is_synthetic]
         if mine.empty:
             continue
-        cols = ["subject", "trial", "K", "B", "I", "T0", "vaf", "k_full_median", "k_full_iqr_pct", "K_ols",
+        cols = ["subject", "trial", "K", "B", "I", "I_full", "T0", "vaf", "k_full_median", "k_full_iqr_pct",
+                "K_in_band", "K_ols",
                 "K_vs_ols_pct", "k_median_vs_ols_pct", "vaf_reflex", "vaf_added_by_reflex", "K_change_with_reflex_pct"]
         parts[is_synthetic] += _table(mine[cols], "Position trials: constant fit, full k(t), least squares, reflex",
                                       (f"From {position['table']}; k(t) spread after the first second, IQR in % of "
-                                       "the median; *_pct columns: differences in %.",))
+                                       "the median; K_in_band: the share of those samples whose 95 % band holds K; "
+                                       "I_full: I as the full k(t) refits it; *_pct columns: differences in %.",))
         if position.get("noise_scaling"):
             sens = pd.read_csv(position["noise_scaling"])
             sens = sens[sens.synthetic == is_synthetic]
