@@ -11,7 +11,6 @@ network the job stops with one line: which file to put where.
 from __future__ import annotations
 
 import hashlib
-import os
 import urllib.error
 import urllib.request
 from pathlib import Path
@@ -66,24 +65,23 @@ def fetch(url: str, sha256: str, dest, *, timeout_s: float = 60.0) -> Path:
             return dest
         raise FetchError(f"{dest} is there but its sha256 is {found}, not {sha256}: remove it, or "
                          + _put_by_hand(dest, url, sha256))
-    dest.parent.mkdir(parents=True, exist_ok=True)
-    partial = dest.with_name(f".{dest.name}.{os.getpid()}.part")
+    from .atomic import replacing
+
     digest = hashlib.sha256()
-    try:
-        with urllib.request.urlopen(url, timeout=timeout_s) as answer, open(partial, "wb") as out:
-            for chunk in iter(lambda: answer.read(_CHUNK), b""):
-                digest.update(chunk)
-                out.write(chunk)
-    except (urllib.error.URLError, OSError, ValueError) as exc:
-        partial.unlink(missing_ok=True)
-        reason = getattr(exc, "reason", None) or exc
-        reason = getattr(reason, "strerror", None) or reason  # "Connection refused", not "[Errno 111] ..."
-        raise FetchError(f"cannot download {url} ({reason}): " + _put_by_hand(dest, url, sha256)) from None
-    if digest.hexdigest() != sha256:
-        partial.unlink(missing_ok=True)
-        raise FetchError(f"{url} sent a file whose sha256 is {digest.hexdigest()}, not the pinned {sha256}: "
-                         + _put_by_hand(dest, url, sha256))
-    os.replace(partial, dest)
+    # the project's atomic writer: a download cut off or refused leaves no file at dest, and a stale one is removed
+    with replacing(dest, ".part") as partial:
+        try:
+            with urllib.request.urlopen(url, timeout=timeout_s) as answer, open(partial, "wb") as out:
+                for chunk in iter(lambda: answer.read(_CHUNK), b""):
+                    digest.update(chunk)
+                    out.write(chunk)
+        except (urllib.error.URLError, OSError, ValueError) as exc:
+            reason = getattr(exc, "reason", None) or exc
+            reason = getattr(reason, "strerror", None) or reason  # "Connection refused", not "[Errno 111] ..."
+            raise FetchError(f"cannot download {url} ({reason}): " + _put_by_hand(dest, url, sha256)) from None
+        if digest.hexdigest() != sha256:
+            raise FetchError(f"{url} sent a file whose sha256 is {digest.hexdigest()}, not the pinned {sha256}: "
+                             + _put_by_hand(dest, url, sha256))
     return dest
 
 
