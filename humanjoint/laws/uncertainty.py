@@ -107,7 +107,9 @@ def andrews_bartlett_lags(scores: np.ndarray, runs: list[tuple[int, int]]) -> in
     T = float(np.mean([b - a for a, b in runs]))
     alpha = num / den if den > 0 else 0.0
     longest = max(b - a for a, b in runs)
-    return int(min(max(longest - 1, 0), np.floor(1.1447 * (alpha * T) ** (1.0 / 3.0))))
+    from ..profiles.longrun import BARTLETT_CONSTANT  # one constant of the kernel for both long-run variances
+
+    return int(min(max(longest - 1, 0), np.floor(BARTLETT_CONSTANT * (alpha * T) ** (1.0 / 3.0))))
 
 
 def politis_white_block(residual: np.ndarray, runs: list[tuple[int, int]]) -> int:
