@@ -80,7 +80,7 @@ profiles:                 # optimized k(t) and B per disturbance trial (thesis C
   recovery_targets: {method: full, corr_min: 0.95, rms_over_sd_max: 0.25, coverage: [0.90, 0.98]}
 
 validation:               # laws on trials and subjects they were not fitted on (thesis Sections 5.4, 7.1)
-  strategies: [as_is, refit_constants, refit_law, refit_subject, constants_only, leave_one_out]   # docs/methods/validation.md explains each (rescreen: opt-in); each paradigm runs those it has
+  strategies: [as_is, refit_constants, refit_law, refit_subject, constants_only, leave_one_out, halves, halves_quadratic]   # docs/methods/validation.md explains each (rescreen: opt-in); each paradigm runs those it has
   max_train: 3            # each refit uses the subject's 3 nearest other trials (never the scored one)
   refit_constants_free: [G, B0]   # NMM constants re-fitted with the law kept (the thesis's hypothesis)
   mixed_model: combined   # whose kept terms the mixed model of Section 7.1 tests
@@ -151,6 +151,8 @@ models:                   # predictive stiffness models (thesis Table 5.1; docs/
   combined: {train: [{subject: S2, trial: 1}, {subject: S2, trial: 2}]}
   # imposed-position trials of the synthetic ankle A1 (its stiffness a hidden function of the angle)
   ankle_synthetic: {task: position, train: [{subject: A1, trial: 1}, {subject: A1, trial: 2}, {subject: A1, trial: 3}]}
+  # one ramp-and-hold trial of A6 (a sweep up and down, its stiffness a cubic of the angle): a law from one trial
+  ankle_sweep: {task: position, train: [{subject: A6, trial: 1}]}
 
 laws:                     # how a model's law is found (thesis Chapter 5)
   library: {max_factors: 4, max_power: 3, max_degree: 4}   # candidate monomials (docs/model.md defaults)
@@ -351,3 +353,18 @@ subjects:
         damping: 0.8
         reflex_gain: 15.0     # 2.5 x A1's, and later
         reflex_delay_s: 0.06
+  # A6 sweeps the five angles up and then down, so each half of a trial visits every angle (the halves
+  # validation trains a law on the first half and scores it on the second: interpolation, not extrapolation);
+  # its stiffness is a cubic of the angle, which a quadratic k(theta_op) cannot hold.
+  A6:
+    joint: ankle
+    synthetic:
+      trials: {position: 2}
+      position:
+        stiffness: {shape: polynomial, coefficients: [80.0, 200.0, 1500.0, 8000.0]}   # 36 -> 244 N m/rad, rising
+        angles_rad: [-0.2, -0.1, 0.0, 0.1, 0.2, 0.2, 0.1, 0.0, -0.1, -0.2]
+        angle_order: as_given
+        hold_s: 2.0
+        inertia: 0.017
+        damping: 0.9
+        reflex_gain: 0.0

@@ -40,7 +40,7 @@ log = logging.getLogger(__name__)
 CHOICE = "position.library"
 
 
-def _subset(item, mask: np.ndarray):
+def subset_rows(item, mask: np.ndarray):
     """A :class:`~humanjoint.paradigms.impedance.law.PositionTraining` restricted to the rows of ``mask``.
 
     Every quantity the screen, the torque refit and the score read is
@@ -73,8 +73,8 @@ def library_folds(training: Sequence) -> list[tuple[list, object, str]]:
     n = min(item.trial.n, k.size)
     inputs = np.column_stack([item.trial.target[:n], np.full(n, float(item.T0))])
     folds = interpolation_folds(n, None, k[:n] - np.mean(k[:n]), inputs[:, :1])
-    head = _subset(item, np.arange(item.trial.n) < n)
-    return [([_subset(head, train)], _subset(head, test), f"fold {i + 1} of trial {item.trial.number}")
+    head = subset_rows(item, np.arange(item.trial.n) < n)
+    return [([subset_rows(head, train)], subset_rows(head, test), f"fold {i + 1} of trial {item.trial.number}")
             for i, (train, test) in enumerate(folds)]
 
 

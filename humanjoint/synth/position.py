@@ -2,7 +2,7 @@
 
 A virtual joint is driven through a ramp-and-hold movement over several
 operating angles (raised-cosine ramps between holds, the angles in a new
-order each trial) with a small pseudo-random perturbation on it (a random
+order each trial, or as written with ``angle_order: as_given``) with a small pseudo-random perturbation on it (a random
 binary sequence with a minimum switching interval, smoothed by a
 second-order actuator of ``actuator_hz``). The torque it returns is the
 model of docs/model.md ("Imposed-position trials") with a stiffness that is a
@@ -41,6 +41,8 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
+#: How a trial visits ``angles_rad``: in a random order per trial, or as written (e.g. a sweep up and down).
+ANGLE_ORDERS = ("shuffled", "as_given")
 #: The stiffness shapes a ground truth may name (module docstring).
 SHAPES = ("exponential", "polynomial", "cycle", "ramp")
 #: The shapes whose k is a function of the operating angle alone.
@@ -79,6 +81,9 @@ class PositionTruth:
         in place of the first-order one.
     angles_rad : tuple of float
         Operating angles of the holds [rad].
+    angle_order : str
+        ``shuffled`` (a new random order each trial) or ``as_given`` (the holds in the written order, a
+        value written twice held twice: a sweep up and down visits every angle in each half of the trial).
     hold_s, ramp_s : float
         Length of each hold and of each ramp between holds [s].
     perturbation_rad : float
@@ -105,6 +110,7 @@ class PositionTruth:
     reflex_wn_hz: float | None = None
     reflex_zeta: float = 1.0
     angles_rad: tuple = (-0.2, -0.1, 0.0, 0.1, 0.2)
+    angle_order: str = "shuffled"
     hold_s: float = 4.0
     ramp_s: float = 1.0
     perturbation_rad: float = 0.015
@@ -123,6 +129,8 @@ class PositionTruth:
         if missing:
             raise ValueError(f"synthetic.position.stiffness: shape {shape} needs {', '.join(_SHAPE_KEYS[shape])}; "
                              f"missing {', '.join(missing)}")
+        if self.angle_order not in ANGLE_ORDERS:
+            raise ValueError(f"synthetic.position.angle_order must be one of {ANGLE_ORDERS}, got {self.angle_order!r}")
         if len(self.angles_rad) < 1 or self.hold_s <= 0 or self.ramp_s <= 0:
             raise ValueError("synthetic.position: angles_rad, hold_s and ramp_s must describe at least one hold")
         if self.length_s is not None and not self.length_s > 0:
@@ -262,7 +270,9 @@ def generate_position_trial(name: str, truth: PositionTruth, trial: int, seed: i
     fs = truth.rate_hz
     n = int(round(truth.duration_s * fs))
     t = np.arange(n) / fs
-    order = rng.permutation(len(truth.angles_rad))
+    order = rng.permutation(len(truth.angles_rad))  # drawn for both orders: the rest of the stream is the same
+    if truth.angle_order == "as_given":
+        order = np.arange(len(truth.angles_rad))
     theta_op = _movement(truth, t, order)
     theta = theta_op + _perturbation(truth, n, fs, rng)
     omega = np.gradient(theta, 1.0 / fs, edge_order=2)

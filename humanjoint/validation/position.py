@@ -14,6 +14,27 @@ each scored by the torque of the held-out trial (the paradigm's
   training trials: their profiles screened, the torque refit, the 3 % rule
   (:func:`humanjoint.laws.position.fit_position_law`), so that the held-out
   trial judges the method and not only the coefficients.
+* ``halves`` -- each training trial that moves its operating angle (a
+  ramp-and-hold trial), cut at the middle of its time: the whole law method
+  run on the first half (its profile's samples there; the model's settings,
+  so with one training trial the decisions take interpolation folds of that
+  half) and scored on the second half's samples whose operating angle lies
+  inside the range the first half visited (interpolation, never
+  extrapolation, as the decisions' folds; a trial keeping less than a quarter
+  of its second half is not scored);
+* ``halves_quadratic`` -- the baseline a user would fit instead, on the same
+  halves: k a quadratic of the operating angle (:data:`QUADRATIC`), its
+  coefficients, B, I and T0 by least squares of the first half's torque, scored
+  on the second half the same way. The law method earns its place on such a
+  trial where ``halves`` beats it.
+
+The halves are scored as every strategy is, by the scored samples' torque
+against their own constant fit. The second half is new data only in time: the
+profile the first half's screen reads was smoothed over the whole trial, so
+near the cut it has seen a fraction of a second of the second half (the
+smoother's span). A sweep that visits every angle in each half (the synthetic
+A6) keeps all of its second half; a trial whose angles come in a random order
+keeps the part of its second half inside the first half's angles.
 
 A strategy is a function ``(PositionFold) -> row or None`` (None: it does not
 score that trial); :func:`validate_position_model` runs those configured on
@@ -51,6 +72,8 @@ class PositionFold:
         Whether the model was trained on it.
     others : tuple of PositionTraining
         The model's other training trials, with their profiles (k and band).
+    profiled : PositionTraining or None
+        The scored trial with its own profile (k and band) when it is a training trial (``halves``).
     settings : mapping
         :func:`humanjoint.laws.position.fit_position_law`'s keyword arguments (the model's method).
     """
@@ -62,6 +85,7 @@ class PositionFold:
     is_train: bool
     others: tuple = ()
     settings: Mapping = field(default_factory=dict)
+    profiled: PositionTraining | None = None
 
 
 def _scored(score: Mapping, law: PositionLaw, train: bool, status: str = st.OK) -> dict:
@@ -96,6 +120,58 @@ def rescreen(fold: PositionFold) -> dict | None:
     return _scored(score_law(final.law, fold.item, B=final.B, inertia=final.inertia), final.law, False, fit.status)
 
 
+#: The ``halves_quadratic`` baseline's terms: k = c0 + c1 θ_op + c2 θ_op².
+QUADRATIC = ("1", "theta_op", "theta_op^2")
+#: The least share of a second half whose operating angle lies inside the first half's range for the halves to
+#: score it: below it the second half is mostly extrapolation.
+MIN_INSIDE = 0.25
+
+
+def halves_of(fold: PositionFold) -> tuple[PositionTraining, PositionTraining] | None:
+    """(first half with its profile, the second half's samples whose θ_op lies inside the first half's range) of
+    a training ramp-and-hold trial, cut at the middle of its time; None when the trial is not a training trial,
+    has no profile, holds one operating angle (θ_op moving less than the perturbation, in standard deviations:
+    the criterion of the noise estimate's model), or keeps less than :data:`MIN_INSIDE` of its second half
+    inside that range."""
+    from ..laws.position_decision import subset_rows
+    from ..paradigms.impedance.constants import perturbation
+
+    if not fold.is_train or fold.profiled is None:
+        return None
+    trial = fold.item.trial
+    if not np.std(trial.target) > np.std(perturbation(trial)):
+        return None
+    t, op = np.asarray(trial.t, dtype=float), np.asarray(trial.target, dtype=float)
+    first = t < t[0] + 0.5 * (t[-1] - t[0])
+    inside = ~first & (op >= op[first].min()) & (op <= op[first].max())  # interpolation, never extrapolation
+    if inside.sum() < MIN_INSIDE * (~first).sum():
+        return None
+    return subset_rows(fold.profiled, first), subset_rows(fold.item, inside)
+
+
+def halves(fold: PositionFold) -> dict | None:
+    """A training ramp-and-hold trial's first half trains the whole law method; its second half scores it."""
+    from ..laws.position import fit_position_law
+
+    parts = halves_of(fold)
+    if parts is None:
+        return None
+    first, second = parts
+    fit = fit_position_law([first], **fold.settings)
+    final = fit.final
+    return _scored(score_law(final.law, second, B=final.B, inertia=final.inertia), final.law, False, fit.status)
+
+
+def halves_quadratic(fold: PositionFold) -> dict | None:
+    """The same halves, k a quadratic of θ_op fitted by least squares of the first half's torque."""
+    parts = halves_of(fold)
+    if parts is None:
+        return None
+    first, second = parts
+    refit = refit_law(QUADRATIC, [first], k_bounds=(fold.law.k_min, fold.law.k_max))
+    return _scored(score_law(refit.law, second, B=refit.B, inertia=refit.inertia), refit.law, False, refit.status)
+
+
 def validate_position_model(model: str, law: PositionLaw, B: float, inertia: float,
                             items: Mapping[tuple, PositionTraining], train: Sequence[tuple],
                             profiles: Mapping[tuple, PositionTraining] | None = None,
@@ -124,7 +200,8 @@ def validate_position_model(model: str, law: PositionLaw, B: float, inertia: flo
     for name, strategy in run.items():
         for key, item in sorted(items.items()):
             others = tuple(profiles[k] for k in present if k != key)
-            fold = PositionFold(law, B, inertia, item, key in train, others, dict(settings or {}))
+            fold = PositionFold(law, B, inertia, item, key in train, others, dict(settings or {}),
+                                profiles.get(key) if key in present else None)
             row = strategy(fold)
             if row is not None:
                 rows.append({"model": model, "subject": key[0], "trial": key[1], "strategy": name,

@@ -71,6 +71,12 @@ STRATEGIES.register("constants_only", Strategy(nmm="humanjoint.validation.cross:
                     description="control: constant stiffness, K0 and the same constants re-fitted on the fold")
 STRATEGIES.register("leave_one_out", Strategy(impedance="humanjoint.validation.position:leave_one_out"), default=True,
                     description="each training trial left out: the law's terms, B, I refitted on the others")
+STRATEGIES.register("halves", Strategy(impedance="humanjoint.validation.position:halves"), default=True,
+                    description="each training ramp-and-hold trial cut in two: the whole law method on the first "
+                                "half, scored on the second")
+STRATEGIES.register("halves_quadratic", Strategy(impedance="humanjoint.validation.position:halves_quadratic"),
+                    default=True, description="the baseline on the same halves: k a quadratic of theta_op by least "
+                                              "squares of the first half's torque")
 STRATEGIES.register("rescreen", Strategy(impedance="humanjoint.validation.position:rescreen"),
                     description="opt-in: each training trial left out, the whole law method (screen of the others' "
                                 "profiles, refit, 3 % rule) re-run on the others")

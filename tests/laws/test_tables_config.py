@@ -56,8 +56,8 @@ def test_default_models_are_the_thesis_three():
     assert {name: [(r.subject, r.trial) for r in refs] for name, refs in models.items()
             if tasks[name] == "disturbance"} == {
         "model1": [("S2", 1)], "model2": [("S2", 2)], "combined": [("S2", 1), ("S2", 2)]}
-    # beside them, one model of the synthetic imposed-position cohort
-    assert {name for name, task in tasks.items() if task == "position"} == {"ankle_synthetic"}
+    # beside them, two models of the synthetic imposed-position cohort (A1's three trials, A6's one)
+    assert {name for name, task in tasks.items() if task == "position"} == {"ankle_synthetic", "ankle_sweep"}
     assert hj.law_roles(cfg) == {"model1": "model1", "model2": "model2", "combined": "combined"}
     assert hj.other_subject_trial(cfg) == hj.TrialRef("S1", "disturbance", 1)
 

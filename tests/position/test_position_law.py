@@ -97,7 +97,9 @@ def test_leave_one_trial_out_scores_the_trial_left_out(exact_trials):
     profiles = {("A9", t.trial.number): t for t in training}
     settings = {"library": position_library(max_degree=2), "samples": SampleRule("all", skip_s=0.5, stride_s=0.02)}
     default = validate_position_model("m", fit.law, fit.B, fit.inertia, items, list(items), profiles, settings)
-    assert list(dict.fromkeys(default.strategy)) == ["as_is", "leave_one_out"]  # rescreen is opt-in
+    shown = list(dict.fromkeys(default.strategy))  # rescreen is opt-in; the halves score what they can cut
+    assert shown[:2] == ["as_is", "leave_one_out"] and set(shown[2:]) <= {"halves", "halves_quadratic"}
+    default = default[default.strategy.isin(["as_is", "leave_one_out"])].reset_index(drop=True)
     table = validate_position_model("m", fit.law, fit.B, fit.inertia, items, list(items), profiles, settings,
                                     strategies=["as_is", "leave_one_out", "rescreen"])
     assert list(dict.fromkeys(table.strategy)) == ["as_is", "leave_one_out", "rescreen"]

@@ -22,10 +22,10 @@ def test_the_default_cohort_builds_every_stage():
     outputs = p.all_outputs()
     trials = [f for f in outputs if f.startswith("results/trials/")]
     # 12 subjects with 6 step trials, S1 and S2 with 10 disturbance trials, the synthetic ankles A1, A2 with 3 + 2
-    # position trials, A3 (cycles), A4 (a contraction ramp), A5 (a late reflex) with 2 each
-    assert len(trials) == 12 * 6 + 2 * 10 + 3 + 2 + 3 * 2
+    # position trials, A3 (cycles), A4 (a contraction ramp), A5 (a late reflex), A6 (a sweep) with 2 each
+    assert len(trials) == 12 * 6 + 2 * 10 + 3 + 2 + 4 * 2
     position = [f for f in outputs if "/position/" in f and f.startswith("results/profiles/")]
-    assert len([f for f in position if f.endswith(".parquet")]) == (5 + 3 * 2) * 2  # two methods
+    assert len([f for f in position if f.endswith(".parquet")]) == (5 + 4 * 2) * 2  # two methods
     assert sorted(f for f in position if f.endswith(".phase.csv")) == [
         "results/profiles/A3/position/trial01.phase.csv", "results/profiles/A3/position/trial02.phase.csv"]
     assert len([f for f in outputs if f.startswith("results/profiles/S")]) == 2 * 10 * 2  # two methods
@@ -33,9 +33,9 @@ def test_the_default_cohort_builds_every_stage():
     # the recovery targets: the full profile of every synthetic trial of both paradigms, one table
     assert "results/tables/recovery_targets.csv" in outputs
     targets = p.recovery_targets_inputs(SimpleNamespace())
-    assert len(targets["disturbance"]) == 2 * 10 and len(targets["position"]) == 5 + 3 * 2
+    assert len(targets["disturbance"]) == 2 * 10 and len(targets["position"]) == 5 + 4 * 2
     assert all(f.endswith(".full.parquet") for f in targets["disturbance"] + targets["position"])
-    assert [d.rsplit("/", 1)[1] for d in targets["truth"]] == ["S1", "S2", "A1", "A2", "A3", "A4", "A5"]
+    assert [d.rsplit("/", 1)[1] for d in targets["truth"]] == ["S1", "S2", "A1", "A2", "A3", "A4", "A5", "A6"]
     assert list(p.law_figures()) == ["fig5_2", "fig5_3", "fig5_4", "fig5_5", "fig5_6"]
     assert p.recovery_models == ["model1", "model2", "combined"]
     assert {"results/figures/fig6_4.png", "results/validation/mixed_effects.csv"} <= set(outputs)

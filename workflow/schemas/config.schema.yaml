@@ -831,6 +831,7 @@ properties:
                 reflex_wn_hz: {$ref: "#/$defs/positive"}
                 reflex_zeta: {$ref: "#/$defs/positive"}
                 angles_rad: {type: array, items: {type: number}, minItems: 1}
+                angle_order: {enum: [shuffled, as_given], default: shuffled}
                 hold_s: {$ref: "#/$defs/positive"}
                 ramp_s: {$ref: "#/$defs/positive"}
                 perturbation_rad: {$ref: "#/$defs/positive"}

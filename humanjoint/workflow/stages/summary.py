@@ -227,7 +227,31 @@ def position_part(position: Mapping) -> tuple[list[str], list[str]]:
                 trials=("trial", "size"), vaf_law=("vaf_law", "median"), vaf_const=("vaf_const", "median"),
                 improvement=("improvement", "median")).reset_index()
             parts[is_synthetic] += _table(rows, "Position validation: torque VAF on trials", (f"From {path}.",))
+            halves = halves_table(mine)
+            if len(halves):
+                parts[is_synthetic] += _table(halves, "Position validation: a law from the first half of a "
+                                              "ramp-and-hold trial against a quadratic k(theta_op)",
+                                              (f"From {path}: strategies halves (the whole law method on the first "
+                                               "half) and halves_quadratic (least squares of the first half's "
+                                               "torque), each scored by 1 - SSE_law/SSE_const on the second "
+                                               "half's samples inside the first half's angles; NaN: not ok "
+                                               "(status).",))
     return parts[True], parts[False]
+
+
+def halves_table(validation: pd.DataFrame) -> pd.DataFrame:
+    """Per model and trial, the ``halves`` law's and the ``halves_quadratic`` baseline's improvement on the second
+    half and whether the law beats it (``law_beats``); empty without both strategies' rows."""
+    wanted = validation[validation.strategy.isin(["halves", "halves_quadratic"])]
+    if wanted.empty or wanted.strategy.nunique() < 2:
+        return pd.DataFrame()
+    wide = wanted.pivot_table(index=["model", "subject", "trial"], columns="strategy", values="improvement",
+                              aggfunc="first", dropna=False)
+    terms = wanted[wanted.strategy == "halves"].set_index(["model", "subject", "trial"]).terms
+    out = pd.DataFrame({"law": wide.get("halves"), "quadratic": wide.get("halves_quadratic")})
+    out["law_beats"] = (out.law > out.quadratic).map({True: "yes", False: "no"})
+    out["law_terms"] = terms.reindex(out.index)
+    return out.reset_index()
 
 
 def bench_part(bench_csv) -> list[str]:
