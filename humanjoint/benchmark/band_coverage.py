@@ -28,7 +28,7 @@ REFIT_HELD = (False, True)
 #: The operating angle's speed [rad/s] above which a sample counts as between holds (``cov_moving``).
 MOVING_RAD_S = 1e-3
 #: The synthetic position subjects of the default cohort.
-COHORT = ("A1", "A2", "A3", "A4", "A5")
+COHORT = ("A1", "A2", "A3", "A4", "A5", "A6")
 
 
 def _items(results: Path, background: str):
