@@ -21,6 +21,16 @@ PARADIGM = ImpedanceParadigm()
 DURATION_S = 10.0
 
 
+def rig_grid_trial(kind: str, seed: int) -> tuple[Trial, object]:
+    """A rig-generator trial of ``kind`` (:mod:`humanjoint.synth.position_rig`) on the 200 Hz grid, and its truth."""
+    raw, ground = generate_rig_trial(RigTruth(kind=kind, duration_s=DURATION_S), seed)
+    rec = RawTrial("rig.csv", "position", raw.time_s.to_numpy(), raw.theta_rad.to_numpy(), raw.torque_nm.to_numpy(),
+                   np.zeros(len(raw)), RigTruth().rate_hz, has_target=False)
+    trial = Trial.from_frame(to_position_grid(rec, PositionSettings()), {"subject": "R9", "task": "position",
+                                                                         "trial": 1})
+    return trial, ground
+
+
 def test_the_long_run_factor_of_white_and_of_ar1_scores():
     rng = np.random.default_rng(2)
     white = rng.normal(size=20000)
@@ -45,12 +55,7 @@ def test_a_coloured_noise_trials_band_covers_with_the_long_run_rule_and_not_with
 
     # the rig generator (a second-order servo integrated exactly, 15 Hz coloured torque noise, a sensor pole):
     # k twelvefold within each 1.5 s cycle
-    truth = RigTruth(kind="cycle", duration_s=DURATION_S)
-    raw, ground = generate_rig_trial(truth, 3)
-    rec = RawTrial("rig.csv", "position", raw.time_s.to_numpy(), raw.theta_rad.to_numpy(), raw.torque_nm.to_numpy(),
-                   np.zeros(len(raw)), truth.rate_hz, has_target=False)
-    trial = Trial.from_frame(to_position_grid(rec, PositionSettings()), {"subject": "R9", "task": "position",
-                                                                         "trial": 1})
+    trial, ground = rig_grid_trial("cycle", 3)
     problem = PARADIGM.profile_problem(trial, fit_constants([trial]).values[0])
     full = make_method("full", {})
     smoothing = Discrepancy(noise="measured").choose(problem, full)  # one λ, two bands
@@ -116,12 +121,7 @@ def test_the_whole_trial_window_refits_a_wrong_inertia_and_the_background_keeps_
     from humanjoint.profiles.methods import make_method
     from humanjoint.profiles.regularization import Discrepancy
 
-    truth = RigTruth(kind="constant", duration_s=DURATION_S)
-    raw, _ = generate_rig_trial(truth, 4)
-    rec = RawTrial("rig.csv", "position", raw.time_s.to_numpy(), raw.theta_rad.to_numpy(), raw.torque_nm.to_numpy(),
-                   np.zeros(len(raw)), truth.rate_hz, has_target=False)
-    trial = Trial.from_frame(to_position_grid(rec, PositionSettings()), {"subject": "R9", "task": "position",
-                                                                         "trial": 1})
+    trial, _ = rig_grid_trial("constant", 4)
     values = dict(fit_constants([trial]).values[0])
     fitted_I, values["I"] = values["I"], 1.4 * values["I"]
     late = trial.t >= 1.0
@@ -140,4 +140,4 @@ def test_the_whole_trial_window_refits_a_wrong_inertia_and_the_background_keeps_
             assert profile.extras["held"] == {}
     assert error[True] < 0.01 and error[False] > 0.5  # held, α ΔI moves the level of k(t) far from K
     # T0 is the held constant plus the background spline in both: the inertia's correction is not in it
-    assert np.ptp(T0[True] - T0[False]) < 0.05 * np.ptp(raw.torque_nm)
+    assert np.ptp(T0[True] - T0[False]) < 0.05 * np.ptp(trial.D)
