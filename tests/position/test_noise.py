@@ -104,3 +104,40 @@ def test_a_stationary_real_trial_stays_flat_with_the_measured_noise(tmp_path):
     q1, med, q3 = np.percentile(k, [25, 50, 75])
     assert med == pytest.approx(ols_fit(trial)["K"], rel=0.05)
     assert (q3 - q1) / med < 0.25
+
+
+def _cycle_signals(sd: float, k_amplitude: float, seed: int = 5):
+    rng = np.random.default_rng(seed)
+    n, dt = 12000, 0.005
+    t = np.arange(n) * dt
+    p = np.convolve(rng.choice([-0.02, 0.02], n), np.ones(4) / 4, mode="same")
+    omega = np.gradient(p, dt)
+    k = 50.0 + k_amplitude * np.sin(2 * np.pi * t / 1.5)
+    return p, omega, k * p + 0.7 * omega + rng.normal(0.0, sd, n), dt
+
+
+def test_held_out_blocks_raise_the_local_degree_where_a_quadratic_misses_k_within_a_window():
+    """Known answer: k twelvefold within each 1.5 s cycle, 1.2 s windows (a cohort trial's), white noise of SD
+    0.05 N m. A quadratic in time misses the cycle within a window and its σ² comes out high; the degree that
+    best predicts held-out blocks inside the windows is higher and its σ² the noise's."""
+    from humanjoint.paradigms.impedance.noise import choose_degree
+
+    p, omega, y, dt = _cycle_signals(0.05, 45.0)
+    assert torque_noise(p, omega, y, dt, window_s=1.2, degree=2).variance > 1.3 * 0.05**2
+    choice = choose_degree(p, omega, y, dt, 1.2)
+    assert choice.degree >= 3 and sorted(choice.scores) == [2, 3, 4] and "held-out blocks" in choice.describe()
+    best = min(choice.scores.values())
+    assert choice.scores[choice.degree] - best <= choice.se[choice.degree]  # the one-SE rule
+    assert all(choice.scores[d] - best > choice.se[d] for d in choice.scores if d < choice.degree)
+    assert torque_noise(p, omega, y, dt, window_s=1.2, degree=choice.degree).variance == pytest.approx(0.05**2,
+                                                                                                      rel=0.06)
+    # a constant k: every degree holds it, the quadratic stays, and its σ² is the noise's
+    p, omega, y, dt = _cycle_signals(0.05, 0.0)
+    flat = choose_degree(p, omega, y, dt, 1.2)
+    assert flat.degree == 2
+    assert torque_noise(p, omega, y, dt, window_s=1.2, degree=flat.degree).variance == pytest.approx(0.05**2,
+                                                                                                    rel=0.06)
+    with pytest.raises(ValueError, match="degrees must be"):
+        choose_degree(p, omega, y, dt, 1.2, degrees=())
+    with pytest.raises(ValueError, match="window"):
+        choose_degree(p[:50], omega[:50], y[:50], dt, 0.03)  # 6 steps for 6 unknowns

@@ -12,7 +12,8 @@ The estimate here assumes only that k(t) is *locally smooth*: over every
 window the torque less the held parts -- and less the background torque's
 slow part T0(t) - T0 that the profile itself fits (:mod:`.background`,
 chosen without this estimate) -- is fitted by least squares with k a
-polynomial of degree ``degree`` (2) in time and one damping B::
+polynomial of degree ``degree`` in time (2, or the degree held-out blocks
+choose: "The local degree" below) and one damping B::
 
     y(i) - ΔT0(t_i) = (c0 + c1 s + c2 s^2) p(i) + B ω(i) + e(i),   s in [-1, 1] across the window
 
@@ -33,6 +34,19 @@ profile's T0(t), λ fell by more than a decade and the ``full`` profile hit
 its k'' limits at hundreds of steps; on the real ankle trials, whose torque
 holds much slow noise, the profiles' interquartile range rose from 7-19 % to
 15-39 %. It is kept for comparison.
+
+The local degree (:func:`choose_degree`): every window is cut into seven
+equal blocks, each of the five inner ones left out in turn (interpolation),
+the rest fitted with each degree of :data:`DEGREES` (2, 3, 4) and the block
+predicted; the lowest degree whose held-out SSE per window lies within one
+standard error of the least is taken. A quadratic that cannot follow k within
+a window leaves its misfit in σ² and the profile comes out too smooth (on the
+synthetic A3, k twelvefold within 1.5 s in 1.2 s windows, degree 4 is taken
+and the profile's RMS error falls from 0.31 to 0.09 of the truth's SD).
+Degrees 0 and 1 are not candidates: where k moves at all, a local model too
+simple for it biases σ² upward, and the discrepancy λ is steep in σ² (on a
+contraction ramp a 6 % higher σ² multiplied λ by 3.6), while the held-out
+blocks cannot tell a slowly moving k from a constant one.
 
 The window: it holds ``switches`` (30) correlation times of the perturbation (the lag at which its
 autocorrelation falls to one half: about one switch of a binary sequence),
@@ -133,29 +147,111 @@ def torque_noise(p: np.ndarray, omega: np.ndarray, y: np.ndarray, dt: float, win
         raise ValueError(f"degree must be an integer >= 0 and window_s > 0, got {degree!r}, {window_s!r}")
     if background_degree is not None and (int(background_degree) != background_degree or background_degree < 0):
         raise ValueError(f"background_degree must be an integer >= 0 or None, got {background_degree!r}")
+    P, W, Y, s, n_bg = _windows(p, omega, y, dt, window_s, int(degree) + 2, background_degree)
+    X = _design(P, W, s, int(degree), n_bg)
+    r = Y - np.einsum("mwi,mi->mw", X, _local_coef(X, Y))
+    dof = P.shape[0] * (P.shape[1] - X.shape[2])
+    return TorqueNoise(float(np.sum(r * r)) / dof, int(P.shape[0]), int(dof), float(window_s), int(degree),
+                       -1 if background_degree is None else int(background_degree))
+
+
+def _windows(p, omega, y, dt: float, window_s: float, unknowns: int, background_degree: int | None):
+    """The disjoint windows of p, ω, y as (m, width) arrays, the local time s in [-1, 1] and the background's
+    column count; ValueError when no window has more samples than ``unknowns`` (plus the background's)."""
     width = int(round(window_s / dt))
     n_bg = 0 if background_degree is None else int(background_degree) + 1
-    unknowns = int(degree) + 2 + n_bg
+    unknowns += n_bg
     m = p.size // max(width, 1)
     if width <= unknowns or m < 1:
         raise ValueError(f"a {window_s:g} s window holds {width} steps of {dt:g} s and the trial {p.size}: "
                          f"the local fits need more than {unknowns} steps in at least one window")
     P, W, Y = (a[: m * width].reshape(m, width) for a in (p, omega, y))
-    s = np.linspace(-1.0, 1.0, width)
+    return P, W, Y, np.linspace(-1.0, 1.0, width), n_bg
+
+
+def _design(P, W, s, degree: int, n_bg: int) -> np.ndarray:
+    """Every window's local design (m, width, unknowns): p s^0..p s^degree, ω, and the background's s^0.."""
     ones = np.ones_like(P)
-    X = np.stack([P * s ** d for d in range(int(degree) + 1)] + [W] + [ones * s ** d for d in range(n_bg)],
-                 axis=2)  # (m, width, unknowns)
+    return np.stack([P * s ** d for d in range(degree + 1)] + [W] + [ones * s ** d for d in range(n_bg)], axis=2)
+
+
+def _local_coef(X: np.ndarray, Y: np.ndarray) -> np.ndarray:
+    """Each window's least-squares coefficients (m, unknowns) of ``Y ~ X``."""
     G = np.einsum("mwi,mwj->mij", X, X)
     b = np.einsum("mwi,mw->mi", X, Y)
     # lstsq per window would cost m SVDs; the normal equations are tiny, and scaled per column (p, ω and 1
     # differ by orders of magnitude) they are well conditioned
     norm = np.sqrt(np.maximum(np.einsum("mii->mi", G), 1e-300))
     Gs = G / norm[:, :, None] / norm[:, None, :]
-    coef = np.linalg.solve(Gs + 1e-12 * np.eye(unknowns), (b / norm)[..., None])[..., 0] / norm
-    r = Y - np.einsum("mwi,mi->mw", X, coef)
-    dof = m * (width - unknowns)
-    return TorqueNoise(float(np.sum(r * r)) / dof, int(m), int(dof), float(window_s), int(degree),
-                       -1 if background_degree is None else int(background_degree))
+    return np.linalg.solve(Gs + 1e-12 * np.eye(X.shape[2]), (b / norm)[..., None])[..., 0] / norm
+
+
+#: The local degrees of k the noise estimate chooses among (module docstring, "The local degree": none below the
+#: quadratic), and the held-out blocks per window of the choice.
+DEGREES, DEGREE_FOLDS = (2, 3, 4), 5
+
+
+@dataclass(frozen=True)
+class DegreeChoice:
+    """The local degree of k chosen by held-out blocks (:func:`choose_degree`).
+
+    Attributes
+    ----------
+    degree : int
+        The chosen degree: the lowest whose held-out SSE lies within one standard error of the least.
+    scores : dict
+        Degree -> mean held-out torque SSE per window, summed over the folds [N^2 m^2].
+    se : dict
+        Degree -> standard error of its paired per-window difference from the least [N^2 m^2].
+    """
+
+    degree: int
+    scores: dict
+    se: dict
+
+    def describe(self) -> str:
+        shown = ", ".join(f"{d}: {v:.4g}" for d, v in self.scores.items())
+        return (f"degree {self.degree} chosen by held-out blocks inside each window, the lowest within one SE of "
+                f"the best (held-out SSE per window by degree {shown})")
+
+
+def choose_degree(p: np.ndarray, omega: np.ndarray, y: np.ndarray, dt: float, window_s: float,
+                  degrees=DEGREES, folds: int = DEGREE_FOLDS, background_degree: int | None = None) -> DegreeChoice:
+    """The local degree of k [-] whose fits best predict held-out blocks of their own windows (module docstring,
+    "The local degree").
+
+    Every window of :func:`torque_noise` is cut into ``folds + 2`` equal blocks; fold j leaves out block j + 1
+    (never a window's first or last: the held-out block lies inside the fitted samples, interpolation), fits
+    the rest with k a polynomial of each degree in ``degrees`` and B (and the local background), and predicts
+    the block. Rule: the lowest degree whose mean held-out SSE per window lies within one standard error (of
+    the paired per-window differences) of the least -- a higher degree only where the held-out blocks show it.
+    """
+    degrees = tuple(int(d) for d in degrees)
+    if not degrees or min(degrees) < 0 or int(folds) != folds or folds < 1:
+        raise ValueError(f"degrees must be integers >= 0 and folds an integer >= 1, got {degrees!r}, {folds!r}")
+    P, W, Y, s, n_bg = _windows(np.asarray(p, dtype=float), np.asarray(omega, dtype=float),
+                                np.asarray(y, dtype=float), dt, window_s, max(degrees) + 2, background_degree)
+    width = P.shape[1]
+    edges = np.linspace(0, width, int(folds) + 3).astype(int)
+    if width - int(np.max(np.diff(edges))) <= max(degrees) + 2 + n_bg:
+        raise ValueError(f"a {window_s:g} s window of {width} steps is too short for {folds} held-out blocks")
+    per_window = {}
+    for degree in sorted(degrees):
+        X = _design(P, W, s, degree, n_bg)
+        sse = np.zeros(P.shape[0])
+        for j in range(int(folds)):
+            held = np.zeros(width, dtype=bool)
+            held[edges[j + 1]:edges[j + 2]] = True
+            coef = _local_coef(X[:, ~held], Y[:, ~held])
+            r = Y[:, held] - np.einsum("mwi,mi->mw", X[:, held], coef)
+            sse += np.sum(r * r, axis=1)
+        per_window[degree] = sse
+    best = min(per_window, key=lambda d: per_window[d].mean())
+    m = P.shape[0]
+    se = {d: float(np.std(v - per_window[best], ddof=1) / np.sqrt(m)) if m > 1 else 0.0
+          for d, v in per_window.items()}
+    chosen = next(d for d in per_window if per_window[d].mean() - per_window[best].mean() <= se[d])
+    return DegreeChoice(chosen, {d: float(v.mean()) for d, v in per_window.items()}, se)
 
 
 #: The sources of the discrepancy principle's σ² (``position.profiles.regularization.noise``):
@@ -186,7 +282,8 @@ def window_for(p: np.ndarray, dt: float, switches: float = SWITCHES, min_window_
 
 def measured_variance(problem, background: str = "held") -> tuple[float, str]:
     """σ² [N^2 m^2] of a :class:`~.problem.PositionProblem` by :func:`torque_noise` on the window
-    :func:`window_for` gives, and what it is (θ_op is not used).
+    :func:`window_for` gives, k's local degree the one :func:`choose_degree` picks, and what it is (θ_op is not
+    used).
 
     ``background``: ``held`` -- the background's slow part the profile itself fits (the problem's
     :meth:`~.problem.PositionProblem.background`, chosen without this estimate) is taken out first and the
@@ -196,9 +293,11 @@ def measured_variance(problem, background: str = "held") -> tuple[float, str]:
     choice = problem.background() if background == "held" else None
     if choice is not None:
         y = y - choice.offset
-    noise = torque_noise(problem.p, problem.omega, y, problem.dt, window_for(problem.p, problem.dt),
-                         background_degree=None if background == "held" else 1)
-    what = noise.describe()
+    window_s, bg = window_for(problem.p, problem.dt), None if background == "held" else 1
+    local = choose_degree(problem.p, problem.omega, y, problem.dt, window_s, background_degree=bg)
+    noise = torque_noise(problem.p, problem.omega, y, problem.dt, window_s, degree=local.degree,
+                         background_degree=bg)
+    what = f"{noise.describe()}, {local.describe()}"
     if choice is not None:
         what += ", the profile's T0(t) taken out"
     return noise.variance, what
