@@ -45,7 +45,7 @@ synthetic A3, k twelvefold within 1.5 s in 1.2 s windows, degree 4 is taken
 and the profile's RMS error falls from 0.31 to 0.09 of the truth's SD).
 Degrees 0 and 1 are not candidates: where k moves at all, a local model too
 simple for it biases σ² upward, and the discrepancy λ is steep in σ² (on a
-contraction ramp a 6 % higher σ² multiplied λ by 3.6), while the held-out
+contraction ramp a 7 % higher σ² multiplied λ by 6.5), while the held-out
 blocks cannot tell a slowly moving k from a constant one.
 
 The window: it holds ``switches`` (30) correlation times of the perturbation (the lag at which its
