@@ -140,7 +140,7 @@ position:                 # imposed-position trials, task position (docs/model.m
     k_bounds: [0.0, 1000.0]   # N m/rad: the task's own (a contracting ankle reaches 150-200)
     B_bounds: [0.0, 20.0]     # N m s/rad
     optimize_damping: true    # B per interval (profiles.interval_s); k' and k'' are profiles.dk_max, ddk_max converted
-    regularization: {method: discrepancy}   # noise: measured (default; local fits, k any smooth k(t)) or operating_point; band: long_run (default: σ² x the residual score's long-run variance) or white
+    regularization: {method: discrepancy}   # noise: measured (default; local fits, k any smooth k(t)), measured_degree (their degree by held-out blocks) or operating_point; band: long_run (default: σ² x the residual score's long-run variance) or white
   laws:
     {max_factors: 4, max_power: 3, max_degree: 4, profile_method: full, samples: all, skip_s: 1.0, stride_s: 0.02,
      decide: {signals: [[theta_op], [theta_op, T0]]}}   # libraries weighed against all five signals (decisions.csv)

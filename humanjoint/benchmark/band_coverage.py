@@ -1,6 +1,7 @@
 """The coverage of the position ``full`` band under each band rule, on synthetic trials whose k(t) is known.
 
-``python -m humanjoint.benchmark.band_coverage RESULTS_DIR`` prints, per trial, the `full` profile's
+``python -m humanjoint.benchmark.band_coverage RESULTS_DIR [auto|constant] [measured|measured_degree]`` (the
+constant fit's background, the profiles' noise source) prints, per trial, the `full` profile's
 corr, RMS error over the truth's SD, bias and, for each rule of :data:`humanjoint.profiles.base.BAND_RULES`,
 the band's coverage of the true k on every sample after the first second and its median half-width
 (docs/methods/position.md, "The band"). The trials: the default cohort's synthetic position subjects as
@@ -74,7 +75,7 @@ def _split_coverage(trial, profile, k_true: np.ndarray, skip_s: float) -> dict:
             for name, part in (("moving", moving), ("still", ~moving))}
 
 
-def band_coverage(results, background: str = "auto", skip_s: float = 1.0) -> pd.DataFrame:
+def band_coverage(results, background: str = "auto", skip_s: float = 1.0, noise: str = "measured") -> pd.DataFrame:
     """One row per trial: ``set subject trial I corr rms_sd bias f cov_{rule} half_{rule}`` (module docstring).
 
     The scores are :func:`humanjoint.profiles.report.recovery`'s on every sample after ``skip_s`` [s], as the
@@ -92,7 +93,7 @@ def band_coverage(results, background: str = "auto", skip_s: float = 1.0) -> pd.
         truth = pd.DataFrame({"k": k_true})
         for refit in REFIT_HELD:
             problem = paradigm.profile_problem(trial, values, reflex=pathway, refit_held=refit)
-            smoothing = Discrepancy(noise="measured").choose(problem, full)
+            smoothing = Discrepancy(noise=noise).choose(problem, full)
             row = {"set": label, "subject": trial.subject, "trial": trial.number, "I_refit": refit, "I": values["I"]}
             for rule in BAND_RULES:
                 profile = problem.fit(full, replace(smoothing, band=rule))
@@ -116,8 +117,10 @@ def main(argv=None) -> None:
 
     argv = sys.argv[1:] if argv is None else argv
     if not argv:
-        raise SystemExit("usage: python -m humanjoint.benchmark.band_coverage RESULTS_DIR [auto|constant]")
-    table = band_coverage(argv[0], argv[1] if len(argv) > 1 else "auto")
+        raise SystemExit("usage: python -m humanjoint.benchmark.band_coverage RESULTS_DIR [auto|constant] "
+                         "[measured|measured_degree]")
+    table = band_coverage(argv[0], argv[1] if len(argv) > 1 else "auto",
+                          noise=argv[2] if len(argv) > 2 else "measured")
     with pd.option_context("display.width", 250, "display.max_rows", 500):
         # fixed decimals: a rig-constant trial's rms_sd (over the 1e-12 floor) would turn the column to exponents
         print(table.to_string(index=False, float_format="{:.3f}".format))

@@ -137,6 +137,10 @@ def test_held_out_blocks_raise_the_local_degree_where_a_quadratic_misses_k_withi
     assert flat.degree == 2
     assert torque_noise(p, omega, y, dt, window_s=1.2, degree=flat.degree).variance == pytest.approx(0.05**2,
                                                                                                     rel=0.06)
+    # the noise sources: measured keeps the quadratic, measured_degree chooses (here the quadratic stays)
+    problem = PositionProblem(p, omega, y, y, dt, 0.7, 50.0, np.zeros(p.size), t0_knot_s=None)
+    assert "degree-2" in problem.noise_variance("measured")[1] and "held-out" not in problem.noise_variance()[1]
+    assert "held-out blocks" in problem.noise_variance("measured_degree")[1]
     with pytest.raises(ValueError, match="degrees must be"):
         choose_degree(p, omega, y, dt, 1.2, degrees=())
     with pytest.raises(ValueError, match="window"):

@@ -410,7 +410,7 @@ properties:
                 tol: {exclusiveMinimum: 0}
                 noise_scale: {exclusiveMinimum: 0}
                 weight: {exclusiveMinimum: 0, description: "lambda / mean(p^2)"}
-                noise: {enum: [measured, operating_point, null]}
+                noise: {enum: [measured, measured_degree, operating_point, null]}
                 band: {enum: [long_run, white]}
             properties:
               method: {x-registry: position_regularization, x-registry-default: position_regularization}

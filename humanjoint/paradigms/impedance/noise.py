@@ -12,8 +12,9 @@ The estimate here assumes only that k(t) is *locally smooth*: over every
 window the torque less the held parts -- and less the background torque's
 slow part T0(t) - T0 that the profile itself fits (:mod:`.background`,
 chosen without this estimate) -- is fitted by least squares with k a
-polynomial of degree ``degree`` in time (2, or the degree held-out blocks
-choose: "The local degree" below) and one damping B::
+polynomial of degree ``degree`` in time (2; with the source
+``measured_degree`` the degree held-out blocks choose, "The local degree"
+below) and one damping B::
 
     y(i) - ΔT0(t_i) = (c0 + c1 s + c2 s^2) p(i) + B ω(i) + e(i),   s in [-1, 1] across the window
 
@@ -35,7 +36,8 @@ its k'' limits at hundreds of steps; on the real ankle trials, whose torque
 holds much slow noise, the profiles' interquartile range rose from 7-19 % to
 15-39 %. It is kept for comparison.
 
-The local degree (:func:`choose_degree`): every window is cut into seven
+The local degree (:func:`choose_degree`, noise source ``measured_degree``,
+opt-in): every window is cut into seven
 equal blocks, each of the five inner ones left out in turn (interpolation),
 the rest fitted with each degree of :data:`DEGREES` (2, 3, 4) and the block
 predicted; the lowest degree whose held-out SSE per window lies within one
@@ -46,7 +48,11 @@ and the profile's RMS error falls from 0.31 to 0.09 of the truth's SD).
 Degrees 0 and 1 are not candidates: where k moves at all, a local model too
 simple for it biases σ² upward, and the discrepancy λ is steep in σ² (on a
 contraction ramp a 7 % higher σ² multiplied λ by 6.5), while the held-out
-blocks cannot tell a slowly moving k from a constant one.
+blocks cannot tell a slowly moving k from a constant one. It is not the
+default: the smaller λ it gives where k moves fast leaves more of the Chapter 4
+k'' limits to the QP (on the 150 s, 1 kHz benchmark trial of movement cycles
+450 rows instead of 82), and the ``full`` profile of that trial then takes
+about 10 s instead of 1.5 s.
 
 The window: it holds ``switches`` (30) correlation times of the perturbation (the lag at which its
 autocorrelation falls to one half: about one switch of a binary sequence),
@@ -186,8 +192,8 @@ def _local_coef(X: np.ndarray, Y: np.ndarray) -> np.ndarray:
     return np.linalg.solve(Gs + 1e-12 * np.eye(X.shape[2]), (b / norm)[..., None])[..., 0] / norm
 
 
-#: The local degrees of k the noise estimate chooses among (module docstring, "The local degree": none below the
-#: quadratic), and the held-out blocks per window of the choice.
+#: The local degrees of k the noise source ``measured_degree`` chooses among (module docstring, "The local
+#: degree": none below the quadratic), and the held-out blocks per window of the choice; ``measured`` keeps 2.
 DEGREES, DEGREE_FOLDS = (2, 3, 4), 5
 
 
@@ -256,7 +262,7 @@ def choose_degree(p: np.ndarray, omega: np.ndarray, y: np.ndarray, dt: float, wi
 
 #: The sources of the discrepancy principle's σ² (``position.profiles.regularization.noise``):
 #: :meth:`~.problem.PositionProblem.operating_point_variance` and :func:`measured_variance`.
-NOISE_SOURCES = ("operating_point", "measured")
+NOISE_SOURCES = ("operating_point", "measured", "measured_degree")
 #: The one the impedance paradigm uses unless told otherwise: the noise measured without a model of how k varies,
 #: so that the profile, not the noise model, decides whether k(t) moves (docs/methods/position.md).
 DEFAULT_NOISE = "measured"
@@ -280,10 +286,10 @@ def window_for(p: np.ndarray, dt: float, switches: float = SWITCHES, min_window_
     return max(float(min_window_s), float(switches) * correlation_time(p, dt))
 
 
-def measured_variance(problem, background: str = "held") -> tuple[float, str]:
+def measured_variance(problem, background: str = "held", degrees=(2,)) -> tuple[float, str]:
     """σ² [N^2 m^2] of a :class:`~.problem.PositionProblem` by :func:`torque_noise` on the window
-    :func:`window_for` gives, k's local degree the one :func:`choose_degree` picks, and what it is (θ_op is not
-    used).
+    :func:`window_for` gives, and what it is (θ_op is not used). ``degrees``: the local degrees of k tried, the
+    one :func:`choose_degree` picks used (one degree: that one, no choice made).
 
     ``background``: ``held`` -- the background's slow part the profile itself fits (the problem's
     :meth:`~.problem.PositionProblem.background`, chosen without this estimate) is taken out first and the
@@ -294,10 +300,12 @@ def measured_variance(problem, background: str = "held") -> tuple[float, str]:
     if choice is not None:
         y = y - choice.offset
     window_s, bg = window_for(problem.p, problem.dt), None if background == "held" else 1
-    local = choose_degree(problem.p, problem.omega, y, problem.dt, window_s, background_degree=bg)
-    noise = torque_noise(problem.p, problem.omega, y, problem.dt, window_s, degree=local.degree,
-                         background_degree=bg)
-    what = f"{noise.describe()}, {local.describe()}"
+    degrees = tuple(degrees)
+    local = (choose_degree(problem.p, problem.omega, y, problem.dt, window_s, degrees, background_degree=bg)
+             if len(degrees) > 1 else None)
+    noise = torque_noise(problem.p, problem.omega, y, problem.dt, window_s,
+                         degree=degrees[0] if local is None else local.degree, background_degree=bg)
+    what = noise.describe() if local is None else f"{noise.describe()}, {local.describe()}"
     if choice is not None:
         what += ", the profile's T0(t) taken out"
     return noise.variance, what

@@ -232,14 +232,19 @@ class PositionProblem(LinearProfileProblem):
         """The measurement-noise variance σ² [N^2 m^2] of the discrepancy principle and what it is.
 
         ``source`` (:data:`.noise.NOISE_SOURCES`; None: :data:`.noise.DEFAULT_NOISE`):
-        ``operating_point`` (:meth:`operating_point_variance`) or ``measured``
+        ``operating_point`` (:meth:`operating_point_variance`), ``measured``
         (:func:`.noise.measured_variance`: pooled local fits in which k is any
-        smooth function of time, so k(t) may vary also at one operating angle).
+        smooth function of time -- a quadratic within a window -- so k(t) may vary also at one operating angle)
+        or ``measured_degree`` (the same, k's local degree 2, 3 or 4 chosen by held-out blocks,
+        :func:`.noise.choose_degree`).
         """
-        from .noise import check_noise, measured_variance
+        from .noise import DEGREES, check_noise, measured_variance
 
-        if check_noise(source) == "measured":
+        source = check_noise(source)
+        if source == "measured":
             return measured_variance(self)
+        if source == "measured_degree":
+            return measured_variance(self, degrees=DEGREES)
         return self.operating_point_variance()
 
     def operating_point_variance(self) -> tuple[float, str]:
