@@ -86,7 +86,7 @@ class PositionProblem(LinearProfileProblem):
             raise ValueError(f"t0_knot_s must be 'auto', a knot spacing > 0 s (inf: constant) or None (T0 held), "
                              f"got {t0_knot_s!r}")
         self.T0, self.t0_knot_s = float(T0), t0_knot_s
-        self._background, self._basis = None, None
+        self._background, self._basis, self._whole = None, None, None
 
         self.p, self.omega = np.asarray(p, dtype=float), np.asarray(omega, dtype=float)
         self.y, self.data = np.asarray(y, dtype=float), np.asarray(data, dtype=float)
@@ -156,24 +156,31 @@ class PositionProblem(LinearProfileProblem):
             self._basis = spline_basis(self.N, self.dt, choice.knot_s)
         return self._basis
 
+    def whole_basis(self):
+        """The whole-trial window's free columns, sparse (N, q + h): the background spline's
+        (:meth:`background_basis`), then the held parts' whose corrections it refits (``held_columns``, module
+        docstring); None with neither. Made once: the regularization solves that window at every weight it tries."""
+        if self._whole is None:
+            spline = self.background_basis()
+            if self.held_columns is None:
+                return spline
+            from scipy.sparse import csr_matrix, hstack
+
+            extra = csr_matrix(self.held_columns)
+            self._whole = extra if spline is None else hstack([spline, extra], format="csr")
+        return self._whole
+
     # ---- the window solve and the prediction (LinearProfileProblem)
     def solve_window(self, window: Window, lam: float, held: tuple[float, ...]) -> WindowSolve:
         rows = window.steps
         whole = window.c0 == 0 and window.c1 == self.N
         p, w, y = self.p[rows], self.omega[rows], self.y[rows]
-        choice, basis, held_offset = self.background(), None, None
-        if choice is not None:
-            if whole and self.background_basis() is not None:
-                basis = self.background_basis()  # the whole trial: the spline fitted with k and B
-            else:
-                held_offset = choice.offset[rows]  # a shorter window sees too little of a slow spline: held
-                y = y - held_offset
+        choice, held_offset = self.background(), None
+        basis = self.whole_basis() if whole else None  # the whole trial: the spline (and the held parts) with k, B
+        if choice is not None and not (whole and self.background_basis() is not None):
+            held_offset = choice.offset[rows]  # a shorter window sees too little of a slow spline: held
+            y = y - held_offset
         refit = whole and self.held_columns is not None
-        if refit:  # the held linear parts' corrections join the spline's columns (module docstring)
-            from scipy.sparse import csr_matrix, hstack
-
-            extra = csr_matrix(self.held_columns)
-            basis = extra if basis is None else hstack([basis, extra], format="csr")
         if self.c.optimize_damping:
             groups = self.groups()[rows] - window.groups[0]
         else:
