@@ -89,6 +89,8 @@ validation:               # laws on trials and subjects they were not fitted on 
   mixed_min_abs_theta_rad: 0.05
   mixed_skip_s: 3.0       # after the early stiffness swing
   mixed_alpha: 0.01       # a term is subject-specific when its between-subject shift is significant at this level
+  mixed_relevance: 0.25   # ... and the subjects' coefficients differ by more than this fraction of the larger (the truth's margin too)
+  mixed_relevance_sensitivity: [0.0, 0.1, 0.25, 0.5]   # the verdicts at these margins as well (results/validation/mixed_relevance.csv)
 
 bench:                    # the motor bench of Chapter 6, simulated (replaces the dSPACE rig)
   law_model: combined     # whose law.json the bench runs (a key of `models:`)

@@ -9,9 +9,15 @@ term's coefficient (``beta_j,s``, the subject-specific part, zero for the
 reference subject), and random slopes by trial (``b_j,trial``, diagonal
 covariance: how much a term's coefficient wanders from trial to trial within
 a subject). A term is *subject-specific* when its between-subject shift is
-significant against the trial-to-trial scatter (Wald z of the shift), and
-*general* otherwise. With a single subject, only the trial-level variances are
-reported. statsmodels ``MixedLM`` (REML).
+both significant against the trial-to-trial scatter (Wald z of the shift) and
+relevant: the subjects' coefficients differ by more than ``relevance`` of the
+larger magnitude, the same margin the ground truth's verdict uses
+(:func:`compare_with_truth`). It is *general* otherwise. With thousands of
+samples any shift a misspecified term set leaves (a missing term landing on the
+constant) is significant, so significance alone answers "do they differ at
+all", not "do they differ by more than the margin"; :func:`relevance_sensitivity`
+shows the verdicts at other margins. With a single subject, only the
+trial-level variances are reported. statsmodels ``MixedLM`` (REML).
 
 The samples are those the profile fits can see (|theta| at least a threshold)
 after the early transient, thinned to one every ``stride`` steps so that the
@@ -28,6 +34,11 @@ import pandas as pd
 
 from ..io.trial import Trial
 from ..nmm.law import SIGNALS, design_matrix, parse_term
+
+#: Default relevance margin of a verdict: the subjects' coefficients of a term differ by more than this
+#: fraction of the larger magnitude (config ``validation.mixed_relevance``).
+RELEVANCE = 0.25
+SPECIFIC, GENERAL = "subject-specific", "general"
 
 
 def _signals(trial: Trial) -> np.ndarray:
@@ -68,15 +79,37 @@ def stack_samples(pairs: Sequence[tuple[Trial, pd.DataFrame]], terms: Sequence[s
     return pd.concat(frames, ignore_index=True)
 
 
-def mixed_effects(data: pd.DataFrame, terms: Sequence[str], *, alpha: float = 0.01) -> pd.DataFrame:
+def relative_spread(coefficients) -> float:
+    """Range of a term's coefficients over subjects over their largest magnitude (0 for all-zero)."""
+    c = np.asarray(coefficients, dtype=float)
+    top = float(np.max(np.abs(c))) if c.size else 0.0
+    return float(np.ptp(c) / top) if top > 1e-12 else 0.0
+
+
+def verdicts(table: pd.DataFrame, *, alpha: float, relevance: float) -> dict[str, str]:
+    """Per term: subject-specific when some shift's |z| exceeds the two-sided ``alpha`` quantile *and* the
+    coefficients' :func:`relative_spread` exceeds ``relevance``; general otherwise (module docstring)."""
+    from scipy import stats
+
+    crit = stats.norm.ppf(1 - alpha / 2)
+    out = {}
+    for term, group in table.groupby("term", sort=False):
+        z = np.abs(group.z.to_numpy(dtype=float))
+        significant = bool(np.any(z[np.isfinite(z)] > crit))
+        out[term] = SPECIFIC if significant and relative_spread(group.coefficient) > relevance else GENERAL
+    return out
+
+
+def mixed_effects(data: pd.DataFrame, terms: Sequence[str], *, alpha: float = 0.01,
+                  relevance: float = RELEVANCE) -> pd.DataFrame:
     """Fit the mixed model; one row per (term, subject) with the verdict.
 
-    Columns: ``term subject coefficient stderr shift shift_stderr z verdict
-    trial_sd converged`` — ``coefficient`` is the term's coefficient for that
-    subject (SI), ``shift`` its difference from the reference subject's,
-    ``trial_sd`` the SD of the term's coefficient between trials.
+    Columns: ``term subject coefficient stderr shift shift_stderr z trial_sd
+    relative_spread verdict converged n_samples n_trials`` — ``coefficient`` is the term's coefficient for
+    that subject (SI), ``shift`` its difference from the reference subject's, ``trial_sd`` the SD of the
+    term's coefficient between trials, ``relative_spread`` the range of its coefficients over subjects over
+    the largest magnitude. The verdict is :func:`verdicts`' at ``alpha`` and ``relevance``.
     """
-    from scipy import stats
     from statsmodels.regression.mixed_linear_model import MixedLM, MixedLMParams
 
     terms = list(terms)
@@ -106,7 +139,6 @@ def mixed_effects(data: pd.DataFrame, terms: Sequence[str], *, alpha: float = 0.
     cov = np.asarray(fit.cov_params())[:p, :p]
     trial_sd = np.sqrt(np.clip(np.diag(np.asarray(fit.cov_re)), 0, None)) / scale
     rows = []
-    crit = stats.norm.ppf(1 - alpha / 2)
     for j, term in enumerate(terms):
         base, base_se = fe[j], np.sqrt(max(cov[j, j], 0.0))
         rows.append({"term": term, "subject": ref, "coefficient": base / scale[j], "stderr": base_se / scale[j],
@@ -120,9 +152,9 @@ def mixed_effects(data: pd.DataFrame, terms: Sequence[str], *, alpha: float = 0.
                          "shift_stderr": shift_se / scale[j], "z": shift / shift_se if shift_se > 0 else np.nan,
                          "trial_sd": trial_sd[j]})
     table = pd.DataFrame(rows)
+    table["relative_spread"] = table.term.map(table.groupby("term").coefficient.apply(relative_spread))
     if len(subjects) > 1:
-        zmax = table.groupby("term").z.apply(lambda z: np.nanmax(np.abs(z.to_numpy())))
-        table["verdict"] = table.term.map(lambda t: "subject-specific" if zmax[t] > crit else "general")
+        table["verdict"] = table.term.map(verdicts(table, alpha=alpha, relevance=relevance))
     else:
         table["verdict"] = "single subject"
     table["converged"] = bool(fit.converged)
@@ -158,7 +190,7 @@ def projected_truth(pairs: Sequence[tuple[Trial, pd.DataFrame]], hidden: dict[st
     return out
 
 
-def compare_with_truth(table: pd.DataFrame, hidden: dict[str, dict[str, float]], *, rel_tol: float = 0.25,
+def compare_with_truth(table: pd.DataFrame, hidden: dict[str, dict[str, float]], *, rel_tol: float = RELEVANCE,
                        projected: dict[str, dict[str, float]] | None = None) -> pd.DataFrame:
     """Add the hidden laws' coefficients and the ground-truth verdict per term.
 
@@ -178,12 +210,40 @@ def compare_with_truth(table: pd.DataFrame, hidden: dict[str, dict[str, float]],
     if projected is not None:
         out["projected_coefficient"] = [projected.get(s, {}).get(t, np.nan) for s, t in zip(out.subject, out.term)]
         reference = "projected_coefficient"
-    truth = {}
-    for term, group in out.groupby("term"):
-        c = group[reference].to_numpy()
-        spread = np.ptp(c)
-        truth[term] = "subject-specific" if spread > rel_tol * max(np.max(np.abs(c)), 1e-12) else "general"
-    out["true_verdict"] = out.term.map(truth)
+    out["true_verdict"] = out.term.map(_true_verdicts(out, reference, rel_tol))
     out["agrees"] = out.verdict == out.true_verdict
     return out
 
+
+
+def _true_verdicts(table: pd.DataFrame, reference: str, rel_tol: float) -> dict[str, str]:
+    """Per term: subject-specific when the ``reference`` coefficients' :func:`relative_spread` exceeds ``rel_tol``."""
+    return {term: SPECIFIC if relative_spread(group[reference]) > rel_tol else GENERAL
+            for term, group in table.groupby("term", sort=False)}
+
+
+def relevance_sensitivity(table: pd.DataFrame, margins: Sequence[float], *, alpha: float) -> pd.DataFrame:
+    """The verdicts of a fitted ``table`` (:func:`mixed_effects`) at each relevance margin, one row per (margin, term).
+
+    Columns ``margin term relative_spread significant verdict`` and, where ``table`` carries the ground truth
+    (:func:`compare_with_truth`), ``true_relative_spread true_verdict agrees``, the truth judged at the same
+    margin. The fit is the same at every margin; only the question "do the subjects differ by more than
+    the margin" changes. With margin 0 the verdict is significance alone.
+    """
+    if "verdict" in table and (table.verdict == "single subject").all():
+        return pd.DataFrame(columns=["margin", "term", "relative_spread", "significant", "verdict"])
+    reference = "projected_coefficient" if "projected_coefficient" in table else (
+        "true_coefficient" if "true_coefficient" in table else None)
+    significant = {term: SPECIFIC == v for term, v in verdicts(table, alpha=alpha, relevance=-1.0).items()}
+    rows = []
+    for margin in margins:
+        verdict = verdicts(table, alpha=alpha, relevance=float(margin))
+        truth = _true_verdicts(table, reference, float(margin)) if reference else {}
+        for term, group in table.groupby("term", sort=False):
+            row = {"margin": float(margin), "term": term, "relative_spread": relative_spread(group.coefficient),
+                   "significant": significant[term], "verdict": verdict[term]}
+            if reference:
+                row.update(true_relative_spread=relative_spread(group[reference]), true_verdict=truth[term],
+                           agrees=verdict[term] == truth[term])
+            rows.append(row)
+    return pd.DataFrame(rows)

@@ -73,3 +73,47 @@ def test_a_hidden_term_outside_the_model_moves_the_projected_truth_not_the_law_i
                                projected=projected)
     assert set(table.columns) >= {"true_coefficient", "projected_coefficient", "true_verdict"}
     assert table[table.subject == "A"].true_coefficient.tolist() == [1.5, 0.5]
+
+
+def _two_subject_table(c_a: float, c_b: float, z: float) -> pd.DataFrame:
+    """A fitted table's shape (two subjects, one term) with the coefficients and the shift's z given."""
+    return pd.DataFrame({"term": ["1", "1"], "subject": ["A", "B"], "coefficient": [c_a, c_b],
+                         "z": [np.nan, z]})
+
+
+def test_a_significant_shift_smaller_than_the_margin_is_general():
+    """Significance alone calls every shift of thousands of samples specific; the margin asks whether it matters."""
+    from humanjoint.validation.mixed import relative_spread, verdicts
+
+    small = _two_subject_table(2.0, 1.8, z=12.0)  # 10 % apart, far beyond alpha
+    assert relative_spread(small.coefficient) == pytest.approx(0.1)
+    assert verdicts(small, alpha=0.01, relevance=0.25) == {"1": "general"}
+    assert verdicts(small, alpha=0.01, relevance=0.0) == {"1": "subject-specific"}
+    large = _two_subject_table(2.0, 1.0, z=1.0)  # 50 % apart but within the noise
+    assert verdicts(large, alpha=0.01, relevance=0.25) == {"1": "general"}
+    assert verdicts(_two_subject_table(2.0, 1.0, z=4.0), alpha=0.01, relevance=0.25) == {"1": "subject-specific"}
+
+
+def test_relevance_sensitivity_judges_model_and_truth_at_the_same_margin():
+    from humanjoint.validation.mixed import relevance_sensitivity
+
+    table = _two_subject_table(2.0, 1.8, z=12.0).assign(projected_coefficient=[2.05, 1.8])
+    out = relevance_sensitivity(table, [0.0, 0.25, 0.5], alpha=0.01).set_index("margin")
+    assert out.verdict.to_dict() == {0.0: "subject-specific", 0.25: "general", 0.5: "general"}
+    assert out.true_verdict.to_dict() == {0.0: "subject-specific", 0.25: "general", 0.5: "general"}
+    assert out.agrees.all() and out.significant.all()
+    # truth 40 % apart, the estimates 10 %: they disagree at 0.25, not at 0 or 0.5
+    wrong = relevance_sensitivity(table.assign(projected_coefficient=[2.0, 1.2]), [0.0, 0.25, 0.5], alpha=0.01)
+    assert wrong.set_index("margin").agrees.to_dict() == {0.0: True, 0.25: False, 0.5: True}
+
+
+def test_the_fitted_verdict_uses_the_margin():
+    """On the cohort-like pairs, the shared constant stays general at any margin; θ² (6 against 1) is specific
+    up to a margin of 0.8 and general beyond its own spread."""
+    terms = ["1", "theta^2", "D"]
+    data = stack_samples(_pairs(), terms, min_abs_theta=0.02, t_min=1.0, stride=3)
+    strict = mixed_effects(data, terms, relevance=0.8)
+    assert strict.groupby("term").verdict.first()["theta^2"] == "subject-specific"
+    lax = mixed_effects(data, terms, relevance=0.9)
+    assert lax.groupby("term").verdict.first()["theta^2"] == "general"
+    assert set(strict.columns) >= {"relative_spread", "verdict"}

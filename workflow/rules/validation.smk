@@ -52,6 +52,7 @@ rule mixed_effects:
         kernels=kernels("mixed_effects.py"),
     output:
         "results/validation/mixed_effects.csv",
+        margins="results/validation/mixed_relevance.csv",
     params:
         code=code("mixed_effects.py"),
         min_abs_theta=PLAN.validation["mixed_min_abs_theta_rad"],
@@ -59,6 +60,8 @@ rule mixed_effects:
         skip_s=PLAN.validation["mixed_skip_s"],
         stride=PLAN.validation["mixed_stride"],
         alpha=PLAN.validation["mixed_alpha"],
+        relevance=PLAN.validation["mixed_relevance"],
+        margins=PLAN.validation["mixed_relevance_sensitivity"],
     resources:
         mem_mb=2000,
         runtime=10,

@@ -645,6 +645,8 @@ properties:
       mixed_skip_s: {type: number, minimum: 0, default: 3.0}
       mixed_samples: {enum: [abs_theta, identifiable], default: abs_theta, description: "as laws.screen.samples"}
       mixed_alpha: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 0.01}
+      mixed_relevance: {type: number, minimum: 0, default: 0.25, description: "a subject-specific term's coefficients differ by more than this fraction of the larger magnitude"}
+      mixed_relevance_sensitivity: {type: array, items: {type: number, minimum: 0}, default: [0.0, 0.1, 0.25, 0.5]}
 
   bench:
     description: The motor bench of thesis Chapter 6, simulated.

@@ -10,4 +10,5 @@ with logged(snakemake.log[0]) as log:
     run_mixed(snakemake.input.trials, snakemake.input.profiles, snakemake.input.coefficients, snakemake.output[0],
               min_abs_theta=snakemake.params.min_abs_theta, skip_s=snakemake.params.skip_s,
               stride=snakemake.params.stride, alpha=snakemake.params.alpha, truth_dirs=truth, log=log,
-              samples=snakemake.params.samples)
+              samples=snakemake.params.samples, relevance=snakemake.params.relevance,
+              margins=snakemake.params.margins, margins_csv=snakemake.output.margins)

@@ -12,7 +12,7 @@ with logged(snakemake.log[0]):
         if "profile_summary" in i.keys() else None,
         laws={"performance": dict(zip(models, i.performance)), "fits": dict(zip(models, i.fits)),
               "recovery": dict(zip(p.recovered, i.get("recovery", [])))} if models else None,
-        validation={"cross": i.cross, **({"mixed": i.mixed} if "mixed" in i.keys() else {})} if "cross" in i.keys() else None,
+        validation={"cross": i.cross, **({"mixed": i.mixed, "mixed_margins": i.mixed_margins} if "mixed" in i.keys() else {})} if "cross" in i.keys() else None,
         bench_csv=i.bench if "bench" in i.keys() else None,
         targets_csv=i.get("recovery_targets"),
         position={"table": i.position_table, "background": i.position_background,

@@ -26,6 +26,7 @@ class SummaryPlan:
             files["cross"] = "results/validation/cross_subject.csv"
             if "results/validation/mixed_effects.csv" in validation:
                 files["mixed"] = "results/validation/mixed_effects.csv"
+                files["mixed_margins"] = "results/validation/mixed_relevance.csv"
         if self.recovery_targets_outputs():
             files["recovery_targets"] = self.recovery_targets_outputs()[0]
         if self.bench_outputs():

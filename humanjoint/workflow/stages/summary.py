@@ -131,8 +131,10 @@ def decision_notes(path: Path) -> list[str]:
     return out
 
 
-def validation_part(cross_csv, mixed_csv=None, synthetic: Sequence[str] = ()) -> tuple[list[str], list[str]]:
-    """Sections 5.4, 7.1, 7.3: median improvement per model, subject and strategy; the mixed model's verdicts."""
+def validation_part(cross_csv, mixed_csv=None, synthetic: Sequence[str] = (), *,
+                    margins_csv=None) -> tuple[list[str], list[str]]:
+    """Sections 5.4, 7.1, 7.3: median improvement per model, subject and strategy; the mixed model's verdicts
+    and, from ``margins_csv``, how many agree with the truth at each relevance margin."""
     table = pd.read_csv(cross_csv)
     parts = {True: [], False: []}
     for is_synthetic in (True, False):
@@ -146,8 +148,15 @@ def validation_part(cross_csv, mixed_csv=None, synthetic: Sequence[str] = ()) ->
         mixed = pd.read_csv(mixed_csv)
         columns = [c for c in ("term", "subject", "coefficient", "verdict", "true_verdict", "agrees") if c in mixed]
         is_synthetic = bool(mixed.subject.isin(synthetic).all())
-        parts[is_synthetic] += _table(mixed[columns], "Mixed model: general or subject-specific terms",
-                                      (f"From {mixed_csv}.",))
+        notes = [f"From {mixed_csv}."]
+        if margins_csv is not None:
+            margins = pd.read_csv(margins_csv)
+            if "agrees" in margins and len(margins):
+                counts = margins.groupby("margin").agg(agree=("agrees", "sum"), terms=("term", "size"))
+                notes.append("Verdicts agreeing with the truth at each relevance margin (the truth judged at the "
+                             "same margin): " + ", ".join(f"{m:g}: {int(r.agree)} of {int(r.terms)}"
+                                                         for m, r in counts.iterrows()) + f" ({margins_csv}).")
+        parts[is_synthetic] += _table(mixed[columns], "Mixed model: general or subject-specific terms", tuple(notes))
     return parts[True], parts[False]
 
 
@@ -276,7 +285,8 @@ def write_summary(out_md, *, synthetic: Sequence[str], profiles: Mapping | None 
     if laws:
         synth_laws, real_laws = law_part(laws["performance"], laws.get("recovery", {}), laws["fits"], synthetic)
     if validation:
-        synth_val, real_val = validation_part(validation["cross"], validation.get("mixed"), synthetic)
+        synth_val, real_val = validation_part(validation["cross"], validation.get("mixed"), synthetic,
+                                              margins_csv=validation.get("mixed_margins"))
     body = []
     if profiles:
         body += profile_part(profiles["summary"], profiles.get("recovery"), synthetic)

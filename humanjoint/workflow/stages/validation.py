@@ -22,7 +22,14 @@ from ...io.trials import read_table
 from ...laws.evaluate import constant_row, model_params
 from ...nmm import NMMParams, StiffnessLaw
 from ...validation.cross import ROW_COLUMNS, law_refitter, validate_model
-from ...validation.mixed import compare_with_truth, mixed_effects, projected_truth, stack_samples
+from ...validation.mixed import (
+    RELEVANCE,
+    compare_with_truth,
+    mixed_effects,
+    projected_truth,
+    relevance_sensitivity,
+    stack_samples,
+)
 from ...validation.position import validate_position_model
 from ..atomic import write_csv
 from ..truth import truth_subject
@@ -76,24 +83,34 @@ def write_cross_subject(row_files, out_csv) -> pd.DataFrame:
 
 def run_mixed(trial_paths, profile_paths, coefficients_csv, out_csv, *, min_abs_theta: float, skip_s: float,
               stride: int, alpha: float, truth_dirs: dict | None = None, log=None,
-              samples: str = "abs_theta") -> pd.DataFrame:
+              samples: str = "abs_theta", relevance: float = RELEVANCE, margins_csv=None,
+              margins: Sequence[float] = ()) -> pd.DataFrame:
     """Rule ``mixed_effects``: the model's kept terms on every subject's optimized k(t).
 
     With ``truth_dirs`` (synthetic subjects) the hidden laws' coefficients, their
     projection onto the model's terms on the same samples (:func:`~humanjoint.validation.mixed.projected_truth`)
-    and the ground-truth verdict from that projection are added beside the model's verdict.
+    and the ground-truth verdict from that projection (at the same ``relevance`` margin) are added beside
+    the model's verdict. ``margins_csv``: the verdicts (and the truth's) at each of ``margins``
+    (:func:`~humanjoint.validation.mixed.relevance_sensitivity`).
     """
     terms = list(pd.read_csv(coefficients_csv).term)
     pairs = [(Trial.load(t), read_table(p)[0]) for t, p in zip(trial_paths, profile_paths)]
     selection = {"min_abs_theta": min_abs_theta, "t_min": skip_s, "stride": stride, "samples": samples}
     data = stack_samples(pairs, terms, **selection)
-    table = mixed_effects(data, terms, alpha=alpha)
+    table = mixed_effects(data, terms, alpha=alpha, relevance=relevance)
     if truth_dirs:
         hidden = {s: truth_subject(d)["law"] for s, d in truth_dirs.items()}
-        table = compare_with_truth(table, hidden, projected=projected_truth(pairs, hidden, terms, **selection))
+        table = compare_with_truth(table, hidden, rel_tol=relevance,
+                                   projected=projected_truth(pairs, hidden, terms, **selection))
+    sensitivity = relevance_sensitivity(table, sorted({*map(float, margins), float(relevance)}), alpha=alpha)
     if log is not None:
         log.info("\n%s", table.to_string(index=False))
+        if "agrees" in sensitivity:
+            log.info("verdicts agreeing with the truth by relevance margin: %s",
+                     sensitivity.groupby("margin").agrees.sum().astype(int).to_dict())
     write_csv(table, out_csv)
+    if margins_csv is not None:
+        write_csv(sensitivity, margins_csv)
     return table
 
 
