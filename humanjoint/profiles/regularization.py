@@ -114,13 +114,23 @@ class RestrictedLikelihood(Regularization):
         The weights have settled when REML's balance holds to this (relative).
     hyper_steps : int
         Newton steps of the weights per check of a nearly settled fit.
+    torque : {"subject", "trial"}
+        Whose the unknown torque's SD is: ``subject`` (default), one value for all of a subject's
+        disturbance trials, the median of their own REML estimates (a first pass); ``trial``, each trial's
+        own. The profile stage does the pooling (:func:`humanjoint.workflow.stages.profiles.profile_subject`);
+        docs/methods/chapter4.md, "Whose torque noise".
+    torque_sd : float, optional
+        The unknown torque's SD [N m] held in the fit (REML then chooses k's smoothness alone); None: estimated.
     """
 
     name = "reml"
     requires = frozenset({"noise_model"})
+    #: values of ``torque``
+    TORQUE_SCOPES = ("subject", "trial")
 
     def __init__(self, knot_steps: int = 3, torque_knot_steps: int = 4, level: float = 0.95,
-                 hyper_tol: float = 0.01, hyper_steps: int = 2):
+                 hyper_tol: float = 0.01, hyper_steps: int = 2, torque: str = "subject",
+                 torque_sd: float | None = None):
         for name, value in (("knot_steps", knot_steps), ("torque_knot_steps", torque_knot_steps),
                             ("hyper_steps", hyper_steps)):
             if int(value) != value or value < 1:
@@ -132,6 +142,12 @@ class RestrictedLikelihood(Regularization):
         self.level = _level(level)
         self.hyper_tol = float(hyper_tol)
         self.hyper_steps = int(hyper_steps)
+        if torque not in self.TORQUE_SCOPES:
+            raise ValueError(f"torque must be one of {list(self.TORQUE_SCOPES)}, got {torque!r}")
+        if torque_sd is not None and not (float(torque_sd) > 0 and np.isfinite(float(torque_sd))):
+            raise ValueError(f"torque_sd must be a positive SD [N m] or None, got {torque_sd!r}")
+        self.torque = torque
+        self.torque_sd = None if torque_sd is None else float(torque_sd)
 
     def choose(self, problem, method) -> Smoothing:
         """The problem's noise model at its data-free start (None where the method cannot use one: the

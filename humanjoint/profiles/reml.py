@@ -201,8 +201,8 @@ def gradient_hessian(fit: Fit, blocks: list[Block]) -> tuple[np.ndarray, np.ndar
 
 def choose_weights(AtA: np.ndarray, Aty: np.ndarray, yty: float, sigma2: float, blocks: list[Block], lam0,
                    *, max_steps: int = 30, tol: float = 0.01, offset: np.ndarray | None = None,
-                   lam_range: tuple[np.ndarray, np.ndarray] | None = None, start: Fit | None = None
-                   ) -> tuple[Fit, int]:
+                   lam_range: tuple[np.ndarray, np.ndarray] | None = None, start: Fit | None = None,
+                   held=None) -> tuple[Fit, int]:
     """The REML weights of a linear model, from ``lam0``, by Newton's method in ``log lam``.
 
     A Newton step that does not lower the criterion is halved; where the
@@ -210,27 +210,37 @@ def choose_weights(AtA: np.ndarray, Aty: np.ndarray, yty: float, sigma2: float, 
     (which always raises the likelihood). Stops when every block's balance
     ``lam_j (z_j'S_j z_j + tr(M^-1 S_j)) = rank_j`` holds to ``tol`` (relative).
     Returns the fit at the last weights and the steps taken. ``start``: the fit at ``lam0``, if made already.
+    ``held``: one flag per block; a held block keeps its weight of ``lam0`` (the others' REML given it).
     """
     lam = np.asarray(lam0, dtype=float)
     if lam_range is None:
         span = 10.0**LOG10_WEIGHT_RANGE
         lam_range = (lam / span, lam * span)
+    free = np.ones(len(blocks), dtype=bool) if held is None else ~np.asarray(held, dtype=bool)
+    if free.size != len(blocks):
+        raise ValueError(f"held: {free.size} flags for {len(blocks)} blocks")
+    if not free.any():
+        fit = start if start is not None else solve(AtA, Aty, yty, sigma2, blocks, lam, offset)
+        return fit, 0
     lo, hi = np.log(lam_range[0]), np.log(lam_range[1])
     ranks = np.array([b.rank for b in blocks], dtype=float)
     fit = start if start is not None else solve(AtA, Aty, yty, sigma2, blocks, lam, offset)
     for step in range(1, max_steps + 1):
         g, H = gradient_hessian(fit, blocks)
-        if np.max(np.abs(g) / ranks) < tol:
+        if np.max(np.abs(g[free]) / ranks[free]) < tol:
             return fit, step - 1
         rho = np.log(lam)
+        d = np.zeros(len(blocks))
+        Hf = H[np.ix_(free, free)]
         try:
-            np.linalg.cholesky(H)
-            d = -np.linalg.solve(H, g)
+            np.linalg.cholesky(Hf)
+            d[free] = -np.linalg.solve(Hf, g[free])
         except np.linalg.LinAlgError:
-            d = np.log(fellner_schall(fit, blocks, lam_range)) - rho
+            d[free] = (np.log(fellner_schall(fit, blocks, lam_range)) - rho)[free]
         d = np.clip(d, -5.0, 5.0)  # at most a factor e^5 per step
         for _ in range(8):
-            trial = solve(AtA, Aty, yty, sigma2, blocks, np.exp(np.clip(rho + d, lo, hi)), offset)
+            step_lam = np.where(free, np.exp(np.clip(rho + d, lo, hi)), lam)  # a held weight exactly as given
+            trial = solve(AtA, Aty, yty, sigma2, blocks, step_lam, offset)
             if trial.criterion <= fit.criterion + 1e-9 * abs(fit.criterion):
                 break
             d *= 0.5

@@ -248,3 +248,92 @@ def test_a_linear_profile_uses_the_same_principle_and_its_band_covers():
     assert np.mean(fixed_ok) >= 0.8
     with pytest.raises(ValueError, match="sigma2"):
         reml.linear_profile(theta, np.ones((n, 1)), theta, 0.0)
+
+
+# ---- a weight held: the subject's torque noise ---------------------------------------------------------------
+
+def _two_block_problem(seed: int = 0):
+    """y = theta k(t) + w(t) + e with a smooth k and a ridge-penalized unknown torque w: the profile's two blocks."""
+    rng = np.random.default_rng(seed)
+    n = 300
+    t = np.arange(n) * 0.02
+    theta = 0.3 * np.sin(2 * np.pi * 0.7 * t)
+    Phi, Phi_w = reml.spline_basis(n, 3).toarray(), reml.spline_basis(n, 4).toarray()
+    A = np.column_stack([theta[:, None] * Phi, Phi_w])
+    y = theta * (2.0 + np.sin(2 * np.pi * 0.2 * t)) + Phi_w @ rng.normal(0, 0.01, Phi_w.shape[1]) \
+        + rng.normal(0.0, 0.005, n)
+    D2 = reml.second_difference(n) @ reml.spline_basis(n, 3)
+    mk, mw = Phi.shape[1], Phi_w.shape[1]
+    blocks = [reml.Block("k", 0, mk, (D2.T @ D2).toarray(), mk - 2), reml.Block("w", mk, mk + mw, np.eye(mw), mw)]
+    return A, y, blocks
+
+
+def test_a_held_weight_stays_and_the_other_is_reml_given_it():
+    """With the torque's weight held, the smoothness weight is the criterion's minimum over it alone (a grid
+    search agrees), and the held weight is returned unchanged."""
+    A, y, blocks = _two_block_problem()
+    G, Aty, yty, s2 = reml.gram(A), A.T @ y, float(y @ y), 0.005**2
+    held_w = 1.0 / 0.02**2
+    fit, steps = reml.choose_weights(G, Aty, yty, s2, blocks, [1.0, held_w], held=(False, True), tol=1e-5,
+                                     max_steps=60)
+    assert fit.lam[1] == held_w and steps < 60
+    grid = np.exp(np.linspace(np.log(fit.lam[0]) - 1.0, np.log(fit.lam[0]) + 1.0, 41))
+    crit = [reml.solve(G, Aty, yty, s2, blocks, [lk, held_w]).criterion for lk in grid]
+    assert abs(np.log(grid[int(np.argmin(crit))]) - np.log(fit.lam[0])) <= 0.06  # within one grid step
+    g, _ = reml.gradient_hessian(fit, blocks)
+    assert abs(g[0]) < 1e-4 * blocks[0].rank and abs(g[1]) > 1e-3  # k's balance holds, the torque's need not
+    free, _ = reml.choose_weights(G, Aty, yty, s2, blocks, [1.0, held_w], tol=1e-5, max_steps=60)
+    assert free.lam[1] != pytest.approx(held_w, rel=0.05)  # free, the torque's weight moves
+    everything, n0 = reml.choose_weights(G, Aty, yty, s2, blocks, [3.0, held_w], held=(True, True))
+    assert n0 == 0 and list(everything.lam) == [3.0, held_w]
+    with pytest.raises(ValueError, match="flags"):
+        reml.choose_weights(G, Aty, yty, s2, blocks, [1.0, held_w], held=(True,))
+
+
+def test_a_held_torque_sd_reaches_the_noise_model_and_the_fit_reports_it():
+    trial, k_true, params, _ = rig_trial()
+    problem = NMMProfileProblem(params, trial, ProfileConstraints(), filter_record=RIG, k_start=2.0)
+    model = problem.noise_model(RestrictedLikelihood(torque_sd=0.02), make_method("full"))
+    assert model.held == (False, True) and model.lam[1] == pytest.approx(1.0 / 0.02**2)
+    assert problem.noise_model(RestrictedLikelihood(), make_method("full")).held is None
+    from profile_fits import fit_nmm
+
+    from humanjoint.profiles.base import Smoothing
+
+    result = fit_nmm("full", params, trial, filter_record=RIG, k_start=2.0,
+                     smoothing=Smoothing(noise_model=model, regularized=True))
+    assert result.status == "ok"
+    assert result.noise["sigma_w_nm"] == pytest.approx(0.02, rel=1e-9)
+    with pytest.raises(ValueError, match="torque"):
+        RestrictedLikelihood(torque="session")
+    with pytest.raises(ValueError, match="torque_sd"):
+        RestrictedLikelihood(torque_sd=-1.0)
+
+
+def test_the_subject_torque_noise_is_the_median_of_its_trials_own(monkeypatch, caplog):
+    """A trial whose own estimate runs off (k flat, the torque explaining it) does not move the subject's;
+    with a single estimate each trial keeps its own."""
+    import logging
+    from types import SimpleNamespace
+
+    from humanjoint.workflow.stages import profiles as stage
+
+    own = {1: 0.012, 2: 0.063, 3: 0.014, 4: float("nan")}
+    seen = []
+
+    def fake(path, nmm, csv, method, constraints, solver, steps, regularization, settings):
+        seen.append((method, regularization, settings["torque"], settings["torque_sd"]))
+        n = int(path)
+        status = "ok" if np.isfinite(own[n]) else "diverged"
+        return (SimpleNamespace(status=status, message="m"), {"sigma_w": own[n]},
+                SimpleNamespace(subject="Q1", number=n))
+
+    monkeypatch.setattr(stage, "fit_trial_profile", fake)
+    d = {"regularization_settings": {"knot_steps": 3}, "solver": {}, "analysis_steps": 1000}
+    log = logging.getLogger("t")
+    with caplog.at_level(logging.INFO):
+        sd = stage.subject_torque_sd(["1", "2", "3", "4"], "nmm", "csv", ProfileConstraints(), d, log)
+    assert sd == pytest.approx(0.014)  # median of 0.012, 0.014, 0.063; the diverged trial has none
+    assert all(s == ("full", "reml", "trial", None) for s in seen)
+    assert "trial 04: no torque-noise estimate" in caplog.text
+    assert stage.subject_torque_sd(["1"], "nmm", "csv", ProfileConstraints(), d, log) is None

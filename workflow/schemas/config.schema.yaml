@@ -296,6 +296,8 @@ properties:
           refine:
             knot_steps: {minimum: 1}
             torque_knot_steps: {minimum: 1}
+            torque: {enum: [subject, trial]}
+            torque_sd: {exclusiveMinimum: 0}
             level: {exclusiveMinimum: 0, exclusiveMaximum: 1}
             hyper_tol: {exclusiveMinimum: 0, exclusiveMaximum: 1}
             hyper_steps: {minimum: 1}

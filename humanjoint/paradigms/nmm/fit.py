@@ -86,10 +86,14 @@ class NMMProfileProblem(ProfileProblem):
         # difference, and TORQUE_START of the disturbance's RMS as the unknown torque's SD
         torque_scale = max(TORQUE_START * float(np.sqrt(np.mean(trial.D**2))), 1e-9)
         lam_start = np.array([1.0 / self.c.ddk_max**2, 1.0 / torque_scale**2])
+        lam, held = lam_start.copy(), None
+        torque_sd = getattr(regularization, "torque_sd", None)
+        if torque_sd is not None:  # the subject's torque noise, held: REML chooses k's smoothness alone
+            lam[1], held = 1.0 / torque_sd**2, (False, True)
         return NoiseModel(sensor=sensor, basis_k=spline_basis(N, regularization.knot_steps),
-                          basis_w=spline_basis(N, regularization.torque_knot_steps), lam=lam_start.copy(),
+                          basis_w=spline_basis(N, regularization.torque_knot_steps), lam=lam,
                           lam_start=lam_start, level=regularization.level, hyper_steps=regularization.hyper_steps,
-                          hyper_tol=regularization.hyper_tol)
+                          hyper_tol=regularization.hyper_tol, held=held)
 
     def fit(self, method, smoothing: Smoothing | None = None) -> ProfileResult:
         """Optimize k(i) (and B per interval) with ``method``; with a noise model in ``smoothing`` the regularized

@@ -66,6 +66,9 @@ class NoiseModel:
         Newton steps the pilot may take from the data-free start.
     estimate : bool
         Estimate the weights; False holds ``lam`` as given.
+    held : tuple of bool, optional
+        One flag per weight: a held weight keeps its value of ``lam`` while REML
+        moves the others (the unknown torque's, at the subject's level).
     band_sd, info
         Set by a whole-trial fit: the posterior SD of k(i) [N m/rad], and the
         weights, the SSEs of the noise model and the effective degrees of freedom.
@@ -83,6 +86,7 @@ class NoiseModel:
     estimate: bool = True
     band_sd: np.ndarray | None = None
     info: dict = field(default_factory=dict)
+    held: tuple | None = None
 
     @property
     def sigma2(self) -> float:
@@ -301,7 +305,7 @@ def penalized_gauss_newton(method, problem: Problem, c0: int, c1: int, groups: t
                     # the profile has nearly settled at these weights: are they REML's at this linearization?
                     fit, steps = reml.choose_weights(G, Aty, float(y @ y), sigma2, win.blocks, lam,
                                                      max_steps=reg.hyper_steps, tol=reg.hyper_tol, offset=offset,
-                                                     lam_range=bounds, start=fit)
+                                                     lam_range=bounds, start=fit, held=_held(reg, win.blocks))
                     balanced, lam, check = steps == 0, fit.lam.copy(), False
                     offset = offset0.copy()
                     offset[: win.mk] *= lam[0]
@@ -367,6 +371,14 @@ def penalized_gauss_newton(method, problem: Problem, c0: int, c1: int, groups: t
     return method.max_iter, False, f"stopped after {method.max_iter} iterations on steps {c0}-{c1}"
 
 
+def _held(reg: NoiseModel, blocks) -> tuple | None:
+    """The noise model's held flags where they name this window's blocks (a window without the unknown torque
+    has only k's)."""
+    if reg.held is None or len(reg.held) != len(blocks):
+        return None
+    return tuple(reg.held)
+
+
 def _apply(fit: reml.Fit, z: np.ndarray) -> np.ndarray:
     """``M z`` from the lower Cholesky factor of M (its strict upper triangle holds leftovers of M)."""
     from scipy.linalg import blas
@@ -408,5 +420,5 @@ def pilot(problem: Problem) -> tuple[np.ndarray, int]:
     y = A @ z - r
     G, Aty, yty = reml.gram(A), A.T @ y, float(y @ y)
     fit, steps = reml.choose_weights(G, Aty, yty, reg.sigma2, win.blocks, reg.lam, max_steps=reg.pilot_steps,
-                                     tol=reg.hyper_tol, lam_range=reg.lam_bounds())
+                                     tol=reg.hyper_tol, lam_range=reg.lam_bounds(), held=_held(reg, win.blocks))
     return fit.lam, steps

@@ -7,6 +7,7 @@ import logging
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 
 from ... import status as st
@@ -123,6 +124,41 @@ def write_recovery(profile_files, truth_dirs: dict, min_abs_theta: float, out_cs
     return table
 
 
+#: Fewest trials whose own torque-noise estimates are pooled into the subject's (with fewer, each keeps its own).
+MIN_POOLED_TRIALS = 2
+
+
+def subject_torque_sd(trial_paths: Sequence, nmm_json, constant_csv, constraints: ProfileConstraints,
+                      disturbance: Mapping, log: logging.Logger) -> float | None:
+    """The subject's unknown-torque SD [N m]: the median of its disturbance trials' own REML estimates.
+
+    First pass of ``reml``'s ``torque: subject`` (docs/methods/chapter4.md, "Whose torque noise"): every
+    trial's ``full`` profile with its torque SD free. The unknown torque stands for the subject's motor noise,
+    which one session does not change from trial to trial; a trial whose own REML estimate runs off (the
+    torque explaining what k(t) should, k nearly flat) is an outlier of these estimates, and the median
+    keeps it out. None (each trial keeps its own) with fewer than :data:`MIN_POOLED_TRIALS` estimates.
+    """
+    settings = {**(disturbance["regularization_settings"] or {}), "torque": "trial", "torque_sd": None}
+    estimates = {}
+    for path in trial_paths:
+        result, row, trial = fit_trial_profile(path, nmm_json, constant_csv, "full", constraints,
+                                               disturbance["solver"], disturbance["analysis_steps"], "reml", settings)
+        sd = float(row.get("sigma_w", float("nan")))
+        if result.status == st.OK and np.isfinite(sd) and sd > 0:
+            estimates[trial.number] = sd
+        else:
+            log.warning("%s trial %02d: no torque-noise estimate of its own (%s: %s)", trial.subject, trial.number,
+                        result.status, result.message)
+    if len(estimates) < MIN_POOLED_TRIALS:
+        log.warning("torque noise: %d trial estimate(s), fewer than %d: each trial keeps its own", len(estimates),
+                    MIN_POOLED_TRIALS)
+        return None
+    sd = float(np.median(list(estimates.values())))
+    log.info("torque noise of the subject: SD %.4g N m, the median of its trials' own (%s)", sd,
+             ", ".join(f"{n}: {v:.3g}" for n, v in sorted(estimates.items())))
+    return sd
+
+
 def profile_subject(jobs: Mapping[str, Sequence[Mapping]], nmm_json, constant_csv, disturbance: Mapping,
                     position: Mapping, log: logging.Logger | None = None) -> list[dict]:
     """Rule ``profiles_<subject>``: every profile of one subject's trials, each method (thesis Chapter 4).
@@ -135,15 +171,23 @@ def profile_subject(jobs: Mapping[str, Sequence[Mapping]], nmm_json, constant_cs
     (:meth:`~humanjoint.workflow.plan.Plan.position_profile_params`).
     Returns the summary rows.
     """
+    log = log or logging.getLogger(__name__)
     rows = []
     if jobs.get("disturbance"):
         d = disturbance
         constraints = ProfileConstraints(**d["constraints"])
+        settings = dict(d["regularization_settings"] or {})
+        if d["regularization"] == "reml" and settings.get("torque", "subject") == "subject" \
+                and settings.get("torque_sd") is None:
+            trials = list(dict.fromkeys(job["trial"] for job in jobs["disturbance"]))
+            sd = subject_torque_sd(trials, nmm_json, constant_csv, constraints, d, log)
+            if sd is not None:
+                settings["torque_sd"] = sd
         for job in jobs["disturbance"]:
             rows.append(run_profile(job["trial"], nmm_json, constant_csv, job["method"], constraints, job["profile"],
                                     job["row"], solver=d["solver"], analysis_steps=d["analysis_steps"],
                                     regularization=d["regularization"],
-                                    regularization_settings=d["regularization_settings"],
+                                    regularization_settings=settings,
                                     min_abs_theta=d["min_abs_theta"], log=log))
     if jobs.get("position"):
         from .position import run_position_profile
