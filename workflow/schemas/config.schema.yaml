@@ -338,6 +338,8 @@ properties:
           step_guard: {type: boolean, default: true, description: "a round is kept only if it raises the step trials' SSE (those of step_split) by at most step_tolerance of round 0's"}
           step_split: {type: boolean, default: false, description: "with step_guard: every other step trial held out of the refit (true), or all in the refit and all judged (false)"}
           step_tolerance: {type: number, minimum: 0, default: 0.0, description: "the fraction of round 0's held-out step SSE a round may add"}
+          criterion: {enum: [heldout_sse, likelihood], default: heldout_sse, description: "heldout_sse: rounds judged by held-out constant-stiffness SSE; likelihood: the constants that maximize the profiles' restricted likelihood, judged on the held-out trials' (docs/methods/controller.md)"}
+          max_evals: {type: integer, minimum: 10, default: 160, description: "likelihood: profile evaluations of the training trials at most"}
       recovery_targets:
         description: >
           What a profile must recover of a synthetic subject's k(t), the same for every paradigm: on every sample

@@ -49,6 +49,15 @@ log = logging.getLogger(__name__)
 DISTURBANCE_CANDIDATES = ("tau_p", "w_p", "Kp", "Kd", "Ki", "tau_v", "w_v", "G")
 #: What a training trial whose profile failed in a round gets (:class:`JointSettings`).
 FAILED_PROFILE = ("retry", "drop")
+#: How a candidate controller is fitted and judged (:class:`JointSettings` ``criterion``): ``heldout_sse``, the
+#: rounds of :func:`identify_controller`; ``likelihood``, :func:`identify_by_likelihood`.
+CRITERIA = ("heldout_sse", "likelihood")
+#: What the likelihood scheme moves: the loop's gains as the loop sees them (G folded in, G set to 1), both
+#: delays and both channel weights. B0 and K0 are not among them: every profile fits its own k(t) and B.
+LIKELIHOOD_FREE = ("Kp", "Ki", "Kd", "tau_p", "tau_v", "w_p", "w_v")
+#: Nelder-Mead's first simplex: one step of this size from the start in each coordinate (log gains, delays [s],
+#: weights), about a fifth of the spread of the subjects' own constants around the defaults.
+LIKELIHOOD_STEP = {"Kp": 0.3, "Ki": 0.3, "Kd": 0.3, "tau_p": 0.03, "tau_v": 0.05, "w_p": 0.1, "w_v": 0.07}
 #: Controller constants a round reports (before/after), whether freed or not.
 REPORTED = ("G", "Kp", "Ki", "Kd", "tau_p", "tau_v", "w_p", "w_v")
 #: Columns of ``results/constant/{subject}/controller_joint.csv``, one row per round (round 0: step constants).
@@ -73,6 +82,9 @@ class JointSettings:
     step_split : with the guard, hold every other step trial out of the refit (true) or keep every step trial in
         the refit and judge the guard on all of them (false: the refit may not fit the steps worse than the step fit).
     step_tolerance : the fraction of round 0's step SSE (the guard's step trials) a refit may add to it [-].
+    criterion : ``heldout_sse`` (the rounds of :func:`identify_controller`) or ``likelihood``
+        (:func:`identify_by_likelihood`).
+    max_evals : the likelihood scheme's evaluations of the training trials' profiles at most.
     """
 
     max_iter: int = 3
@@ -84,6 +96,8 @@ class JointSettings:
     step_guard: bool = True
     step_split: bool = False
     step_tolerance: float = 0.0
+    criterion: str = "heldout_sse"
+    max_evals: int = 160
 
     @classmethod
     def from_config(cls, settings: Mapping | None) -> JointSettings:
@@ -100,6 +114,10 @@ class JointSettings:
         if out.failed_profile not in FAILED_PROFILE:
             raise ValueError(f"profiles.controller_joint.failed_profile: {out.failed_profile!r}; "
                              f"give one of {', '.join(FAILED_PROFILE)}")
+        if out.criterion not in CRITERIA:
+            raise ValueError(f"profiles.controller_joint.criterion: {out.criterion!r}; give one of {', '.join(CRITERIA)}")
+        if out.max_evals < 10:
+            raise ValueError(f"profiles.controller_joint.max_evals: {out.max_evals}; give at least 10")
         if not out.step_tolerance >= 0.0:
             raise ValueError(f"profiles.controller_joint.step_tolerance: {out.step_tolerance}; give a fraction >= 0")
         return out
@@ -319,3 +337,123 @@ def identify_controller(params: NMMParams, disturbance: Sequence[Trial], steps: 
     for row in rounds:
         row["kept"] = row["round"] == best_round
     return JointResult(best, rounds, best_round, message)
+
+
+# ---- the controller that makes the profiles most probable (criterion: likelihood) ---------------------------
+
+def profile_criterion(params: NMMParams, trials: Sequence[Trial], fit_profile: Callable) -> float:
+    """Sum over ``trials`` of their ``full`` profiles' REML criterion with ``params`` (``-2 log`` restricted
+    likelihood, :mod:`humanjoint.profiles.reml`); ``inf`` when a profile is not ``ok``.
+
+    The criterion is the probability of the angle data under the NMM with ``params``, a smooth k(t) of
+    REML's smoothness and an unknown torque of REML's level, the profile integrated out: constants that make
+    the data likelier with a k(t) no rougher and a torque no larger are the better controller. Unlike a
+    profile's SSE it does not reward a k(t) bent to cover a wrong controller, since bending costs prior
+    probability and what a smooth k(t) cannot cover lands on the torque, whose level the criterion prices.
+    """
+    total = 0.0
+    for trial in trials:
+        profile = fit_profile(params, trial)
+        value = (getattr(profile, "noise", None) or {}).get("reml_criterion", float("nan"))
+        if profile is None or profile.status != st.OK or not np.isfinite(value):
+            return float("inf")
+        total += float(value)
+    return total
+
+
+def _to_vector(params: NMMParams) -> np.ndarray:
+    """The likelihood scheme's coordinates: log(G Kp), log(G Ki), log(G Kd), tau_p, tau_v, w_p, w_v."""
+    G = params.G
+    return np.array([np.log(G * params.Kp), np.log(G * params.Ki), np.log(G * params.Kd),
+                     params.tau_p, params.tau_v, params.w_p, params.w_v])
+
+
+def _from_vector(params: NMMParams, x: np.ndarray) -> NMMParams:
+    return params.replace(G=1.0, Kp=float(np.exp(x[0])), Ki=float(np.exp(x[1])), Kd=float(np.exp(x[2])),
+                          tau_p=float(x[3]), tau_v=float(x[4]), w_p=float(x[5]), w_v=float(x[6]))
+
+
+def identify_by_likelihood(params: NMMParams, disturbance: Sequence[Trial], steps: Sequence[Trial],
+                           fit_profile: Callable[[NMMParams, Trial], object], *, settings: JointSettings | None = None,
+                           bounds: Mapping | None = None, logger: logging.Logger | None = None) -> JointResult:
+    """The controller constants that maximize the training trials' profile likelihood, judged on held-out trials.
+
+    1. The disturbance trials are split as in :func:`identify_controller` (:func:`split_trials`).
+    2. From the step constants, Nelder-Mead moves :data:`LIKELIHOOD_FREE` (within :data:`.constants.DEFAULT_BOUNDS`
+       or ``bounds``) to minimize :func:`profile_criterion` over the training trials, ``max_evals`` times at most.
+       One problem: the controller and every training trial's k(t), B and torque together.
+    3. The held-out trials' :func:`profile_criterion` with the result is compared with the step constants'
+       (their profiles are fitted, the constants are not): the result is kept only if it lowers it by more
+       than ``min_gain`` of its magnitude, and, with ``step_guard``, passes :func:`step_guard_passes`.
+
+    ``fit_profile(params, trial)`` must fit the ``full`` profile with the ``reml`` regularization (it carries the
+    criterion). Returns round 0 (the step constants) and round 1 (the likelihood's) as rows of
+    :data:`JOINT_COLUMNS`; ``train_sse``, ``heldout_sse`` hold the criteria there (``hold``: ``likelihood``).
+    """
+    from scipy.optimize import minimize
+
+    from .constants import resolve_bounds
+
+    settings = settings or JointSettings()
+    logger = logger or log
+    subject = disturbance[0].subject if disturbance else ""
+    train, test = split_trials(disturbance)
+    step_test = list(steps) if settings.step_guard else []
+    rowargs = {"train": train, "test": test, "step_test": step_test}
+    if not test:
+        msg = "fewer than two disturbance trials: no held-out trial to judge a refit by; step constants kept"
+        return JointResult(params, [_row(subject, 0, params, (), st.OK, np.nan, np.nan, 0.0, True, message=msg,
+                                         **rowargs)], 0, msg)
+    lo, hi = resolve_bounds(LIKELIHOOD_FREE, bounds)
+    box = dict(zip(LIKELIHOOD_FREE, zip(lo, hi)))
+
+    def inside(p: NMMParams) -> bool:
+        return all(box[k][0] <= getattr(p, k) <= box[k][1] for k in LIKELIHOOD_FREE)
+
+    evals = [0]
+
+    def objective(x: np.ndarray) -> float:
+        evals[0] += 1
+        p = _from_vector(params, x)
+        if not inside(p):
+            return float("inf")
+        value = profile_criterion(p, train, fit_profile)
+        logger.debug("%s likelihood evaluation %d: %.6g", subject, evals[0], value)
+        return value
+
+    x0 = _to_vector(params)
+    base_train = profile_criterion(params, train, fit_profile)
+    base_test = profile_criterion(params, test, fit_profile)
+    step0 = step_sses(params, step_test)
+    rows = [_row(subject, 0, params, (), st.OK, base_train, base_test, 0.0, True, hold="likelihood",
+                 step_sse=float(np.sum(step0)), message="step-fitted constants", **rowargs)]
+    if not (np.isfinite(base_train) and np.isfinite(base_test)):
+        msg = "a profile with the step constants is not ok: no likelihood to start from; step constants kept"
+        rows[0]["message"] = msg
+        return JointResult(params, rows, 0, msg)
+    simplex = np.vstack([x0] + [x0 + np.eye(len(x0))[i] * LIKELIHOOD_STEP[name]
+                                for i, name in enumerate(LIKELIHOOD_FREE)])
+    fit = minimize(objective, x0, method="Nelder-Mead",
+                   options={"maxfev": settings.max_evals, "initial_simplex": simplex, "xatol": 1e-3, "fatol": 0.5})
+    found = _from_vector(params, fit.x)
+    train_value = float(fit.fun)
+    test_value = profile_criterion(found, test, fit_profile)
+    step = step_sses(found, step_test)
+    guard = not settings.step_guard or step_guard_passes(step0, step, settings.step_tolerance)
+    gain = (base_test - test_value) / abs(base_test) if np.isfinite(test_value) else float("-inf")
+    kept = bool(np.isfinite(test_value) and guard and gain > settings.min_gain)
+    status = st.OK if fit.success else st.NOT_CONVERGED
+    note = (f"Nelder-Mead {'converged' if fit.success else 'stopped'} after {fit.nfev} evaluations "
+            f"({fit.message}); training criterion {base_train:.6g} -> {train_value:.6g}, held-out "
+            f"{base_test:.6g} -> {test_value:.6g}")
+    if not guard:
+        note += "; fails the step guard"
+    logger.info("%s likelihood: %s: %s", subject, note, "kept" if kept else "not kept")
+    rows.append(_row(subject, 1, found, LIKELIHOOD_FREE, status, train_value, test_value, gain, kept,
+                     hold="likelihood", step_sse=float(np.sum(step)), message=note, **rowargs))
+    best_round = 1 if kept else 0
+    for row in rows:
+        row["kept"] = row["round"] == best_round
+    message = note + ("" if kept else "; the held-out criterion did not improve by more than min_gain"
+                      + ("" if guard else " or the step guard failed") + ": step constants kept")
+    return JointResult(found if kept else params, rows, best_round, message)

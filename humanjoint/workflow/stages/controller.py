@@ -17,7 +17,7 @@ from ...io.trial import Trial
 from ...io.trials import read_trial
 from ...nmm import NMMParams
 from ...paradigms.base import paradigm_for
-from ...paradigms.nmm.controller import JOINT_COLUMNS, JointSettings, identify_controller
+from ...paradigms.nmm.controller import JOINT_COLUMNS, JointSettings, identify_by_likelihood, identify_controller
 from ...profiles import ProfileConstraints
 from ...profiles.noise import FilterRecord
 from ..atomic import write_csv, write_json
@@ -79,9 +79,16 @@ def write_joint_controller(trial_paths: Sequence, nmm_json, constant_csv, profil
                  result.iterations)
         return result
 
-    retry = RETRY_METHOD.get(method, "full")
-    result = identify_controller(params, disturbance, steps, fit_profile, settings=settings, bounds=bounds,
-                                 logger=log, retry_profile=lambda p, trial: fit_profile(p, trial, retry))
+    if settings.criterion == "likelihood":  # one problem: the likelihood's own profiles are full and reml
+        if profile["regularization"] != "reml":
+            raise ValueError("profiles.controller_joint.criterion: likelihood needs profiles.regularization.method: "
+                             f"reml (its criterion), not {profile['regularization']!r}")
+        result = identify_by_likelihood(params, disturbance, steps, lambda p, trial: fit_profile(p, trial, "full"),
+                                        settings=settings, bounds=bounds, logger=log)
+    else:
+        retry = RETRY_METHOD.get(method, "full")
+        result = identify_controller(params, disturbance, steps, fit_profile, settings=settings, bounds=bounds,
+                                     logger=log, retry_profile=lambda p, trial: fit_profile(p, trial, retry))
     table = pd.DataFrame(result.rounds, columns=list(JOINT_COLUMNS))
     log.info("kept round %d of %d: %s", result.best_round, len(table) - 1, result.message)
     for name in ("G", "Kp", "Ki", "Kd", "tau_p", "tau_v", "w_p", "w_v"):
