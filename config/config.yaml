@@ -61,7 +61,7 @@ profiles:                 # optimized k(t) and B per disturbance trial (thesis C
     full: {atol: 3.0e-8, damping_floor: 0.03, max_iter: 60}  # one exact QP per step (exact_qp: true)
   regularization:         # how closely each profile fits its trial (docs/methods/chapter4.md)
     method: reml          # reml: noise model and smoothness from the trial itself; fixed: the solver's stopping rule
-    reml: {knot_steps: 3, torque_knot_steps: 4, level: 0.95, torque: subject}   # spline knots of k and of the unknown torque [steps]; band level; torque noise: the subject's (median of its trials') or each trial's
+    reml: {knot_steps: 3, torque_knot_steps: 4, level: 0.95, torque: trial}   # spline knots of k and of the unknown torque [steps]; band level; torque noise: each trial's own, or the subject's (median of its trials', docs/methods/chapter4.md)
   recovery_min_abs_theta_rad: 0.05  # k(t) is compared with the truth only where |theta| >= this
   recovery_skip_s: 1.0    # ... and after the first second
   controller: step        # step: the step-fitted constants; joint: refitted with the profiles (docs/methods/controller.md: why step stays the default)

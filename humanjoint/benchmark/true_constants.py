@@ -41,7 +41,7 @@ def compare(results, subject: str, trials=None, config_path=None, torque: str | 
             ) -> tuple[pd.DataFrame, pd.DataFrame]:
     """(scores, constants): one row per trial and constant set; the fitted and the true constants.
 
-    The profiles are fitted as the profile stage fits them: with ``reml``'s ``torque: subject`` (the default),
+    The profiles are fitted as the profile stage fits them: with ``reml``'s ``torque: subject``,
     the unknown torque's SD held at the median of the named trials' own estimates under each constant set;
     ``torque`` (``subject`` or ``trial``) overrides the config's.
     """
@@ -72,7 +72,7 @@ def compare(results, subject: str, trials=None, config_path=None, torque: str | 
             reg = dict(settings["regularization_settings"] or {})
             if torque is not None:
                 reg["torque"] = torque
-            if settings["regularization"] == "reml" and reg.get("torque", "subject") == "subject" \
+            if settings["regularization"] == "reml" and reg.get("torque", "trial") == "subject" \
                     and reg.get("torque_sd") is None:  # as the profile stage: the subject's torque noise
                 import logging
 

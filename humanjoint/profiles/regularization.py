@@ -115,9 +115,8 @@ class RestrictedLikelihood(Regularization):
     hyper_steps : int
         Newton steps of the weights per check of a nearly settled fit.
     torque : {"subject", "trial"}
-        Whose the unknown torque's SD is: ``subject`` (default), one value for all of a subject's
-        disturbance trials, the median of their own REML estimates (a first pass); ``trial``, each trial's
-        own. The profile stage does the pooling (:func:`humanjoint.workflow.stages.profiles.profile_subject`);
+        Whose the unknown torque's SD is: ``trial`` (default), each trial's own REML estimate; ``subject``,
+        one value for all of a subject's disturbance trials, the median of their own estimates (a first pass). The profile stage does the pooling (:func:`humanjoint.workflow.stages.profiles.profile_subject`);
         docs/methods/chapter4.md, "Whose torque noise".
     torque_sd : float, optional
         The unknown torque's SD [N m] held in the fit (REML then chooses k's smoothness alone); None: estimated.
@@ -129,7 +128,7 @@ class RestrictedLikelihood(Regularization):
     TORQUE_SCOPES = ("subject", "trial")
 
     def __init__(self, knot_steps: int = 3, torque_knot_steps: int = 4, level: float = 0.95,
-                 hyper_tol: float = 0.01, hyper_steps: int = 2, torque: str = "subject",
+                 hyper_tol: float = 0.01, hyper_steps: int = 2, torque: str = "trial",
                  torque_sd: float | None = None):
         for name, value in (("knot_steps", knot_steps), ("torque_knot_steps", torque_knot_steps),
                             ("hyper_steps", hyper_steps)):

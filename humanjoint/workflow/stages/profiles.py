@@ -177,7 +177,7 @@ def profile_subject(jobs: Mapping[str, Sequence[Mapping]], nmm_json, constant_cs
         d = disturbance
         constraints = ProfileConstraints(**d["constraints"])
         settings = dict(d["regularization_settings"] or {})
-        if d["regularization"] == "reml" and settings.get("torque", "subject") == "subject" \
+        if d["regularization"] == "reml" and settings.get("torque", "trial") == "subject" \
                 and settings.get("torque_sd") is None:
             trials = list(dict.fromkeys(job["trial"] for job in jobs["disturbance"]))
             sd = subject_torque_sd(trials, nmm_json, constant_csv, constraints, d, log)
