@@ -84,3 +84,20 @@ def test_one_trial_has_nothing_to_hold_out_and_settings_are_checked():
         JointSettings.from_config({"criterion": "aic"})
     with pytest.raises(ValueError, match="max_evals"):
         JointSettings.from_config({"max_evals": 3})
+
+
+def test_the_step_trials_likelihood_prefers_their_own_controller_with_its_k0_and_b0_refitted():
+    """Step trials made with one controller: its own constants (K0, B0 refitted from elsewhere) give the lower
+    ``n log(SSE/n)`` than a controller with traded channel weights; the refit recovers K0 and B0."""
+    from known_trials import BODY, model_trial, step_target
+
+    from humanjoint.paradigms.nmm.controller import step_criterion
+
+    truth = NMMParams(**BODY, K0=1.6, B0=0.35, Kp=8.0, Ki=9.0, Kd=0.9, tau_p=0.17, tau_v=0.45, w_p=0.70, w_v=0.25)
+    steps = [model_trial(truth, np.zeros(200), step_target(200, 0.4, a), noise_sd=3e-4, seed=i, task="step",
+                         number=i + 1) for i, a in enumerate([0.3, -0.3, 0.5, -0.5])]
+    own, refit = step_criterion(truth.replace(K0=1.2, B0=0.5), steps)
+    traded, _ = step_criterion(truth.replace(K0=1.2, B0=0.5, w_p=0.45, w_v=0.40), steps)
+    assert own < traded - 100.0
+    assert refit.K0 == pytest.approx(1.6, rel=0.05) and refit.B0 == pytest.approx(0.35, rel=0.1)
+    assert step_criterion(truth, []) == (0.0, truth)

@@ -340,6 +340,7 @@ properties:
           step_tolerance: {type: number, minimum: 0, default: 0.0, description: "the fraction of round 0's held-out step SSE a round may add"}
           criterion: {enum: [heldout_sse, likelihood], default: heldout_sse, description: "heldout_sse: rounds judged by held-out constant-stiffness SSE; likelihood: the constants that maximize the profiles' restricted likelihood, judged on the held-out trials' (docs/methods/controller.md)"}
           max_evals: {type: integer, minimum: 10, default: 160, description: "likelihood: profile evaluations of the training trials at most"}
+          likelihood_steps: {type: boolean, default: true, description: "likelihood: add the step trials' likelihood (K0, B0 refitted under each controller)"}
       recovery_targets:
         description: >
           What a profile must recover of a synthetic subject's k(t), the same for every paradigm: on every sample

@@ -85,6 +85,7 @@ class JointSettings:
     criterion : ``heldout_sse`` (the rounds of :func:`identify_controller`) or ``likelihood``
         (:func:`identify_by_likelihood`).
     max_evals : the likelihood scheme's evaluations of the training trials' profiles at most.
+    likelihood_steps : the likelihood scheme adds the step trials' likelihood (:func:`step_criterion`).
     """
 
     max_iter: int = 3
@@ -98,6 +99,7 @@ class JointSettings:
     step_tolerance: float = 0.0
     criterion: str = "heldout_sse"
     max_evals: int = 160
+    likelihood_steps: bool = True
 
     @classmethod
     def from_config(cls, settings: Mapping | None) -> JointSettings:
@@ -361,6 +363,24 @@ def profile_criterion(params: NMMParams, trials: Sequence[Trial], fit_profile: C
     return total
 
 
+def step_criterion(params: NMMParams, steps: Sequence[Trial], bounds: Mapping | None = None
+                   ) -> tuple[float, NMMParams]:
+    """The step trials' ``-2 log`` likelihood under ``params``' controller, ``n log(SSE / n)`` (Gaussian, its
+    variance estimated), with K0 and B0 refitted (thesis Section 2.6.1: the step fit's own constants, which a
+    new controller changes), and the constants with them; ``(inf, params)`` when the fit fails, ``(0, params)``
+    without step trials.
+
+    A step response shows the loop gain, the visual delay and the channel weights' sum
+    (docs/methods/controller.md, "The step guard"), what the disturbance profiles alone leave free.
+    """
+    if not steps:
+        return 0.0, params
+    fit = fit_trials(params, steps, free=("K0", "B0"), bounds=bounds)
+    if fit.status not in (st.OK, st.AT_BOUND) or not np.isfinite(fit.sse) or fit.sse <= 0:
+        return float("inf"), params
+    return float(fit.n_samples * np.log(fit.sse / fit.n_samples)), fit.params
+
+
 def _to_vector(params: NMMParams) -> np.ndarray:
     """The likelihood scheme's coordinates: log(G Kp), log(G Ki), log(G Kd), tau_p, tau_v, w_p, w_v."""
     G = params.G
@@ -380,8 +400,10 @@ def identify_by_likelihood(params: NMMParams, disturbance: Sequence[Trial], step
 
     1. The disturbance trials are split as in :func:`identify_controller` (:func:`split_trials`).
     2. From the step constants, Nelder-Mead moves :data:`LIKELIHOOD_FREE` (within :data:`.constants.DEFAULT_BOUNDS`
-       or ``bounds``) to minimize :func:`profile_criterion` over the training trials, ``max_evals`` times at most.
-       One problem: the controller and every training trial's k(t), B and torque together.
+       or ``bounds``) to minimize :func:`profile_criterion` over the training trials, plus with
+       ``likelihood_steps`` the step trials' :func:`step_criterion` (their K0 and B0 refitted each time),
+       ``max_evals`` times at most. One problem: the controller and every training trial's k(t), B and torque
+       together.
     3. The held-out trials' :func:`profile_criterion` with the result is compared with the step constants'
        (their profiles are fitted, the constants are not): the result is kept only if it lowers it by more
        than ``min_gain`` of its magnitude, and, with ``step_guard``, passes :func:`step_guard_passes`.
@@ -418,11 +440,15 @@ def identify_by_likelihood(params: NMMParams, disturbance: Sequence[Trial], step
         if not inside(p):
             return float("inf")
         value = profile_criterion(p, train, fit_profile)
+        if settings.likelihood_steps and np.isfinite(value):
+            value += step_criterion(p, steps, bounds)[0]
         logger.debug("%s likelihood evaluation %d: %.6g", subject, evals[0], value)
         return value
 
     x0 = _to_vector(params)
     base_train = profile_criterion(params, train, fit_profile)
+    if settings.likelihood_steps:
+        base_train += step_criterion(params, steps, bounds)[0]
     base_test = profile_criterion(params, test, fit_profile)
     step0 = step_sses(params, step_test)
     rows = [_row(subject, 0, params, (), st.OK, base_train, base_test, 0.0, True, hold="likelihood",
@@ -436,6 +462,8 @@ def identify_by_likelihood(params: NMMParams, disturbance: Sequence[Trial], step
     fit = minimize(objective, x0, method="Nelder-Mead",
                    options={"maxfev": settings.max_evals, "initial_simplex": simplex, "xatol": 1e-3, "fatol": 0.5})
     found = _from_vector(params, fit.x)
+    if settings.likelihood_steps:  # the step fit's own K0 and B0 under the new controller
+        found = step_criterion(found, steps, bounds)[1]
     train_value = float(fit.fun)
     test_value = profile_criterion(found, test, fit_profile)
     step = step_sses(found, step_test)
