@@ -16,6 +16,7 @@ true constants do not improve the scores, the profile's error is not the constan
 from __future__ import annotations
 
 import json
+import logging
 import sys
 import tempfile
 from pathlib import Path
@@ -48,7 +49,7 @@ def compare(results, subject: str, trials=None, config_path=None, torque: str | 
     from ..profiles.constraints import ProfileConstraints
     from ..profiles.report import profile_frame
     from ..profiles.targets import Targets, target_row
-    from ..workflow.stages.profiles import fit_trial_profile
+    from ..workflow.stages.profiles import fit_trial_profile, subject_settings
     from ..workflow.truth import truth_trial
 
     results = Path(results)
@@ -72,16 +73,10 @@ def compare(results, subject: str, trials=None, config_path=None, torque: str | 
             reg = dict(settings["regularization_settings"] or {})
             if torque is not None:
                 reg["torque"] = torque
-            if settings["regularization"] == "reml" and reg.get("torque", "trial") == "subject" \
-                    and reg.get("torque_sd") is None:  # as the profile stage: the subject's torque noise
-                import logging
-
-                from ..workflow.stages.profiles import subject_torque_sd
-
-                sd = subject_torque_sd(paths, nmm, results / "constant" / f"{subject}.csv",
-                                       ProfileConstraints(**settings["constraints"]), settings,
-                                       logging.getLogger(__name__))
-                reg["torque_sd"] = sd
+            # as the profile stage: the subject's torque noise where torque: subject asks for it
+            reg = subject_settings(paths, nmm, results / "constant" / f"{subject}.csv",
+                                   ProfileConstraints(**settings["constraints"]), settings,
+                                   logging.getLogger(__name__), reg)
             for path in paths:
                 result, row, trial = fit_trial_profile(
                     path, nmm, results / "constant" / f"{subject}.csv", "full",

@@ -116,7 +116,8 @@ class RestrictedLikelihood(Regularization):
         Newton steps of the weights per check of a nearly settled fit.
     torque : {"subject", "trial"}
         Whose the unknown torque's SD is: ``trial`` (default), each trial's own REML estimate; ``subject``,
-        one value for all of a subject's disturbance trials, the median of their own estimates (a first pass). The profile stage does the pooling (:func:`humanjoint.workflow.stages.profiles.profile_subject`);
+        one value for all of a subject's disturbance trials, the median of their own estimates (a first pass).
+        The profile stage does the pooling (:func:`humanjoint.workflow.stages.profiles.subject_settings`);
         docs/methods/chapter4.md, "Whose torque noise".
     torque_sd : float, optional
         The unknown torque's SD [N m] held in the fit (REML then chooses k's smoothness alone); None: estimated.

@@ -219,12 +219,11 @@ def choose_weights(AtA: np.ndarray, Aty: np.ndarray, yty: float, sigma2: float, 
     free = np.ones(len(blocks), dtype=bool) if held is None else ~np.asarray(held, dtype=bool)
     if free.size != len(blocks):
         raise ValueError(f"held: {free.size} flags for {len(blocks)} blocks")
+    fit = start if start is not None else solve(AtA, Aty, yty, sigma2, blocks, lam, offset)
     if not free.any():
-        fit = start if start is not None else solve(AtA, Aty, yty, sigma2, blocks, lam, offset)
         return fit, 0
     lo, hi = np.log(lam_range[0]), np.log(lam_range[1])
     ranks = np.array([b.rank for b in blocks], dtype=float)
-    fit = start if start is not None else solve(AtA, Aty, yty, sigma2, blocks, lam, offset)
     for step in range(1, max_steps + 1):
         g, H = gradient_hessian(fit, blocks)
         if np.max(np.abs(g[free]) / ranks[free]) < tol:

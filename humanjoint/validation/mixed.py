@@ -86,18 +86,24 @@ def relative_spread(coefficients) -> float:
     return float(np.ptp(c) / top) if top > 1e-12 else 0.0
 
 
-def verdicts(table: pd.DataFrame, *, alpha: float, relevance: float) -> dict[str, str]:
-    """Per term: subject-specific when some shift's |z| exceeds the two-sided ``alpha`` quantile *and* the
-    coefficients' :func:`relative_spread` exceeds ``relevance``; general otherwise (module docstring)."""
+def significant(table: pd.DataFrame, *, alpha: float) -> dict[str, bool]:
+    """Per term: whether some subject's shift has |z| beyond the two-sided ``alpha`` quantile (Wald test)."""
     from scipy import stats
 
     crit = stats.norm.ppf(1 - alpha / 2)
     out = {}
     for term, group in table.groupby("term", sort=False):
         z = np.abs(group.z.to_numpy(dtype=float))
-        significant = bool(np.any(z[np.isfinite(z)] > crit))
-        out[term] = SPECIFIC if significant and relative_spread(group.coefficient) > relevance else GENERAL
+        out[term] = bool(np.any(z[np.isfinite(z)] > crit))
     return out
+
+
+def verdicts(table: pd.DataFrame, *, alpha: float, relevance: float) -> dict[str, str]:
+    """Per term: subject-specific when its shift is :func:`significant` at ``alpha`` *and* the coefficients'
+    :func:`relative_spread` exceeds ``relevance``; general otherwise (module docstring)."""
+    sig = significant(table, alpha=alpha)
+    return {term: SPECIFIC if sig[term] and relative_spread(group.coefficient) > relevance else GENERAL
+            for term, group in table.groupby("term", sort=False)}
 
 
 def mixed_effects(data: pd.DataFrame, terms: Sequence[str], *, alpha: float = 0.01,
@@ -215,7 +221,6 @@ def compare_with_truth(table: pd.DataFrame, hidden: dict[str, dict[str, float]],
     return out
 
 
-
 def _true_verdicts(table: pd.DataFrame, reference: str, rel_tol: float) -> dict[str, str]:
     """Per term: subject-specific when the ``reference`` coefficients' :func:`relative_spread` exceeds ``rel_tol``."""
     return {term: SPECIFIC if relative_spread(group[reference]) > rel_tol else GENERAL
@@ -234,14 +239,14 @@ def relevance_sensitivity(table: pd.DataFrame, margins: Sequence[float], *, alph
         return pd.DataFrame(columns=["margin", "term", "relative_spread", "significant", "verdict"])
     reference = "projected_coefficient" if "projected_coefficient" in table else (
         "true_coefficient" if "true_coefficient" in table else None)
-    significant = {term: SPECIFIC == v for term, v in verdicts(table, alpha=alpha, relevance=-1.0).items()}
+    sig = significant(table, alpha=alpha)
     rows = []
     for margin in margins:
         verdict = verdicts(table, alpha=alpha, relevance=float(margin))
         truth = _true_verdicts(table, reference, float(margin)) if reference else {}
         for term, group in table.groupby("term", sort=False):
             row = {"margin": float(margin), "term": term, "relative_spread": relative_spread(group.coefficient),
-                   "significant": significant[term], "verdict": verdict[term]}
+                   "significant": sig[term], "verdict": verdict[term]}
             if reference:
                 row.update(true_relative_spread=relative_spread(group[reference]), true_verdict=truth[term],
                            agrees=verdict[term] == truth[term])

@@ -159,6 +159,20 @@ def subject_torque_sd(trial_paths: Sequence, nmm_json, constant_csv, constraints
     return sd
 
 
+def subject_settings(trial_paths: Sequence, nmm_json, constant_csv, constraints: ProfileConstraints,
+                     disturbance: Mapping, log: logging.Logger, settings: Mapping | None = None) -> dict:
+    """The regularization settings of a subject's disturbance profiles: ``settings`` (default ``disturbance``'s),
+    with ``torque_sd`` the subject's (:func:`subject_torque_sd` over ``trial_paths``) where ``reml``'s
+    ``torque: subject`` asks for it and no SD is stated; unchanged otherwise."""
+    settings = dict((disturbance["regularization_settings"] if settings is None else settings) or {})
+    if disturbance["regularization"] == "reml" and settings.get("torque", "trial") == "subject" \
+            and settings.get("torque_sd") is None:
+        sd = subject_torque_sd(trial_paths, nmm_json, constant_csv, constraints, disturbance, log)
+        if sd is not None:
+            settings["torque_sd"] = sd
+    return settings
+
+
 def profile_subject(jobs: Mapping[str, Sequence[Mapping]], nmm_json, constant_csv, disturbance: Mapping,
                     position: Mapping, log: logging.Logger | None = None) -> list[dict]:
     """Rule ``profiles_<subject>``: every profile of one subject's trials, each method (thesis Chapter 4).
@@ -176,13 +190,8 @@ def profile_subject(jobs: Mapping[str, Sequence[Mapping]], nmm_json, constant_cs
     if jobs.get("disturbance"):
         d = disturbance
         constraints = ProfileConstraints(**d["constraints"])
-        settings = dict(d["regularization_settings"] or {})
-        if d["regularization"] == "reml" and settings.get("torque", "trial") == "subject" \
-                and settings.get("torque_sd") is None:
-            trials = list(dict.fromkeys(job["trial"] for job in jobs["disturbance"]))
-            sd = subject_torque_sd(trials, nmm_json, constant_csv, constraints, d, log)
-            if sd is not None:
-                settings["torque_sd"] = sd
+        trials = list(dict.fromkeys(job["trial"] for job in jobs["disturbance"]))
+        settings = subject_settings(trials, nmm_json, constant_csv, constraints, d, log)
         for job in jobs["disturbance"]:
             rows.append(run_profile(job["trial"], nmm_json, constant_csv, job["method"], constraints, job["profile"],
                                     job["row"], solver=d["solver"], analysis_steps=d["analysis_steps"],
